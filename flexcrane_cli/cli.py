@@ -1,0 +1,221 @@
+"""``crane-chart``: the command-line front end (typer). Orchestration only: physics lives in
+:mod:`simulate`, :mod:`tipping`, :mod:`modal`; files are written by :mod:`output`."""
+from __future__ import annotations
+
+import functools
+import json
+import math
+import sys
+from pathlib import Path
+from typing import List, Optional
+
+import typer
+
+from . import __version__
+from .config import ConfigError, config_name, load_config
+
+app = typer.Typer(add_completion=False, no_args_is_help=True,
+                  help="Tipping-load charts of mobile cranes with flexible booms.")
+
+_STATE = {"debug": False}
+EXIT_BAD_INPUT = 2
+EXIT_FAILED = 1
+
+
+def _err(msg: str) -> None:
+    typer.echo(f"error: {msg}", err=True)
+
+
+def guarded(fn):
+    """Turn the known failure classes into one-line messages and exit codes (no traceback)."""
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        from .output import OutputError
+        from .simulate import SimulationError
+
+        try:
+            return fn(*args, **kwargs)
+        except typer.Exit:
+            raise
+        except ConfigError as exc:
+            if _STATE["debug"]:
+                raise
+            for line in str(exc).splitlines():
+                _err(line)
+            raise typer.Exit(EXIT_BAD_INPUT)
+        except OutputError as exc:
+            if _STATE["debug"]:
+                raise
+            _err(str(exc))
+            raise typer.Exit(EXIT_BAD_INPUT)
+        except SimulationError as exc:
+            if _STATE["debug"]:
+                raise
+            _err(str(exc))
+            raise typer.Exit(EXIT_FAILED)
+        except KeyboardInterrupt:
+            _err("interrupted; no partial output was written")
+            raise typer.Exit(130)
+
+    return wrapper
+
+
+@app.callback()
+def main(debug: bool = typer.Option(False, "--debug", help="Show tracebacks on errors."),
+         version: bool = typer.Option(False, "--version", help="Print the version and exit.")):
+    _STATE["debug"] = debug
+    if version:
+        typer.echo(__version__)
+        raise typer.Exit()
+
+
+def _bad(key: str, value, allowed: str):
+    raise ConfigError([f"{key}: {value!r}: {allowed}"])
+
+
+@app.command()
+@guarded
+def simulate(
+    config: Optional[Path] = typer.Argument(None, help="Crane YAML (default: built-in COLES 930)."),
+    time: float = typer.Option(10.0, "--time", "-T", help="Motion time T in s."),
+    load: float = typer.Option(None, "--load", help="Hook load in kN (default: config's hook_load_kN)."),
+    direction: str = typer.Option("up", "--direction", help="up or down."),
+    rigid: bool = typer.Option(False, "--rigid", help="Rigid boom (no modal coordinates)."),
+    ramp: Optional[float] = typer.Option(None, "--ramp", help="Ramp length in s (default: config rule)."),
+    profile: Optional[str] = typer.Option(None, "--profile", help="cycloidal or trapezoidal."),
+    out: Path = typer.Option(Path("out/simulate"), "--out", help="Output directory."),
+    no_plots: bool = typer.Option(False, "--no-plots", help="Write history.csv only."),
+):
+    """Simulate one luffing motion; write history.csv and the paper's plots."""
+    from .model import build_model
+    from .output import StagedOutput, ensure_writable_dir
+    from .simulate import settings_from_config, simulate as run
+
+    cfg = load_config(config)
+    if direction not in ("up", "down"):
+        _bad("--direction", direction, "allowed: up, down")
+    if not math.isfinite(time) or time <= 0:
+        _bad("--time", time, "the motion time must be a positive number of seconds")
+    load_kN = cfg.motion.hook_load_kN if load is None else load
+    if not math.isfinite(load_kN) or load_kN <= 0:
+        _bad("--load", load_kN, "the hook load must be a positive number of kN")
+    ramp_s = cfg.ramp_s(time) if ramp is None else ramp
+    if not (ramp_s > 0 and 2 * ramp_s < time):
+        _bad("--ramp", ramp_s, f"ramps must be positive and their sum shorter than T = {time} s")
+    if profile is not None and profile not in ("cycloidal", "trapezoidal"):
+        _bad("--profile", profile, "allowed: cycloidal, trapezoidal")
+    ensure_writable_dir(out)
+    model = build_model(cfg, rigid=True if rigid else None)
+    settings = settings_from_config(cfg, motion_time_s=time, load_kN=load_kN, direction=direction,
+                                    ramp_s=ramp_s, **({"profile": profile} if profile else {}))
+    res = run(model, settings)
+    df = res.to_dataframe()
+    meta = dict(load_kN=load_kN, motion_time_s=time, direction=direction, crane_name=cfg.name,
+                rigid=model.rigid)
+    with StagedOutput(out) as stage:
+        stage.write_csv("history.csv", df)
+        if not no_plots:
+            from .plots import history_figures
+
+            figs = history_figures(df, meta)
+            for name, fig in figs.items():
+                stage.save_figure(name, fig)
+    _print_summary(res, out, cfg)
+
+
+def _print_summary(res, out: Path, cfg) -> None:
+    import numpy as np
+
+    s = res.settings
+    echo = typer.echo
+    echo(f"{cfg.name}: {s.label()}{' (rigid boom)' if res.rigid else ''}")
+    i = int(np.argmax(res.piston_force_N))
+    echo(f"  peak piston force  {res.piston_force_N[i] / 1e3:10.1f} kN at theta = {res.theta_deg[i]:.1f} deg")
+    j = int(np.argmin(res.F_A_N))
+    echo(f"  minimum F_A        {res.F_A_N[j] / 1e3:10.2f} kN at theta = {res.theta_deg[j]:.1f} deg "
+         f"(R = {res.radius_m[j]:.2f} m)")
+    tips = res.F_A_N <= 0
+    if tips.any():
+        th = res.theta_deg[tips]
+        echo(f"  TIPS: F_A <= 0 for theta in [{th.min():.1f}, {th.max():.1f}] deg "
+             f"(first at t = {res.t[np.argmax(tips)]:.2f} s)")
+    else:
+        echo("  stable: F_A > 0 throughout the motion")
+    echo(f"  tip deflection     {1e3 * np.abs(res.node_deflection_m[:, -1]).max():10.1f} mm (max)")
+    echo(f"  load swing         {np.degrees(np.abs(res.swing_rad)).max():10.2f} deg (max)")
+    echo(f"  {res.n_rhs} right-hand-side evaluations")
+    for w in res.warnings:
+        echo(f"  warning: {w}")
+    echo(f"  wrote {out}/history.csv and plots")
+
+
+@app.command()
+@guarded
+def modes(
+    config: Optional[Path] = typer.Argument(None, help="Crane YAML (default: built-in COLES 930)."),
+    load: Optional[float] = typer.Option(None, "--load", help="Hook load in kN for the loaded crane."),
+    step_deg: float = typer.Option(15.0, "--step-deg", help="Boom angle step of the loaded table."),
+    out: Path = typer.Option(Path("out/modes"), "--out", help="Output directory."),
+):
+    """Natural frequencies of the boom (full FE and reduced) and of the loaded crane."""
+    import numpy as np
+
+    from .modal import boom_frequency_table, loaded_frequency_table
+    from .model import build_model
+    from .output import StagedOutput, ensure_writable_dir
+
+    cfg = load_config(config)
+    load_kN = cfg.motion.hook_load_kN if load is None else load
+    if not math.isfinite(load_kN) or load_kN <= 0:
+        _bad("--load", load_kN, "the hook load must be a positive number of kN")
+    if not step_deg > 0:
+        _bad("--step-deg", step_deg, "must be positive")
+    ensure_writable_dir(out)
+    model = build_model(cfg)
+    boom = boom_frequency_table(model)
+    lo, hi = cfg.motion.working_range_deg
+    angles = np.unique(np.append(np.arange(lo, hi, step_deg), hi))
+    loaded = loaded_frequency_table(model, load_kN, angles)
+    with StagedOutput(out) as stage:
+        stage.write_csv("boom_modes.csv", boom)
+        stage.write_csv("loaded_modes.csv", loaded)
+    typer.echo(f"{cfg.name}: boom alone (fixed-interface modes, full FE vs reduced set)")
+    typer.echo(boom.to_string(index=False, float_format=lambda v: f"{v:9.3f}"))
+    typer.echo(f"\nloaded crane at rest, hook load {load_kN:g} kN")
+    typer.echo(loaded.to_string(index=False, float_format=lambda v: f"{v:9.3f}"))
+    typer.echo(f"\nwrote {out}/boom_modes.csv and {out}/loaded_modes.csv")
+
+
+@app.command()
+@guarded
+def validate(configs: List[Path] = typer.Argument(..., help="Crane YAML files to check.")):
+    """Check crane descriptions without simulating (exit 2 if any is invalid)."""
+    bad = 0
+    for path in configs:
+        try:
+            cfg = load_config(path)
+        except ConfigError as exc:
+            bad += 1
+            for line in str(exc).splitlines():
+                _err(line)
+            continue
+        typer.echo(f"{path}: ok ({cfg.name})")
+    if bad:
+        raise typer.Exit(EXIT_BAD_INPUT)
+
+
+@app.command()
+def schema():
+    """Print the JSON Schema of the crane description (for editors)."""
+    from .config import CraneConfig
+
+    typer.echo(json.dumps(CraneConfig.model_json_schema(), indent=2))
+
+
+def run():  # pragma: no cover - console entry point alias
+    app()
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(app())

@@ -1,0 +1,90 @@
+# COLES Mobile 930 (10 t), the crane of "Tipping loads of mobile cranes with flexible booms".
+# The model is described in MODEL.md. SI units throughout (m, kg, N, s, Pa); angles in degrees.
+# Values marked "assumed" are not in the paper's text (its figures are missing); they are the
+# named assumptions of MODEL.md.
+name: COLES Mobile 930
+gravity_m_s2: 9.81
+
+# Fixed frame n: origin O below the boom foot at the height of the cylinder base pivot,
+# x horizontal towards the load, y vertically up (MODEL.md section 1; a reconstruction of Figure 2).
+points:
+  boom_foot_A0_m: [0.0, 0.805]        # OA0 = 805 mm
+  cylinder_base_B0_m: [2.35, 0.0]     # OB0 = 2350 mm
+  jack_front_m: [4.60, -1.77]         # jack B, load side: the tipping edge (B2 = 2.25, B1 = 1.77)
+  jack_rear_m: [-0.90, -1.77]         # jack A (jack span A = 5.50 m)
+  chassis_cg_x_m: 1.23                # weight F_C acts here (C = 3.37 m from jack B)
+  slew_axis_x_m: 1.83                 # radius R = 19.5 cos(theta) - 1.83
+
+chassis:
+  weight_N: 200000.0                  # assumed: F_C, chassis + superstructure
+
+# Body 1: the boom A0-C, flexible (finite elements + fixed-interface modes).
+boom:
+  length_m: 19.5                      # A0C: A0G 2000 + GC 17500
+  bracket_station_m: 5.823            # A: lift-cylinder bracket, A0A = 5823
+  youngs_modulus_Pa: 2.0e11
+  density_kg_m3: 5750.0
+  section:
+    shape: octagonal_box              # assumed (Figure 3 missing): h x b box, 45 deg chamfers
+    wall_thickness_m: 0.010           # assumed
+    chamfer_m: 0.06                   # assumed: chamfer leg of the outer contour
+  stations:                           # h, b vary linearly between stations (assumed values)
+    - {name: A0, s_m: 0.0, height_m: 0.55, width_m: 0.45}
+    - {name: G, s_m: 2.0, height_m: 0.80, width_m: 0.56}
+    - {name: C, s_m: 19.5, height_m: 0.40, width_m: 0.30}
+  # Elements per segment between the breakpoints (stations and A): A0-G, G-A, A-C.
+  elements_per_segment: [2, 2, 8]
+  gauss_points: 4                     # per element, for the varying A(s), I(s)
+  modes:                              # fixed-interface modes (paper, section 3)
+    axial: 1                          # A0 fixed
+    bending_foot_span: 1              # A0-A: A0 hinged, A clamped
+    bending_tip_span: 2               # A-C: A clamped, C free
+  damping_ratio: 0.02                 # Rayleigh, at the two lowest frequencies of the boom alone
+  rigid: false                        # true: rigid boom (no modal coordinates)
+
+# Body 2: bracket rod A0-D, rigid, pivots at A0; D = A + AD perpendicular to the boom.
+bracket:
+  eye_offset_m: 0.565                 # AD, on the cylinder side of the boom
+  diameter_m: 0.025
+  density_kg_m3: 7850.0
+
+# Body 3: piston + rod from the piston head B to the rod eye D.
+piston:
+  length_m: 3.455                     # BD
+  outer_diameter_m: 0.180
+  wall_thickness_m: 0.020             # "spool thickness"
+  density_kg_m3: 7850.0
+
+# Body 4: cylinder tube from B0, with the oil column between B0 and the piston head.
+cylinder:
+  length_m: 3.44
+  inner_diameter_m: 0.230
+  outer_diameter_m: 0.246
+  density_kg_m3: 7850.0
+  oil_density_kg_m3: 870.0            # assumed
+
+# Body 5: rigid massless rope pivoting at C with the hook load at its end.
+rope:
+  initial_length_m: 2.0               # assumed: l0 at the lowest boom angle (load height fixed)
+
+motion:
+  profile: cycloidal                  # cycloidal (equation 20) or trapezoidal
+  working_range_deg: [0.0, 75.0]      # assumed: up = first to second, down = reverse
+  times_s: [30.0, 10.0]
+  directions: [up, down]
+  ramp_s_by_time: {30.0: 1.5, 10.0: 1.0}   # paper: ramps of 1.5 s at T = 30 s, 1 s at T = 10 s
+  ramp_fraction_of_time: 0.05         # assumed: ramp length for motion times not in the table
+  hook_load_kN: 32.4                  # test load of the paper (default for simulate)
+
+solver:
+  method: Radau                       # implicit: the axial and foot-span modes (86, 118 Hz) are stiff
+  rtol: 1.0e-5
+  atol: 1.0e-7
+  output_step_s: 0.01
+  max_drift_m: 1.0e-8
+
+chart:
+  radii_m: [4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17]
+  tolerance_kN: 0.1
+  safety_factor: 1.5                  # manufacturer's note: allowable = tipping / 1.5
+  structural_limit_kN: null           # optional cap on the rated load

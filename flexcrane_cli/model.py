@@ -1,0 +1,156 @@
+"""The crane as data: geometry, the reduced flexible boom and the rigid bodies (MODEL.md §2, §3).
+
+Built once per configuration; every time-invariant quantity (FE matrices, modes, the
+floating-frame mass integrals of paper eq. 8, 9) is computed here, never in the time loop.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .beam import BoomFE, BoomSpec, ModeSet, assemble, fixed_interface_modes, rayleigh_coefficients
+from .kinematics import CraneGeometry
+from .sections import tube_area
+
+
+@dataclass(frozen=True)
+class RigidRod:
+    """A uniform rigid rod/tube along a body axis: mass, centroid distance along the axis from
+    the axis origin, and moment of inertia about the centroid (in-plane rotation)."""
+
+    mass_kg: float
+    centroid_m: float
+    inertia_kg_m2: float
+
+    @classmethod
+    def tube(cls, length, outer_d, inner_d, density, start=0.0) -> "RigidRod":
+        m = density * tube_area(outer_d, inner_d) * length
+        r2 = (outer_d**2 + inner_d**2) / 4.0
+        return cls(m, start + length / 2, m * (3 * r2 + length**2) / 12.0)
+
+
+@dataclass(frozen=True)
+class ReducedBoom:
+    """The boom's modal model and its time-invariant mass integrals over the mass cloud.
+
+    With Φ_g the (2 × n) mode shapes at the quadrature point g (axial x, transverse y in n¹),
+    q0_g = (s_g, 0):  M = Σ m ΦᵀΦ,  G = Σ m ΦᵀJΦ (J = 90° rotation),  b = Σ m s Φ_y,
+    c = Σ m s Φ_x,  P_x = Σ m Φ_x,  P_y = Σ m Φ_y.
+    """
+
+    fe: BoomFE
+    modes: ModeSet
+    phi_cloud: np.ndarray  # (n_g, 2, n)
+    phi_tip: np.ndarray  # (2, n)
+    phi_nodes_y: np.ndarray  # (n_nodes, n): transverse displacement of each node
+    mass_modal: np.ndarray
+    stiffness_modal: np.ndarray
+    damping_modal: np.ndarray
+    gyro: np.ndarray
+    b: np.ndarray
+    c: np.ndarray
+    p_x: np.ndarray
+    p_y: np.ndarray
+    rayleigh: tuple[float, float]
+
+    @property
+    def n_modes(self) -> int:
+        return self.phi_tip.shape[1]
+
+    @property
+    def mass_kg(self) -> float:
+        return self.fe.total_mass_kg
+
+    @property
+    def first_moment_kg_m(self) -> float:
+        return float((self.fe.cloud_m * self.fe.cloud_s).sum())
+
+    @property
+    def inertia_A0_kg_m2(self) -> float:
+        return float((self.fe.cloud_m * self.fe.cloud_s**2).sum())
+
+
+def reduce_boom(fe: BoomFE, modes: ModeSet, damping_ratio: float) -> ReducedBoom:
+    phi = np.einsum("gcd,dk->gck", fe.cloud_S, modes.shapes)
+    m, s = fe.cloud_m, fe.cloud_s
+    px, py = phi[:, 0, :], phi[:, 1, :]
+    mass_modal = np.einsum("g,gci,gcj->ij", m, phi, phi)
+    stiffness_modal = modes.shapes.T @ fe.stiffness @ modes.shapes
+    alpha, beta = rayleigh_coefficients(modes.omega_rad_s, damping_ratio)
+    gyro = np.einsum("g,gi,gj->ij", m, py, px) - np.einsum("g,gi,gj->ij", m, px, py)
+    n_dof = fe.n_dof
+    return ReducedBoom(
+        fe=fe, modes=modes, phi_cloud=phi,
+        phi_tip=modes.shapes[[n_dof - 3, n_dof - 2], :],
+        phi_nodes_y=modes.shapes[1::3, :],
+        mass_modal=mass_modal, stiffness_modal=stiffness_modal,
+        damping_modal=alpha * mass_modal + beta * stiffness_modal,
+        gyro=gyro, b=(m * s) @ py, c=(m * s) @ px, p_x=m @ px, p_y=m @ py,
+        rayleigh=(alpha, beta))
+
+
+@dataclass(frozen=True)
+class CraneModel:
+    """Everything the solver needs, derived from one validated config."""
+
+    name: str
+    gravity: float
+    geometry: CraneGeometry
+    boom: ReducedBoom
+    bracket: RigidRod  # body 2, along A0→D, turns with the boom
+    bracket_angle_rad: float  # direction of A0→D in n¹
+    piston: RigidRod  # body 3, along the cylinder axis, from the piston head
+    cylinder: RigidRod  # body 4, along the cylinder axis from B0
+    oil_density: float
+    oil_area_m2: float
+    oil_radius_m: float
+    chassis_weight_N: float
+    rope_initial_length_m: float
+    theta_range_rad: tuple[float, float]
+    rigid: bool
+
+    @property
+    def rope_anchor_height_m(self) -> float:
+        """y_L: the load height, fixed as the tip height at the lowest angle minus ℓ0."""
+        g = self.geometry
+        return g.A0[1] + g.tip_station * math.sin(self.theta_range_rad[0]) - self.rope_initial_length_m
+
+    def as_rigid(self) -> "CraneModel":
+        """The same crane with a rigid boom (no modal coordinates)."""
+        return replace(self, boom=_select_modes(self.boom, 0), rigid=True)
+
+
+def _select_modes(boom: ReducedBoom, n: int) -> ReducedBoom:
+    modes = ModeSet(boom.modes.shapes[:, :n], boom.modes.omega_rad_s[:n], boom.modes.family[:n])
+    return reduce_boom(boom.fe, modes, 0.0) if n == 0 else boom
+
+
+def build_model(cfg, rigid: bool | None = None) -> CraneModel:
+    """Crane model from a validated :class:`~flexcrane_cli.config.CraneConfig`."""
+    rigid = cfg.boom.rigid if rigid is None else rigid
+    geom = CraneGeometry.from_config(cfg)
+    fe = assemble(BoomSpec.from_config(cfg))
+    m = cfg.boom.modes
+    counts = {} if rigid else {"axial": m.axial, "bending_foot_span": m.bending_foot_span,
+                               "bending_tip_span": m.bending_tip_span}
+    modes = fixed_interface_modes(fe, counts)
+    boom = reduce_boom(fe, modes, cfg.boom.damping_ratio)
+    dx, dy = geom.eye_local
+    br = cfg.bracket
+    bracket_len = math.hypot(dx, dy)
+    bracket = RigidRod.tube(bracket_len, br.diameter_m, 0.0, br.density_kg_m3)
+    pi = cfg.piston
+    piston = RigidRod.tube(pi.length_m, pi.outer_diameter_m,
+                           pi.outer_diameter_m - 2 * pi.wall_thickness_m, pi.density_kg_m3)
+    cy = cfg.cylinder
+    cylinder = RigidRod.tube(cy.length_m, cy.outer_diameter_m, cy.inner_diameter_m, cy.density_kg_m3)
+    lo, hi = cfg.motion.working_range_deg
+    return CraneModel(
+        name=cfg.name, gravity=cfg.gravity_m_s2, geometry=geom, boom=boom,
+        bracket=bracket, bracket_angle_rad=math.atan2(dy, dx), piston=piston, cylinder=cylinder,
+        oil_density=cy.oil_density_kg_m3, oil_area_m2=math.pi / 4 * cy.inner_diameter_m**2,
+        oil_radius_m=cy.inner_diameter_m / 2, chassis_weight_N=cfg.chassis.weight_N,
+        rope_initial_length_m=cfg.rope.initial_length_m,
+        theta_range_rad=(math.radians(lo), math.radians(hi)), rigid=rigid)

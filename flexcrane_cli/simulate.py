@@ -1,0 +1,240 @@
+"""``simulate()``: one luffing motion of the crane with a hook load -> a time-history result.
+
+The front function of the solver (MODEL.md §4–§6): builds the prescribed drive, starts from
+static equilibrium, integrates the reduced equations (:mod:`dynamics`) with a variable-step
+scipy method, restarting at the profile's breakpoints, and recovers the constraint forces,
+F_A and the energy terms at the output steps (:mod:`forces`).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from .dynamics import Drive, EquationsOfMotion, static_equilibrium
+from .forces import jack_rear_dalembert, jack_rear_eq21, joint_forces, moving_masses
+from .kinematics import rot
+from .model import CraneModel
+from .motion import PistonMotion
+
+KN = 1000.0
+SWING_LIMIT_DEG = 10.0  # validity of the rigid-rope, small-swing model (paper assumption 3)
+TIP_DEFLECTION_LIMIT = 0.02  # fraction of the boom length
+
+
+class SimulationError(RuntimeError):
+    """A numerical failure, with what was being simulated and where it failed."""
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """What to simulate: motion time, hook load, direction and solver settings."""
+
+    motion_time_s: float
+    load_kN: float
+    direction: str = "up"
+    ramp_s: float | None = None  # None: the config's ramp rule
+    profile: str = "cycloidal"
+    rtol: float = 1e-6
+    atol: float = 1e-9
+    output_step_s: float = 0.01
+    method: str = "Radau"
+    max_drift_m: float = 1e-8
+
+    def label(self) -> str:
+        return f"load {self.load_kN:g} kN, T = {self.motion_time_s:g} s, {self.direction}"
+
+
+def settings_from_config(cfg, **overrides) -> RunSettings:
+    """Run settings with the config's defaults (ramp rule, profile, tolerances)."""
+    T = overrides.pop("motion_time_s", cfg.motion.times_s[0])
+    base = dict(motion_time_s=T, load_kN=cfg.motion.hook_load_kN, direction="up",
+                ramp_s=cfg.ramp_s(T), profile=cfg.motion.profile, rtol=cfg.solver.rtol,
+                atol=cfg.solver.atol, output_step_s=cfg.solver.output_step_s,
+                method=cfg.solver.method,
+                max_drift_m=cfg.solver.max_drift_m)
+    if overrides.get("ramp_s") is None:
+        overrides.pop("ramp_s", None)
+    base.update(overrides)
+    return RunSettings(**base)
+
+
+def piston_motion(model: CraneModel, settings: RunSettings) -> tuple[PistonMotion, float, float]:
+    lo, hi = model.theta_range_rad
+    th0, th1 = (lo, hi) if settings.direction == "up" else (hi, lo)
+    ramp = settings.ramp_s if settings.ramp_s is not None else 0.05 * settings.motion_time_s
+    geo = model.geometry
+    mot = PistonMotion(settings.profile, float(geo.stroke_m(th0)), float(geo.stroke_m(th1)),
+                       settings.motion_time_s, ramp, ramp)
+    return mot, th0, th1
+
+
+@dataclass
+class SimulationResult:
+    """Time history of one run; :meth:`to_dataframe` gives the table of ``history.csv``."""
+
+    settings: RunSettings
+    model_name: str
+    rigid: bool
+    t: np.ndarray
+    theta: np.ndarray
+    radius_m: np.ndarray
+    piston_force_N: np.ndarray
+    F_A_N: np.ndarray
+    F_A_dalembert_N: np.ndarray
+    F_A0_N: np.ndarray  # (nt, 2) boom + bracket on the chassis
+    F_B0_N: np.ndarray  # (nt, 2) cylinder on the chassis
+    node_deflection_m: np.ndarray  # (nt, n_nodes) transverse, in n¹
+    swing_rad: np.ndarray
+    rope_tension_N: np.ndarray
+    rope_length_m: np.ndarray
+    eta: np.ndarray
+    energy: dict = field(default_factory=dict)
+    drift_m: float = 0.0
+    n_rhs: int = 0
+    n_steps: int = 0
+    warnings: list = field(default_factory=list)
+
+    @property
+    def theta_deg(self):
+        return np.degrees(self.theta)
+
+    def validity_flags(self, boom_length_m: float) -> dict[str, np.ndarray]:
+        return dict(
+            slack_rope=self.rope_tension_N <= 0.0,
+            large_swing=np.abs(np.degrees(self.swing_rad)) > SWING_LIMIT_DEG,
+            large_deflection=np.abs(self.node_deflection_m[:, -1]) > TIP_DEFLECTION_LIMIT * boom_length_m)
+
+    def to_dataframe(self):
+        import pandas as pd
+
+        cols = {
+            "t_s": self.t, "theta_deg": self.theta_deg, "radius_m": self.radius_m,
+            "piston_force_N": self.piston_force_N, "F_A_N": self.F_A_N,
+            "F_A_dalembert_N": self.F_A_dalembert_N,
+            "F_A0x_N": self.F_A0_N[:, 0], "F_A0y_N": self.F_A0_N[:, 1],
+            "F_B0x_N": self.F_B0_N[:, 0], "F_B0y_N": self.F_B0_N[:, 1],
+        }
+        for j in range(self.node_deflection_m.shape[1]):
+            cols[f"defl_node{j + 1}_m"] = self.node_deflection_m[:, j]
+        cols["swing_deg"] = np.degrees(self.swing_rad)
+        cols["rope_tension_N"] = self.rope_tension_N
+        cols["rope_length_m"] = self.rope_length_m
+        for k in range(self.eta.shape[1]):
+            cols[f"eta{k + 1}"] = self.eta[:, k]
+        for name, flag in self.flags.items():
+            cols[f"flag_{name}"] = flag
+        return pd.DataFrame(cols)
+
+    flags: dict = field(default_factory=dict)
+
+
+def simulate(model: CraneModel, settings: RunSettings) -> SimulationResult:
+    """Simulate one motion (MODEL.md §4, §5) and recover forces and F_A (§6)."""
+    if settings.load_kN <= 0:
+        raise ValueError(f"hook load must be positive, got {settings.load_kN} kN")
+    mot, th0, _ = piston_motion(model, settings)
+    drive = Drive(model, mot, th0)
+    m_load = settings.load_kN * KN / model.gravity
+    eom = EquationsOfMotion(model, drive, m_load)
+    n = model.boom.n_modes
+    x0 = np.zeros(2 * (n + 1))
+    x0[:n] = static_equilibrium(model, th0, m_load)[0]
+    T = settings.motion_time_s
+    nt = int(round(T / settings.output_step_s)) + 1
+    t_out = np.linspace(0.0, T, nt)
+    xs = _integrate(eom, x0, mot.breakpoints(), t_out, settings)
+    return postprocess(model, settings, eom, t_out, xs)
+
+
+def _integrate(eom: EquationsOfMotion, x0, breakpoints, t_out, settings: RunSettings):
+    """Integrate segment by segment between the profile's breakpoints; states at t_out."""
+    xs = np.empty((len(t_out), len(x0)))
+    x = x0
+    n_steps = 0
+    for a, b in zip(breakpoints[:-1], breakpoints[1:]):
+        if b <= a:
+            continue
+        sel = (t_out >= a) & (t_out <= b)
+        sol = solve_ivp(eom.rhs, (a, b), x, method=settings.method, t_eval=t_out[sel],
+                        rtol=settings.rtol, atol=settings.atol)
+        if sol.status != 0 or not np.all(np.isfinite(sol.y)):
+            th = float(eom.drive.boom(np.array(sol.t[-1] if len(sol.t) else a))[0])
+            raise SimulationError(
+                f"integration failed ({settings.label()}) at t = {sol.t[-1] if len(sol.t) else a:.3f} s, "
+                f"theta = {math.degrees(th):.2f} deg: {sol.message}; try a smaller "
+                f"solver.rtol or another method")
+        xs[sel] = sol.y.T
+        x = sol.y[:, -1] if sol.t[-1] == b else solve_ivp(
+            eom.rhs, (sol.t[-1], b), sol.y[:, -1], method=settings.method,
+            rtol=settings.rtol, atol=settings.atol).y[:, -1]
+        n_steps += len(sol.t)
+    eom.n_steps = n_steps
+    return xs
+
+
+def postprocess(model: CraneModel, settings: RunSettings, eom: EquationsOfMotion, t, xs,
+                include_oil: bool = True) -> SimulationResult:
+    """Forces, F_A (eq. 21 and d'Alembert), energies and validity flags at the steps t."""
+    n = model.boom.n_modes
+    m = n + 1
+    q, qd = xs[:, :m], xs[:, m:]
+    qdd, parts = eom.accelerations(t, q, qd)
+    th, thd, thdd = parts["theta"], parts["theta_dot"], parts["theta_ddot"]
+    ell = parts["ell"]
+    geo = model.geometry
+    R = rot(th)
+    A0 = np.asarray(geo.A0)
+    tip_r = A0 + np.einsum("tij,tj->ti", R, parts["tip_n1"])
+    phi, phid = q[:, n], qd[:, n]
+    e = np.stack([np.sin(phi), -np.cos(phi)], -1)
+    et = np.stack([np.cos(phi), np.sin(phi)], -1)
+    load_r = tip_r + ell[:, None] * e
+    b = model.boom
+    tip_v1 = thd[:, None] * np.stack([-parts["tip_n1"][:, 1], parts["tip_n1"][:, 0]], -1) \
+        + qd[:, :n] @ b.phi_tip.T
+    load_v = np.einsum("tij,tj->ti", R, tip_v1) + parts["ell_dot"][:, None] * e \
+        + (ell * phid)[:, None] * et
+    load_a = np.einsum("tij,tj->ti", R, parts["load_acc_n1"])
+    m_load = float(np.atleast_1d(eom.load_mass)[0])
+    upper, cyl, load, lk = moving_masses(model, th, thd, thdd, q[:, :n], qd[:, :n], qdd[:, :n],
+                                         load_r, load_v, load_a, m_load, include_oil)
+    jf = joint_forces(model, upper, cyl, load, lk, th, tip_r)
+    F_A = jack_rear_eq21(model, jf["F_A0"], jf["F_B0"])
+    F_A_dal = jack_rear_dalembert(model, upper, cyl, load)
+    tension = -m_load * ((load_a + np.array([0.0, model.gravity])) * e).sum(-1)
+    # energy terms (the oil column is a variable mass: its energy is not a state function of
+    # the mechanical system; the balance is exact with include_oil=False)
+    g = model.gravity
+    kin = upper.kinetic_energy() + cyl.kinetic_energy() + load.kinetic_energy()
+    pot = upper.potential_energy(g) + cyl.potential_energy(g) + load.potential_energy(g)
+    elastic = 0.5 * np.einsum("ti,ij,tj->t", q[:, :n], b.stiffness_modal, q[:, :n])
+    p_piston = jf["piston_force"] * lk["s_dot"]
+    p_winch = -tension * parts["ell_dot"]
+    p_damp = np.einsum("ti,ij,tj->t", qd[:, :n], b.damping_modal, qd[:, :n])
+    s_pres = eom.drive.motion(t)[0]
+    drift = float(np.max(np.abs(lk["s"] - s_pres)))
+    res = SimulationResult(
+        settings=settings, model_name=model.name, rigid=model.rigid, t=t, theta=th,
+        radius_m=geo.radius_m(th), piston_force_N=jf["piston_force"], F_A_N=F_A,
+        F_A_dalembert_N=F_A_dal, F_A0_N=jf["F_A0"], F_B0_N=jf["F_B0"],
+        node_deflection_m=q[:, :n] @ b.phi_nodes_y.T, swing_rad=phi, rope_tension_N=tension,
+        rope_length_m=ell, eta=q[:, :n],
+        energy=dict(kinetic=kin, potential=pot, elastic=elastic, piston_power=p_piston,
+                    winch_power=p_winch, damping_power=p_damp),
+        drift_m=drift, n_rhs=eom.n_eval, n_steps=getattr(eom, "n_steps", 0))
+    if drift > settings.max_drift_m:
+        raise SimulationError(f"constraint drift {drift:.2e} m above {settings.max_drift_m:g} m "
+                              f"({settings.label()}); try a smaller solver.rtol")
+    res.flags = res.validity_flags(geo.tip_station)
+    for name, text in (("slack_rope", "rope tension <= 0 (slack rope)"),
+                       ("large_swing", f"load swing above {SWING_LIMIT_DEG:g} deg"),
+                       ("large_deflection", f"tip deflection above {TIP_DEFLECTION_LIMIT:.0%} of the boom")):
+        flag = res.flags[name]
+        if flag.any():
+            i = int(np.argmax(flag))
+            res.warnings.append(f"model validity: {text} from t = {t[i]:.2f} s "
+                                f"(theta = {np.degrees(th[i]):.1f} deg), {flag.mean():.0%} of the steps")
+    return res

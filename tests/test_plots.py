@@ -1,0 +1,310 @@
+"""Tests of flexcrane_cli.plots on synthetic histories and charts."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from matplotlib.figure import Figure
+
+from flexcrane_cli import plots
+from flexcrane_cli.output import atomic_save_figure
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+N_STEPS = 500
+DURATION_S = 10.0
+TIP_FREQ_HZ = 2.5
+
+
+def synthetic_history(n: int = N_STEPS, duration_s: float = DURATION_S) -> pd.DataFrame:
+    """Luffing from 0 to 75 deg; node 13 oscillates at 2.5 Hz on top of a trend."""
+    t_s = np.linspace(0.0, duration_s, n)
+    theta_deg = 75.0 * t_s / duration_s
+    trend_m = -0.05 * np.cos(np.radians(theta_deg))
+    columns = {
+        "t_s": t_s,
+        "theta_deg": theta_deg,
+        "radius_m": 20.0 * np.cos(np.radians(theta_deg)),
+        "piston_force_N": 4e5 + 1e5 * np.cos(np.radians(theta_deg)),
+        "F_A_N": 3e4 - 600.0 * theta_deg,  # crosses zero at 50 deg
+        "swing_deg": 0.5 * np.sin(2 * np.pi * 0.3 * t_s),
+        "rope_tension_N": 1e5 + 0.0 * t_s,
+    }
+    for node in range(1, 14):
+        scale = (node / 13.0) ** 2
+        columns[f"defl_node{node}_m"] = scale * (trend_m + 0.004 * np.sin(2 * np.pi * TIP_FREQ_HZ * t_s))
+    columns["defl_node3_m"] = 1e-5 * np.sin(2 * np.pi * TIP_FREQ_HZ * t_s) + 2e-6 * t_s
+    return pd.DataFrame(columns)
+
+
+META = {"load_kN": 100.0, "motion_time_s": 10.0, "direction": "up", "crane_name": "Test crane", "rigid": False}
+
+
+def synthetic_chart(with_manufacturer: bool = True) -> pd.DataFrame:
+    """Tidy chart: static, 2 times x 2 directions dynamic, envelope (+rated), manufacturer."""
+    radius_m = np.linspace(4.0, 20.0, 9)
+    static_kN = 2000.0 / radius_m
+    rows = [pd.DataFrame({"curve": "static", "direction": "", "motion_time_s": np.nan,
+                          "radius_m": radius_m, "tipping_load_kN": static_kN, "rated_load_kN": np.nan})]
+    for time_s in (5.0, 10.0):
+        for direction, factor in (("up", 0.9), ("down", 0.85)):
+            rows.append(pd.DataFrame({"curve": "dynamic", "direction": direction, "motion_time_s": time_s,
+                                      "radius_m": radius_m, "tipping_load_kN": static_kN * factor * (1 + time_s / 100),
+                                      "rated_load_kN": np.nan}))
+    envelope_kN = static_kN * 0.85 * 1.05
+    rows.append(pd.DataFrame({"curve": "envelope", "direction": "", "motion_time_s": np.nan,
+                              "radius_m": radius_m, "tipping_load_kN": envelope_kN, "rated_load_kN": envelope_kN / 1.5}))
+    if with_manufacturer:
+        rows.append(pd.DataFrame({"curve": "manufacturer", "direction": "", "motion_time_s": np.nan,
+                                  "radius_m": radius_m[::2], "tipping_load_kN": static_kN[::2] * 0.6,
+                                  "rated_load_kN": np.nan}))
+    # shuffled on purpose: the figure must sort by radius itself
+    return pd.concat(rows, ignore_index=True).sample(frac=1.0, random_state=1)
+
+
+CHART_META = {"crane_name": "Test crane", "rating_note": "tipping load / 1.5"}
+
+
+@pytest.fixture(scope="module")
+def history() -> pd.DataFrame:
+    return synthetic_history()
+
+
+def labels(ax) -> list[str]:
+    return [line.get_label() for line in ax.lines]
+
+
+def assert_readable(fig: Figure) -> None:
+    """Every figure has a title, units on all axis labels and a grid."""
+    assert isinstance(fig, Figure)
+    assert fig.get_suptitle()
+    for ax in fig.axes:
+        assert "[" in ax.get_xlabel() or ax.get_xlabel() == "", ax.get_xlabel()
+        assert "[" in ax.get_ylabel(), ax.get_ylabel()
+        assert any(line.get_visible() for line in ax.get_xgridlines())
+    assert "[" in fig.axes[-1].get_xlabel()
+
+
+# ---------------------------------------------------------------------------
+# amplitude_spectrum
+# ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("window", ["hann", None])
+def test_amplitude_spectrum_of_known_sinusoid(window):
+    dt_s, n = 0.01, 1000
+    t_s = np.arange(n) * dt_s
+    amplitude_mm = 3.0
+    signal = amplitude_mm * np.sin(2 * np.pi * TIP_FREQ_HZ * t_s) + 7.0 + 0.4 * t_s  # offset + trend
+    freq_Hz, amp = plots.amplitude_spectrum(t_s, signal, window=window)
+    assert freq_Hz[0] == 0.0
+    assert freq_Hz[-1] == pytest.approx(0.5 / dt_s)
+    assert freq_Hz.shape == amp.shape == (n // 2 + 1,)
+    i = int(np.argmax(amp))
+    assert freq_Hz[i] == pytest.approx(TIP_FREQ_HZ, abs=freq_Hz[1])
+    assert amp[i] == pytest.approx(amplitude_mm, rel=0.02)
+
+
+def test_amplitude_spectrum_mean_detrend_removes_offset():
+    t_s = np.linspace(0.0, 1.0, 64, endpoint=False)
+    freq_Hz, amp = plots.amplitude_spectrum(t_s, 5.0 + np.cos(2 * np.pi * 4.0 * t_s), detrend="mean", window=None)
+    assert amp[0] == pytest.approx(0.0, abs=1e-12)
+    assert amp[np.argmax(amp)] == pytest.approx(1.0)
+    assert freq_Hz[np.argmax(amp)] == pytest.approx(4.0)
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    n=st.integers(min_value=64, max_value=2048),
+    bin_fraction=st.floats(min_value=0.05, max_value=0.45),
+    amplitude=st.floats(min_value=1e-6, max_value=1e3),
+    dt_s=st.floats(min_value=1e-3, max_value=0.1),
+)
+def test_amplitude_spectrum_on_bin_property(n, bin_fraction, amplitude, dt_s):
+    k = max(3, int(bin_fraction * n))  # on-bin frequency, away from DC
+    t_s = np.arange(n) * dt_s
+    freq = k / (n * dt_s)
+    freq_Hz, amp = plots.amplitude_spectrum(t_s, amplitude * np.sin(2 * np.pi * freq * t_s + 0.3))
+    i = int(np.argmax(amp))
+    assert abs(i - k) <= 1
+    assert amp[i] == pytest.approx(amplitude, rel=0.02)
+
+
+@pytest.mark.parametrize(
+    "t_s, signal",
+    [
+        ([0.0, 0.1, 0.3, 0.4, 0.5], [0, 1, 0, 1, 0]),  # non-uniform
+        ([0.0, 0.1, 0.2], [0, 1, 0]),  # too short
+        ([0.0, 0.1, 0.2, 0.3], [0, 1, np.nan, 0]),  # NaN
+        ([0.0, 0.1, 0.2, 0.3], [0, 1, 0]),  # length mismatch
+    ],
+)
+def test_amplitude_spectrum_rejects_bad_input(t_s, signal):
+    with pytest.raises(ValueError):
+        plots.amplitude_spectrum(t_s, signal)
+
+
+def test_first_tipping_angle():
+    assert plots.first_tipping_angle_deg([0, 10, 20], [5.0, 1.0, -1.0]) == pytest.approx(15.0)
+    assert plots.first_tipping_angle_deg([0, 10], [1.0, 2.0]) is None
+    assert plots.first_tipping_angle_deg([3, 10], [0.0, 2.0]) == 3.0
+
+
+# ---------------------------------------------------------------------------
+# history figures
+# ---------------------------------------------------------------------------
+
+
+def test_piston_force_figure(history):
+    fig = plots.piston_force_figure(history, META)
+    assert_readable(fig)
+    (ax,) = fig.axes
+    assert len(ax.lines) == 1
+    np.testing.assert_allclose(ax.lines[0].get_ydata(), history["piston_force_N"] / 1e3)
+    assert "kN" in ax.get_ylabel() and "deg" in ax.get_xlabel()
+    assert "100 kN" in fig.get_suptitle() and "flexible" in fig.get_suptitle()
+
+
+def test_deflection_figure_gives_small_node_its_own_axes(history):
+    fig = plots.deflection_figure(history, META)
+    assert_readable(fig)
+    big_ax, small_ax = fig.axes
+    assert labels(big_ax) == ["node 8", "node 13"]
+    assert labels(small_ax) == ["node 3"]
+    assert big_ax.get_legend() is not None
+    # node 3 (~1e-5 m = 0.01 mm) fills its own axes
+    lo, hi = small_ax.get_ylim()
+    assert hi - lo < 0.1
+    np.testing.assert_allclose(small_ax.lines[0].get_ydata(), history["defl_node3_m"] * 1e3)
+
+
+def test_deflection_figure_single_axes_when_comparable(history):
+    fig = plots.deflection_figure(history, META, nodes=(8, 13))
+    assert len(fig.axes) == 1
+    assert labels(fig.axes[0]) == ["node 8", "node 13"]
+
+
+def test_deflection_figure_rigid_zero_deflections(history):
+    rigid = history.assign(**{f"defl_node{n}_m": 0.0 for n in range(1, 14)})
+    fig = plots.deflection_figure(rigid, {**META, "rigid": True})
+    assert len(fig.axes) == 1 and len(fig.axes[0].lines) == 3
+    assert "rigid boom" in fig.get_suptitle()
+
+
+def test_deflection_figure_missing_column(history):
+    with pytest.raises(ValueError, match="defl_node99_m"):
+        plots.deflection_figure(history, META, nodes=(3, 99))
+
+
+def test_tip_response_figure_peak_at_tip_frequency(history):
+    fig = plots.tip_response_figure(history, META)
+    assert_readable(fig)
+    ax_t, ax_f = fig.axes
+    assert len(ax_t.lines) == 1 and len(ax_f.lines) == 1
+    assert "s" in ax_t.get_xlabel() and "Hz" in ax_f.get_xlabel()
+    assert ax_f.get_xlim() == (0.0, 10.0)
+
+    line = ax_f.lines[0]
+    assert line.get_gid() == "spectrum"
+    freq_Hz, amp_mm = np.asarray(line.get_xdata()), np.asarray(line.get_ydata())
+    bin_Hz = freq_Hz[1]
+    peak_Hz = freq_Hz[1:][np.argmax(amp_mm[1:])]
+    assert abs(peak_Hz - TIP_FREQ_HZ) <= bin_Hz
+    # node 13 oscillates with 4 mm (off-bin: allow window scalloping)
+    assert amp_mm.max() == pytest.approx(4.0, rel=0.2)
+
+
+def test_tipping_figure_marks_tipping(history):
+    fig = plots.tipping_figure(history, META)
+    assert_readable(fig)
+    (ax,) = fig.axes
+    # F_A curve, zero line, tipping marker
+    assert len(ax.lines) == 3
+    assert ax.lines[1].get_ydata()[0] == 0.0
+    assert "tips at θ = 50.0°" in labels(ax)
+    assert len(ax.patches) == 1  # shaded region below zero
+    assert ax.get_ylim()[0] < 0.0
+    assert ax.get_legend() is not None
+
+
+def test_tipping_figure_no_tipping(history):
+    stable = history.assign(F_A_N=1e4)
+    (ax,) = plots.tipping_figure(stable, META).axes
+    assert len(ax.lines) == 2
+    assert ax.get_ylim()[0] < 0.0  # tipping region still shown
+
+
+def test_history_figures_and_png(history, tmp_path):
+    figures = plots.history_figures(history, META)
+    assert list(figures) == list(plots.HISTORY_FIGURE_NAMES)
+    assert [len(f.axes) for f in figures.values()] == [1, 2, 2, 1]
+    for name, fig in figures.items():
+        target = tmp_path / name
+        atomic_save_figure(target, fig, dpi=120)
+        data = target.read_bytes()
+        assert data.startswith(PNG_MAGIC) and len(data) > 5000
+    assert not list(tmp_path.glob("*.tmp"))
+
+
+# ---------------------------------------------------------------------------
+# load chart
+# ---------------------------------------------------------------------------
+
+
+def test_load_chart_figure_lines_and_styles():
+    fig = plots.load_chart_figure(synthetic_chart(), CHART_META)
+    assert_readable(fig)
+    (ax,) = fig.axes
+    names = labels(ax)
+    assert names == [
+        "static",
+        "dynamic 5 s down",
+        "dynamic 10 s down",
+        "dynamic 5 s up",
+        "dynamic 10 s up",
+        "envelope",
+        "rated (envelope / factor)",
+        "manufacturer",
+    ]
+    by_label = dict(zip(names, ax.lines))
+    assert by_label["static"].get_color() == "black" and by_label["static"].get_linewidth() >= 2.5
+    assert by_label["envelope"].get_linestyle() == "--"
+    assert by_label["manufacturer"].get_linestyle() == "None" and by_label["manufacturer"].get_marker() == "s"
+    # sorted by radius, rated = envelope / 1.5
+    env_x = np.asarray(by_label["envelope"].get_xdata())
+    assert np.all(np.diff(env_x) > 0)
+    np.testing.assert_allclose(by_label["rated (envelope / factor)"].get_ydata(),
+                               np.asarray(by_label["envelope"].get_ydata()) / 1.5)
+    assert "tipping load / 1.5" in fig.get_suptitle()
+    assert ax.get_legend() is not None
+    assert "kN" in ax.get_ylabel() and "m" in ax.get_xlabel()
+
+
+def test_load_chart_figure_without_manufacturer_or_rated():
+    chart = synthetic_chart(with_manufacturer=False).assign(rated_load_kN=np.nan)
+    (ax,) = plots.load_chart_figure(chart, {"crane_name": "X", "rating_note": ""}).axes
+    assert "manufacturer" not in labels(ax)
+    assert "rated (envelope / factor)" not in labels(ax)
+    assert len(ax.lines) == 6
+
+
+def test_load_chart_figure_rejects_unknown_curve():
+    chart = synthetic_chart().replace({"curve": {"static": "statik"}})
+    with pytest.raises(ValueError, match="statik"):
+        plots.load_chart_figure(chart, CHART_META)
+
+
+def test_load_chart_png(tmp_path):
+    target = tmp_path / "chart.png"
+    atomic_save_figure(target, plots.load_chart_figure(synthetic_chart(), CHART_META))
+    assert target.read_bytes().startswith(PNG_MAGIC)
+
+
+def test_no_pyplot_state():
+    import sys
+
+    plots.piston_force_figure(synthetic_history(50), META)
+    pyplot = sys.modules.get("matplotlib.pyplot")
+    assert pyplot is None or pyplot.get_fignums() == []
