@@ -179,13 +179,52 @@ class EquationsOfMotion:
         return out
 
     def rhs_batch(self, t, x):
-        """First-order form for a batch of hook loads: x = (q, q̇) per load, flattened."""
+        """First-order form for a batch of hook loads: x = (q, q̇) per load, flattened.
+
+        The drive is shared; the loads differ in m_L only. Same block elimination as :meth:`rhs`.
+        """
         self.n_eval += 1
-        m = self.n + 1
-        X = x.reshape(len(self.load_mass), 2 * m)
-        q, qd = X[..., :m], X[..., m:]
-        qdd, _ = self.accelerations(t, q, qd)
-        return np.concatenate([qd, qdd], -1).reshape(x.shape)
+        n = self.n
+        m = n + 1
+        b = self.model.boom
+        g = self.model.gravity
+        mL = self.load_mass
+        X = x.reshape(len(mL), 2 * m)
+        th, thd, thdd, ell, elld, elldd = self.drive.at(t)
+        eta, phi, etad, phid = X[:, :n], X[:, n], X[:, m:m + n], X[:, m + n]
+        rel = phi - th
+        sr, cr = np.sin(rel), np.cos(rel)
+        sth, cth = math.sin(th), math.cos(th)
+        pc = b.phi_tip
+        qC = eta @ pc.T
+        qCx, qCy = qC[:, 0] + self.tip0[0], qC[:, 1]
+        vC = etad @ pc.T
+        ph2 = ell * phid * phid
+        wx = (-2 * thd * vC[:, 1] - thdd * qCy - thd * thd * qCx + elldd * sr
+              + 2 * elld * phid * cr - ph2 * sr + g * sth)
+        wy = (2 * thd * vC[:, 0] + thdd * qCx - thd * thd * qCy - elldd * cr
+              + 2 * elld * phid * sr + ph2 * cr + g * cth)
+        G, M, K, D = self._ops
+        f_eta = (eta @ (thd * thd * M - K - thdd * G).T - etad @ (2 * thd * G + D).T
+                 + (thd * thd * b.c - thdd * b.b - g * (sth * b.p_x + cth * b.p_y))
+                 - mL[:, None] * (wx[:, None] * pc[0] + wy[:, None] * pc[1]))
+        coup = (mL * ell)[:, None] * (cr[:, None] * pc[0] + sr[:, None] * pc[1])
+        f_phi = -mL * ell * (cr * wx + sr * wy)
+        y1 = np.einsum("lij,lj->li", self._A11_inv, f_eta)
+        u = np.einsum("lij,lj->li", self._A11_inv, coup)
+        phidd = (f_phi - (coup * y1).sum(1)) / (mL * ell * ell - (coup * u).sum(1))
+        out = np.empty_like(X)
+        out[:, :m] = X[:, m:]
+        out[:, m:m + n] = y1 - u * phidd[:, None]
+        out[:, m + n] = phidd
+        return out.ravel()
+
+    def jac_sparsity(self):
+        """Block-diagonal sparsity of the batched Jacobian (loads are independent)."""
+        from scipy.sparse import block_diag
+
+        k = 2 * (self.n + 1)
+        return block_diag([np.ones((k, k))] * len(self.load_mass), format="csr")
 
 
 def static_equilibrium(model: CraneModel, theta: float, load_mass) -> np.ndarray:

@@ -133,20 +133,41 @@ class SimulationResult:
 
 def simulate(model: CraneModel, settings: RunSettings) -> SimulationResult:
     """Simulate one motion (MODEL.md §4, §5) and recover forces and F_A (§6)."""
-    if settings.load_kN <= 0:
-        raise ValueError(f"hook load must be positive, got {settings.load_kN} kN")
+    return simulate_batch(model, settings, [settings.load_kN])[0]
+
+
+def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN) -> list[SimulationResult]:
+    """The same motion for several hook loads, integrated together as one system.
+
+    The loads share the prescribed drive; their equations are independent, so the batched
+    Jacobian is block diagonal. One result per load (``settings.load_kN`` is replaced).
+    """
+    from dataclasses import replace
+
+    loads_kN = [float(w) for w in loads_kN]
+    for w in loads_kN:
+        if not (w > 0 and math.isfinite(w)):
+            raise SimulationError(f"hook load must be a positive number of kN, got {w}")
     mot, th0, _ = piston_motion(model, settings)
     drive = Drive(model, mot, th0)
-    m_load = settings.load_kN * KN / model.gravity
-    eom = EquationsOfMotion(model, drive, m_load)
+    m_load = np.array(loads_kN) * KN / model.gravity
+    eom = EquationsOfMotion(model, drive, m_load if len(m_load) > 1 else m_load[0])
     n = model.boom.n_modes
-    x0 = np.zeros(2 * (n + 1))
-    x0[:n] = static_equilibrium(model, th0, m_load)[0]
+    k = 2 * (n + 1)
+    x0 = np.zeros((len(m_load), k))
+    x0[:, :n] = static_equilibrium(model, th0, m_load)
     T = settings.motion_time_s
     nt = int(round(T / settings.output_step_s)) + 1
     t_out = np.linspace(0.0, T, nt)
-    xs = _integrate(eom, x0, mot.breakpoints(), t_out, settings)
-    return postprocess(model, settings, eom, t_out, xs)
+    label = replace(settings, load_kN=loads_kN[0]) if len(loads_kN) == 1 else settings
+    xs = _integrate(eom, x0.ravel(), mot.breakpoints(), t_out, label)
+    xs = xs.reshape(nt, len(m_load), k)
+    out = []
+    for j, w in enumerate(loads_kN):
+        single = EquationsOfMotion(model, drive, m_load[j])
+        single.n_eval, single.n_steps = eom.n_eval, eom.n_steps
+        out.append(postprocess(model, replace(settings, load_kN=w), single, t_out, xs[:, j]))
+    return out
 
 
 def _integrate(eom: EquationsOfMotion, x0, breakpoints, t_out, settings: RunSettings):
@@ -154,23 +175,33 @@ def _integrate(eom: EquationsOfMotion, x0, breakpoints, t_out, settings: RunSett
     xs = np.empty((len(t_out), len(x0)))
     x = x0
     n_steps = 0
+    opts = dict(method=settings.method, rtol=settings.rtol, atol=settings.atol)
+    if len(eom.load_mass) > 1 and settings.method in ("Radau", "BDF", "LSODA"):
+        opts["jac_sparsity"] = eom.jac_sparsity()
     for a, b in zip(breakpoints[:-1], breakpoints[1:]):
         if b <= a:
             continue
         sel = (t_out >= a) & (t_out <= b)
-        sol = solve_ivp(eom.rhs, (a, b), x, method=settings.method, t_eval=t_out[sel],
-                        rtol=settings.rtol, atol=settings.atol)
-        if sol.status != 0 or not np.all(np.isfinite(sol.y)):
-            th = float(eom.drive.boom(np.array(sol.t[-1] if len(sol.t) else a))[0])
+        t_seg = np.union1d(t_out[sel], [b])
+        try:
+            with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+                sol = solve_ivp(eom.rhs, (a, b), x, t_eval=t_seg, **opts)
+        except (np.linalg.LinAlgError, ValueError, ZeroDivisionError) as exc:
+            sol = None
+            reason = f"{type(exc).__name__}: {exc}"
+        else:
+            reason = sol.message
+        if sol is None or sol.status != 0 or not np.all(np.isfinite(sol.y)):
+            t_fail = sol.t[-1] if sol is not None and len(sol.t) else a
+            th = float(eom.drive.boom(np.array(t_fail))[0])
             raise SimulationError(
-                f"integration failed ({settings.label()}) at t = {sol.t[-1] if len(sol.t) else a:.3f} s, "
-                f"theta = {math.degrees(th):.2f} deg: {sol.message}; try a smaller "
-                f"solver.rtol or another method")
-        xs[sel] = sol.y.T
-        x = sol.y[:, -1] if sol.t[-1] == b else solve_ivp(
-            eom.rhs, (sol.t[-1], b), sol.y[:, -1], method=settings.method,
-            rtol=settings.rtol, atol=settings.atol).y[:, -1]
-        n_steps += len(sol.t)
+                f"integration failed ({settings.label()}) at t = {t_fail:.3f} s, theta = "
+                f"{math.degrees(th):.2f} deg: {reason}; try a smaller solver.rtol, another "
+                f"solver.method, or a longer motion time")
+        keep = np.isin(t_seg, t_out[sel])
+        xs[sel] = sol.y.T[keep]
+        x = sol.y[:, -1]
+        n_steps += sol.nfev
     eom.n_steps = n_steps
     return xs
 
