@@ -187,6 +187,51 @@ def modes(
     typer.echo(f"\nwrote {out}/boom_modes.csv and {out}/loaded_modes.csv")
 
 
+def _csv_floats(text: Optional[str], key: str) -> Optional[list[float]]:
+    if text is None:
+        return None
+    try:
+        vals = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        _bad(key, text, "expected comma-separated numbers, e.g. 30,10")
+    if not vals or not all(math.isfinite(v) and v > 0 for v in vals):
+        _bad(key, text, "expected positive numbers")
+    return vals
+
+
+@app.command()
+@guarded
+def sweep(
+    configs: Optional[List[Path]] = typer.Argument(None, help="Crane YAML files (default: built-in COLES 930)."),
+    times: Optional[str] = typer.Option(None, "--times", help="Motion times in s, e.g. 30,10 (default: config)."),
+    directions: Optional[str] = typer.Option(None, "--directions", help="up,down (default: config)."),
+    radii: Optional[str] = typer.Option(None, "--radii", help="Chart radii in m, e.g. 4,6,8 (default: config)."),
+    tolerance_kN: Optional[float] = typer.Option(None, "--tolerance-kN", help="Bisection tolerance (default: config)."),
+    jobs: Optional[int] = typer.Option(None, "--jobs", help="Worker processes (default: all cores)."),
+    rigid: bool = typer.Option(False, "--rigid", help="Rigid boom."),
+    out: Path = typer.Option(Path("charts"), "--out", help="Output directory; one folder per config."),
+    check: Optional[Path] = typer.Option(None, "--check", help="Compare with stored artifacts in DIR; exit 1 beyond tolerance."),
+    quiet: bool = typer.Option(False, "--quiet", help="No progress output."),
+):
+    """Tipping-load charts (static, dynamic per motion time and direction, envelope, rated)."""
+    from .sweep import run_sweep
+
+    code = run_sweep(configs or [None], times=_csv_floats(times, "--times"),
+                     directions=_directions(directions), radii=_csv_floats(radii, "--radii"),
+                     tolerance_kN=tolerance_kN, jobs=jobs, rigid=rigid, out=out, check=check,
+                     quiet=quiet, echo=typer.echo, err=_err)
+    raise typer.Exit(code)
+
+
+def _directions(text: Optional[str]) -> Optional[list[str]]:
+    if text is None:
+        return None
+    vals = [v.strip() for v in text.split(",") if v.strip()]
+    if not vals or any(v not in ("up", "down") for v in vals):
+        _bad("--directions", text, "allowed: up, down (comma-separated)")
+    return vals
+
+
 @app.command()
 @guarded
 def validate(configs: List[Path] = typer.Argument(..., help="Crane YAML files to check.")):

@@ -1,0 +1,184 @@
+"""Load charts: static, dynamic and envelope curves for one crane (MODEL.md §6, issue 4).
+
+``chart_tasks`` lists the independent pieces (one per motion time and direction), ``run_task``
+computes one (pure: config in, rows out — safe to run in worker processes), ``assemble_chart``
+adds the static curve, the envelope and the rated loads into one tidy table.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from .model import build_model
+from .simulate import settings_from_config, simulate_batch
+from .tipping import (SearchLog, dynamic_tipping_loads, rated_load_kN, rigid_tipping_loads_kN,
+                      static_tipping_load_N)
+
+COLUMNS = ["curve", "direction", "motion_time_s", "radius_m", "theta_deg", "tipping_load_kN",
+           "rated_load_kN", "governing_curve", "bracket_kN", "fragile_plus2kN_kN",
+           "fragile_minus2kN_kN", "validity", "manufacturer_kN", "ratio_to_manufacturer"]
+
+
+@dataclass(frozen=True)
+class ChartTask:
+    """One dynamic curve: a config (as a plain mapping), motion time and direction."""
+
+    config_data: dict
+    motion_time_s: float
+    direction: str
+    radii_m: tuple
+    tolerance_kN: float
+    rigid: bool
+    ramp_s: float | None = None
+
+    @property
+    def label(self) -> str:
+        return f"{self.motion_time_s:g} s {self.direction}"
+
+
+def chart_tasks(cfg, times_s=None, directions=None, radii_m=None, tolerance_kN=None,
+                rigid=False) -> list[ChartTask]:
+    data = cfg.model_dump(mode="json")
+    times_s = list(times_s or cfg.motion.times_s)
+    directions = list(directions or cfg.motion.directions)
+    radii = tuple(float(r) for r in (radii_m or cfg.chart.radii_m))
+    tol = float(tolerance_kN or cfg.chart.tolerance_kN)
+    return [ChartTask(data, float(T), d, radii, tol, rigid) for T in times_s for d in directions]
+
+
+def run_task(task: ChartTask) -> dict:
+    """Dynamic tipping loads of one motion: rows plus search statistics."""
+    from .config import parse_config
+
+    t0 = time.perf_counter()
+    cfg = parse_config(task.config_data)
+    model = build_model(cfg, rigid=True if task.rigid else None)
+    st = settings_from_config(cfg, motion_time_s=task.motion_time_s, direction=task.direction,
+                              ramp_s=task.ramp_s)
+    log = SearchLog()
+    radii = np.array(task.radii_m)
+    guess = rigid_tipping_loads_kN(model, st, radii, log)
+    if model.rigid:
+        points = None
+        loads, brackets = guess, np.zeros_like(guess)
+        fr_p = fr_m = np.full_like(guess, np.nan)
+    else:
+        points = dynamic_tipping_loads(model, st, radii, task.tolerance_kN, guess, log=log)
+        loads = np.array([p.tipping_load_kN for p in points])
+        brackets = np.array([p.bracket_kN for p in points])
+        fr_p = np.array([p.fragile_plus_kN for p in points])
+        fr_m = np.array([p.fragile_minus_kN for p in points])
+    validity = _validity_at(model, st, loads)
+    log.n_simulations += int(np.isfinite(loads).sum())
+    rows = []
+    for i, r in enumerate(radii):
+        rows.append(dict(curve="dynamic", direction=task.direction, motion_time_s=task.motion_time_s,
+                         radius_m=r, theta_deg=math.degrees(model.geometry.theta_at_radius(r)),
+                         tipping_load_kN=loads[i], bracket_kN=brackets[i],
+                         fragile_plus2kN_kN=fr_p[i], fragile_minus2kN_kN=fr_m[i],
+                         validity=validity[i]))
+    return dict(rows=rows, n_simulations=log.n_simulations, n_batches=log.n_batches,
+                wall_s=time.perf_counter() - t0, label=task.label)
+
+
+def _validity_at(model, settings, loads_kN) -> list[str]:
+    """Model-validity flags of the run at each chart load ('ok' or the flags that fired)."""
+    finite = [w for w in loads_kN if np.isfinite(w) and w > 0]
+    if not finite:
+        return ["no tipping found"] * len(loads_kN)
+    res = {r.settings.load_kN: r for r in simulate_batch(model, settings, sorted(set(finite)))}
+    out = []
+    for w in loads_kN:
+        if not (np.isfinite(w) and w > 0):
+            out.append("no tipping found")
+            continue
+        flags = [k for k, v in res[float(w)].flags.items() if v.any()]
+        out.append("ok" if not flags else "+".join(flags))
+    return out
+
+
+def assemble_chart(cfg, dynamic_rows: list[dict]) -> pd.DataFrame:
+    """Static curve (closed form), the dynamic curves, the envelope, rated loads and the
+    manufacturer's chart side by side; one row per curve and radius."""
+    model = build_model(cfg)
+    ch = cfg.chart
+    radii = sorted({r["radius_m"] for r in dynamic_rows} or set(ch.radii_m))
+    radii = np.array(radii, float)
+    theta = model.geometry.theta_at_radius(radii)
+    static = static_tipping_load_N(model, theta) / 1000.0
+    rows = [dict(curve="static", direction="", motion_time_s=np.nan, radius_m=r,
+                 theta_deg=math.degrees(t), tipping_load_kN=w, validity="ok")
+            for r, t, w in zip(radii, theta, static)]
+    rows += dynamic_rows
+    df = pd.DataFrame(rows)
+    env = []
+    for r, t in zip(radii, theta):
+        at = df[np.isclose(df.radius_m, r)]
+        k = at.tipping_load_kN.astype(float).idxmin()
+        g = at.loc[k]
+        gov = "static" if g.curve == "static" else f"dynamic {g.motion_time_s:g} s {g.direction}"
+        env.append(dict(curve="envelope", direction="", motion_time_s=np.nan, radius_m=r,
+                        theta_deg=math.degrees(t), tipping_load_kN=g.tipping_load_kN,
+                        governing_curve=gov, validity=g.validity))
+    df = pd.concat([df, pd.DataFrame(env)], ignore_index=True)
+    df["rated_load_kN"] = rated_load_kN(df.tipping_load_kN, ch.safety_factor, ch.stability_percent,
+                                        ch.structural_limit_kN)
+    if ch.manufacturer_kN:
+        man_r = np.array(sorted(ch.manufacturer_kN), float)
+        man_w = np.array([ch.manufacturer_kN[k] for k in sorted(ch.manufacturer_kN)], float)
+        df["manufacturer_kN"] = np.where((df.radius_m >= man_r[0]) & (df.radius_m <= man_r[-1]),
+                                         np.interp(df.radius_m, man_r, man_w), np.nan)
+        df["ratio_to_manufacturer"] = df.tipping_load_kN / df.manufacturer_kN
+        man = pd.DataFrame(dict(curve="manufacturer", direction="", motion_time_s=np.nan,
+                                radius_m=man_r, theta_deg=np.degrees(model.geometry.theta_at_radius(man_r)),
+                                tipping_load_kN=np.nan, rated_load_kN=man_w, manufacturer_kN=man_w))
+        df = pd.concat([df, man], ignore_index=True)
+    for c in COLUMNS:
+        if c not in df:
+            df[c] = np.nan if c not in ("governing_curve", "validity") else ""
+    order = {"static": 0, "dynamic": 1, "envelope": 2, "manufacturer": 3}
+    df["_o"] = df.curve.map(order)
+    df = df.sort_values(["_o", "motion_time_s", "direction", "radius_m"],
+                        ascending=[True, False, False, True], na_position="first")
+    return df[COLUMNS].reset_index(drop=True)
+
+
+def run_task_safely(task: ChartTask) -> dict:
+    """:func:`run_task`, with a numerical failure returned as ``{'error': message}``."""
+    from .simulate import SimulationError
+
+    try:
+        return run_task(task)
+    except SimulationError as exc:
+        return dict(error=str(exc), label=task.label)
+
+
+def compare_charts(fresh: pd.DataFrame, stored: pd.DataFrame, tolerance_kN: float,
+                   rel_tol: float = 0.005) -> list[str]:
+    """Differences beyond max(tolerance, rel_tol · load) between two load charts."""
+    key = ["curve", "direction", "motion_time_s", "radius_m"]
+
+    def keyed(df):
+        d = df.copy()
+        d["direction"] = d["direction"].fillna("").astype(str)
+        d["motion_time_s"] = d["motion_time_s"].fillna(-1.0).round(6)
+        d["radius_m"] = d["radius_m"].round(6)
+        return d.set_index(key)
+
+    a, b = keyed(fresh), keyed(stored)
+    problems = []
+    missing = a.index.symmetric_difference(b.index)
+    for k in missing:
+        problems.append(f"chart point {k} is in only one of the two charts")
+    for k in a.index.intersection(b.index):
+        for col in ("tipping_load_kN", "rated_load_kN"):
+            x, y = float(a.loc[k, col]), float(b.loc[k, col])
+            if np.isnan(x) and np.isnan(y):
+                continue
+            if not (np.isfinite(x) and np.isfinite(y)) or abs(x - y) > max(tolerance_kN, rel_tol * abs(y)):
+                problems.append(f"{col} at {k}: {x:.3f} now, {y:.3f} stored")
+    return problems
