@@ -34,7 +34,9 @@ def _j(v):
 
 
 def _apply(R, v):
-    return np.einsum("...ij,...j->...i", R, v)
+    """R v for stacks of rotation matrices and vectors (explicit: faster than einsum)."""
+    return np.stack([R[..., 0, 0] * v[..., 0] + R[..., 0, 1] * v[..., 1],
+                     R[..., 1, 0] * v[..., 0] + R[..., 1, 1] * v[..., 1]], -1)
 
 
 @dataclass
@@ -71,17 +73,11 @@ def _stack(*parts: MassPoints) -> MassPoints:
                         for f in ("r", "v", "a", "m", "J", "omega", "alpha")))
 
 
-def moving_masses(model: CraneModel, th, thd, thdd, eta, etad, etadd, load_r, load_v, load_a,
-                  load_mass, include_oil=True):
-    """Mass points of every moving body at each time step: (upper, cylinder, load)."""
+def boom_points(model: CraneModel, R, th, thd, thdd, eta, etad, etadd) -> MassPoints:
+    """Body 1: the boom's mass cloud, q_g = q0_g + Φ_g η in n¹."""
     b = model.boom
-    geo = model.geometry
     nt = len(th)
-    R = rot(th)
-    A0 = np.asarray(geo.A0)
-    B0 = np.asarray(geo.B0)
-    zeros = np.zeros((nt, 1))
-    # body 1: the mass cloud of the boom, q_g = q0_g + Φ_g η
+    A0 = np.asarray(model.geometry.A0)
     q = np.stack([b.fe.cloud_s, np.zeros_like(b.fe.cloud_s)], -1) + np.einsum("gck,tk->tgc", b.phi_cloud, eta)
     qd = np.einsum("gck,tk->tgc", b.phi_cloud, etad)
     qdd = np.einsum("gck,tk->tgc", b.phi_cloud, etadd)
@@ -89,22 +85,30 @@ def moving_masses(model: CraneModel, th, thd, thdd, eta, etad, etadd, load_r, lo
     v1 = w * _j(q) + qd
     a1 = qdd + 2 * w * _j(qd) + wd * _j(q) - w**2 * q
     ng = len(b.fe.cloud_m)
-    boom = MassPoints(A0 + _apply(R[:, None], q), _apply(R[:, None], v1), _apply(R[:, None], a1),
-                      np.tile(b.fe.cloud_m, (nt, 1)), np.zeros((nt, ng)),
-                      np.zeros((nt, ng)), np.zeros((nt, ng)))
-    # body 2: rigid with n¹, centroid along A0→D
+    z = np.zeros((nt, ng))
+    return MassPoints(A0 + _apply(R[:, None], q), _apply(R[:, None], v1), _apply(R[:, None], a1),
+                      np.tile(b.fe.cloud_m, (nt, 1)), z, z, z)
+
+
+def bracket_points(model: CraneModel, R, thd, thdd) -> MassPoints:
+    """Body 2: rigid with n¹, centroid along A0→D."""
+    nt = len(thd)
+    A0 = np.asarray(model.geometry.A0)
     ang = model.bracket_angle_rad
-    rb = model.bracket.centroid_m * np.array([np.cos(ang), np.sin(ang)])
-    rb_t = np.broadcast_to(rb, (nt, 2))
-    bracket = MassPoints((A0 + _apply(R, rb_t))[:, None],
-                         _apply(R, thd[:, None] * _j(rb_t))[:, None],
-                         _apply(R, thdd[:, None] * _j(rb_t) - thd[:, None] ** 2 * rb_t)[:, None],
-                         np.full((nt, 1), model.bracket.mass_kg), np.full((nt, 1), model.bracket.inertia_kg_m2),
-                         thd[:, None], thdd[:, None])
-    # bodies 3, 4 and the oil on the cylinder line B0–D
-    lk = geo.linkage_rates(th, thd, thdd)
+    rb = np.broadcast_to(model.bracket.centroid_m * np.array([np.cos(ang), np.sin(ang)]), (nt, 2))
+    return MassPoints((A0 + _apply(R, rb))[:, None], _apply(R, thd[:, None] * _j(rb))[:, None],
+                      _apply(R, thdd[:, None] * _j(rb) - thd[:, None] ** 2 * rb)[:, None],
+                      np.full((nt, 1), model.bracket.mass_kg),
+                      np.full((nt, 1), model.bracket.inertia_kg_m2), thd[:, None], thdd[:, None])
+
+
+def cylinder_points(model: CraneModel, lk, include_oil=True) -> MassPoints:
+    """Bodies 3, 4 and the oil column on the cylinder line B0–D (the oil turns with the tube)."""
+    geo = model.geometry
+    B0 = np.asarray(geo.B0)
     s, sd, sdd = lk["s"], lk["s_dot"], lk["s_ddot"]
     bd, bdd, e, n = lk["beta_dot"], lk["beta_ddot"], lk["e"], lk["n"]
+    nt = len(s)
 
     def on_axis(x, xd, xdd):
         r = B0 + x[:, None] * e
@@ -114,23 +118,34 @@ def moving_masses(model: CraneModel, th, thd, thdd, eta, etad, etadd, load_r, lo
 
     x3 = s - geo.piston_length + model.piston.centroid_m
     r3, v3, a3 = on_axis(x3, sd, sdd)
-    x4 = np.full(nt, model.cylinder.centroid_m)
-    r4, v4, a4 = on_axis(x4, np.zeros(nt), np.zeros(nt))
+    r4, v4, a4 = on_axis(np.full(nt, model.cylinder.centroid_m), np.zeros(nt), np.zeros(nt))
     s_head = s - geo.piston_length
     m_oil = (model.oil_density * model.oil_area_m2 * s_head) if include_oil else np.zeros(nt)
     J_oil = m_oil * (3 * model.oil_radius_m**2 + s_head**2) / 12.0
-    ro, vo, ao = on_axis(s_head / 2, np.zeros(nt), np.zeros(nt))  # oil turns with the tube
-    cyl = MassPoints(np.stack([r3, r4, ro], 1), np.stack([v3, v4, vo], 1), np.stack([a3, a4, ao], 1),
-                     np.stack([np.full(nt, model.piston.mass_kg), np.full(nt, model.cylinder.mass_kg),
-                               m_oil], 1),
-                     np.stack([np.full(nt, model.piston.inertia_kg_m2),
-                               np.full(nt, model.cylinder.inertia_kg_m2), J_oil], 1),
-                     np.stack([bd] * 3, 1), np.stack([bdd] * 3, 1))
-    load = MassPoints(load_r[:, None], load_v[:, None], load_a[:, None],
-                      np.broadcast_to(np.asarray(load_mass, float), (nt,))[:, None],
-                      zeros, zeros, zeros)
-    upper = _stack(boom, bracket)
-    return upper, cyl, load, lk
+    ro, vo, ao = on_axis(s_head / 2, np.zeros(nt), np.zeros(nt))
+    return MassPoints(np.stack([r3, r4, ro], 1), np.stack([v3, v4, vo], 1), np.stack([a3, a4, ao], 1),
+                      np.stack([np.full(nt, model.piston.mass_kg), np.full(nt, model.cylinder.mass_kg),
+                                m_oil], 1),
+                      np.stack([np.full(nt, model.piston.inertia_kg_m2),
+                                np.full(nt, model.cylinder.inertia_kg_m2), J_oil], 1),
+                      np.stack([bd] * 3, 1), np.stack([bdd] * 3, 1))
+
+
+def load_points(load_r, load_v, load_a, load_mass) -> MassPoints:
+    nt = len(load_r)
+    z = np.zeros((nt, 1))
+    return MassPoints(load_r[:, None], load_v[:, None], load_a[:, None],
+                      np.broadcast_to(np.asarray(load_mass, float), (nt,))[:, None].copy(), z, z, z)
+
+
+def moving_masses(model: CraneModel, th, thd, thdd, eta, etad, etadd, load_r, load_v, load_a,
+                  load_mass, include_oil=True):
+    """Mass points of every moving body at each time step: (upper, cylinder, load, linkage)."""
+    R = rot(th)
+    lk = model.geometry.linkage_rates(th, thd, thdd)
+    upper = _stack(boom_points(model, R, th, thd, thdd, eta, etad, etadd),
+                   bracket_points(model, R, thd, thdd))
+    return upper, cylinder_points(model, lk, include_oil), load_points(load_r, load_v, load_a, load_mass), lk
 
 
 def joint_forces(model: CraneModel, upper: MassPoints, cyl: MassPoints, load: MassPoints, lk,
@@ -167,3 +182,44 @@ def jack_rear_dalembert(model: CraneModel, *bodies: MassPoints):
     g = model.geometry
     H = sum(b.inertia_weight_moment(g.jack_front, model.gravity) for b in bodies)
     return (model.chassis_weight_N * g.arm_chassis_m - H) / g.arm_jacks_m
+
+
+def jack_rear_from_invariants(model: CraneModel, th, thd, thdd, eta, etad, etadd, load_r, load_a,
+                              load_mass):
+    """F_A by d'Alembert with the boom's time-invariant mass integrals instead of its mass cloud.
+
+    The boom's inertia-plus-weight moment about the tipping edge B splits into
+    (A0 − B) × Σ m (a + g ŷ)  and  Σ (r − A0) × m (a + g ŷ); in n¹ with q = q0 + Φη:
+      Σ m a¹ = P η̈ + 2θ̇ J P η̇ + (θ̈ J − θ̇²)(S + P η),
+      Σ m q × a¹ = bᵀη̈ − ηᵀGη̈ + 2θ̇ (c + Mη)·η̇ + θ̈ (I₀ + 2 c·η + ηᵀMη),
+    (P = Σ m Φ, S = (Σ m s, 0), I₀ = Σ m s²). Much cheaper than the cloud (used by sweeps);
+    the tests check it against :func:`jack_rear_dalembert`.
+    """
+    b = model.boom
+    geo = model.geometry
+    g = model.gravity
+    nt = len(th)
+    P = np.stack([b.p_x, b.p_y])  # (2, n)
+    S = np.array([b.first_moment_kg_m, 0.0])
+    Pe, Ped, Pedd = eta @ P.T, etad @ P.T, etadd @ P.T
+    w, wd = thd[:, None], thdd[:, None]
+    lin1 = Pedd + 2 * w * _j(Ped) + wd * _j(S + Pe) - w**2 * (S + Pe)  # Σ m a¹
+    c, s = np.cos(th), np.sin(th)
+    lin = np.stack([c * lin1[:, 0] - s * lin1[:, 1], s * lin1[:, 0] + c * lin1[:, 1]], -1)
+    force = lin + np.array([0.0, g]) * b.mass_kg  # Σ m (a + g ŷ), world
+    Me = eta @ b.mass_modal.T
+    ang = (etadd @ b.b - np.einsum("ti,ij,tj->t", eta, b.gyro, etadd)
+           + 2 * thd * ((b.c + Me) * etad).sum(-1)
+           + thdd * (b.inertia_A0_kg_m2 + 2 * eta @ b.c + (eta * Me).sum(-1)))
+    qx = b.first_moment_kg_m + Pe[:, 0]  # Σ m q (n¹)
+    qy = Pe[:, 1]
+    ang = ang + g * (c * qx - s * qy)  # weight moment about A0
+    A0 = np.asarray(geo.A0)
+    B = np.asarray(geo.jack_front)
+    H = cross2(np.broadcast_to(A0 - B, (nt, 2)), force) + ang
+    # the rigid bodies and the load, as mass points (cheap)
+    lk = geo.linkage_rates(th, thd, thdd)
+    for pts in (bracket_points(model, rot(th), thd, thdd), cylinder_points(model, lk),
+                load_points(load_r, np.zeros((nt, 2)), load_a, load_mass)):
+        H = H + pts.inertia_weight_moment(B, g)
+    return (model.chassis_weight_N * geo.arm_chassis_m - H) / geo.arm_jacks_m

@@ -14,7 +14,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from .dynamics import Drive, EquationsOfMotion, static_equilibrium
-from .forces import jack_rear_dalembert, jack_rear_eq21, joint_forces, moving_masses
+from .forces import (jack_rear_dalembert, jack_rear_eq21, jack_rear_from_invariants,
+                     joint_forces, moving_masses)
 from .kinematics import rot
 from .model import CraneModel
 from .motion import PistonMotion
@@ -136,11 +137,12 @@ def simulate(model: CraneModel, settings: RunSettings) -> SimulationResult:
     return simulate_batch(model, settings, [settings.load_kN])[0]
 
 
-def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN) -> list[SimulationResult]:
+def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only: bool = False):
     """The same motion for several hook loads, integrated together as one system.
 
     The loads share the prescribed drive; their equations are independent, so the batched
-    Jacobian is block diagonal. One result per load (``settings.load_kN`` is replaced).
+    Jacobian is block diagonal. One result per load (``settings.load_kN`` is replaced); with
+    ``jack_only`` just (t, θ(t), F_A (n_loads, nt)) from the invariant mass integrals.
     """
     from dataclasses import replace
 
@@ -162,6 +164,11 @@ def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN) -> list[S
     label = replace(settings, load_kN=loads_kN[0]) if len(loads_kN) == 1 else settings
     xs = _integrate(eom, x0.ravel(), mot.breakpoints(), t_out, label)
     xs = xs.reshape(nt, len(m_load), k)
+    if jack_only:
+        th = drive.boom(t_out)[0]
+        FA = np.array([jack_reaction_history(model, EquationsOfMotion(model, drive, m_load[j]),
+                                             t_out, xs[:, j]) for j in range(len(m_load))])
+        return t_out, th, FA
     out = []
     for j, w in enumerate(loads_kN):
         single = EquationsOfMotion(model, drive, m_load[j])
@@ -206,29 +213,48 @@ def _integrate(eom: EquationsOfMotion, x0, breakpoints, t_out, settings: RunSett
     return xs
 
 
-def postprocess(model: CraneModel, settings: RunSettings, eom: EquationsOfMotion, t, xs,
-                include_oil: bool = True) -> SimulationResult:
-    """Forces, F_A (eq. 21 and d'Alembert), energies and validity flags at the steps t."""
+def _solved_kinematics(model: CraneModel, eom: EquationsOfMotion, t, xs):
+    """Accelerations and the load's and tip's motion in n at the output steps."""
     n = model.boom.n_modes
     m = n + 1
     q, qd = xs[:, :m], xs[:, m:]
     qdd, parts = eom.accelerations(t, q, qd)
-    th, thd, thdd = parts["theta"], parts["theta_dot"], parts["theta_ddot"]
+    th, thd = parts["theta"], parts["theta_dot"]
     ell = parts["ell"]
-    geo = model.geometry
     R = rot(th)
-    A0 = np.asarray(geo.A0)
-    tip_r = A0 + np.einsum("tij,tj->ti", R, parts["tip_n1"])
+    tip1 = parts["tip_n1"]
+    tip_r = np.asarray(model.geometry.A0) + np.einsum("tij,tj->ti", R, tip1)
     phi, phid = q[:, n], qd[:, n]
     e = np.stack([np.sin(phi), -np.cos(phi)], -1)
     et = np.stack([np.cos(phi), np.sin(phi)], -1)
-    load_r = tip_r + ell[:, None] * e
+    tip_v1 = thd[:, None] * np.stack([-tip1[:, 1], tip1[:, 0]], -1) + qd[:, :n] @ model.boom.phi_tip.T
+    load_v = (np.einsum("tij,tj->ti", R, tip_v1) + parts["ell_dot"][:, None] * e
+              + (ell * phid)[:, None] * et)
+    return dict(q=q, qd=qd, qdd=qdd, parts=parts, tip_r=tip_r, e=e, load_r=tip_r + ell[:, None] * e,
+                load_v=load_v, load_a=np.einsum("tij,tj->ti", R, parts["load_acc_n1"]))
+
+
+def jack_reaction_history(model: CraneModel, eom: EquationsOfMotion, t, xs) -> np.ndarray:
+    """F_A(t) only, from the invariant mass integrals (the sweep's fast path)."""
+    k = _solved_kinematics(model, eom, t, xs)
+    n = model.boom.n_modes
+    p = k["parts"]
+    return jack_rear_from_invariants(model, p["theta"], p["theta_dot"], p["theta_ddot"],
+                                     k["q"][:, :n], k["qd"][:, :n], k["qdd"][:, :n], k["load_r"],
+                                     k["load_a"], float(np.atleast_1d(eom.load_mass)[0]))
+
+
+def postprocess(model: CraneModel, settings: RunSettings, eom: EquationsOfMotion, t, xs,
+                include_oil: bool = True) -> SimulationResult:
+    """Forces, F_A (eq. 21 and d'Alembert), energies and validity flags at the steps t."""
+    n = model.boom.n_modes
+    k = _solved_kinematics(model, eom, t, xs)
+    q, qd, qdd, parts = k["q"], k["qd"], k["qdd"], k["parts"]
+    th, thd, thdd = parts["theta"], parts["theta_dot"], parts["theta_ddot"]
+    ell = parts["ell"]
+    geo = model.geometry
     b = model.boom
-    tip_v1 = thd[:, None] * np.stack([-parts["tip_n1"][:, 1], parts["tip_n1"][:, 0]], -1) \
-        + qd[:, :n] @ b.phi_tip.T
-    load_v = np.einsum("tij,tj->ti", R, tip_v1) + parts["ell_dot"][:, None] * e \
-        + (ell * phid)[:, None] * et
-    load_a = np.einsum("tij,tj->ti", R, parts["load_acc_n1"])
+    tip_r, e, load_r, load_v, load_a = k["tip_r"], k["e"], k["load_r"], k["load_v"], k["load_a"]
     m_load = float(np.atleast_1d(eom.load_mass)[0])
     upper, cyl, load, lk = moving_masses(model, th, thd, thdd, q[:, :n], qd[:, :n], qdd[:, :n],
                                          load_r, load_v, load_a, m_load, include_oil)
@@ -251,7 +277,7 @@ def postprocess(model: CraneModel, settings: RunSettings, eom: EquationsOfMotion
         settings=settings, model_name=model.name, rigid=model.rigid, t=t, theta=th,
         radius_m=geo.radius_m(th), piston_force_N=jf["piston_force"], F_A_N=F_A,
         F_A_dalembert_N=F_A_dal, F_A0_N=jf["F_A0"], F_B0_N=jf["F_B0"],
-        node_deflection_m=q[:, :n] @ b.phi_nodes_y.T, swing_rad=phi, rope_tension_N=tension,
+        node_deflection_m=q[:, :n] @ b.phi_nodes_y.T, swing_rad=q[:, n], rope_tension_N=tension,
         rope_length_m=ell, eta=q[:, :n],
         energy=dict(kinetic=kin, potential=pot, elastic=elastic, piston_power=p_piston,
                     winch_power=p_winch, damping_power=p_damp),

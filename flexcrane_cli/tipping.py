@@ -103,8 +103,8 @@ class SearchLog:
 
 
 def _jack_reactions(model, settings, loads_kN):
-    res = simulate_batch(model, settings, loads_kN)
-    return res[0].theta, np.array([r.F_A_N for r in res])
+    _, theta, FA = simulate_batch(model, settings, loads_kN, jack_only=True)
+    return theta, FA
 
 
 def rigid_tipping_loads_kN(model: CraneModel, settings: RunSettings, radii_m,
@@ -139,7 +139,7 @@ def rigid_tipping_loads_kN(model: CraneModel, settings: RunSettings, radii_m,
 def dynamic_tipping_loads(model: CraneModel, settings: RunSettings, radii_m, tolerance_kN: float,
                           guess_kN, scan_factors=(0.6, 0.8, 0.9, 1.0, 1.1, 1.25),
                           max_load_kN: float | None = None, max_rounds: int = 40,
-                          batch_size: int = 64, log: SearchLog | None = None) -> list[ChartPoint]:
+                          batch_size: int = 128, log: SearchLog | None = None) -> list[ChartPoint]:
     """Smallest W with g_R(W) ≤ 0 at each radius, to within ``tolerance_kN``.
 
     1. scan: loads around the guesses (the rigid chart), all radii sharing every simulation;
@@ -195,15 +195,7 @@ def dynamic_tipping_loads(model: CraneModel, settings: RunSettings, radii_m, tol
             if hi - lo <= tolerance_kN * (1 + 1e-9):
                 points[i] = _with_fragility(ChartPoint(radii_m[i], theta_R[i], lo, hi), W, G[:, i])
                 continue
-            g_lo, g_hi = G[j - 1, i], G[j, i]
-            root = lo + (hi - lo) * g_lo / (g_lo - g_hi)
-            half = 0.45 * tolerance_kN
-            a = min(max(root - half, lo + 0.05 * (hi - lo)), hi - 0.05 * (hi - lo))
-            b = min(max(root + half, lo + 0.05 * (hi - lo)), hi - 0.05 * (hi - lo))
-            if b - a < 0.5 * tolerance_kN:  # clipped at an end: bisect as well
-                proposals.extend([a, b, 0.5 * (lo + hi)])
-            else:
-                proposals.extend([a, b])
+            proposals.extend(_refinement_loads(lo, hi, G[j - 1, i], G[j, i], tolerance_kN))
         if not proposals:
             break
         evaluate(proposals)
@@ -216,6 +208,19 @@ def dynamic_tipping_loads(model: CraneModel, settings: RunSettings, radii_m, tol
             lo = W[tips[0] - 1] if len(tips) and tips[0] > 0 else 0.0
             points[i] = ChartPoint(radii_m[i], theta_R[i], lo, hi)
     return points
+
+
+def _refinement_loads(lo, hi, g_lo, g_hi, tol, n_split=4):
+    """Loads to sample in a bracket: two around the secant root (g is close to affine in W,
+    so these usually close the bracket at once) and an even split of the bracket (which
+    guarantees progress and samples a sawtooth of g inside it)."""
+    width = hi - lo
+    root = lo + width * g_lo / (g_lo - g_hi)
+    inner = (lo + 0.02 * width, hi - 0.02 * width)
+    pts = [min(max(root + d, inner[0]), inner[1]) for d in (-0.45 * tol, 0.45 * tol)]
+    if width > 2 * tol:
+        pts += list(lo + width * np.arange(1, n_split) / n_split)
+    return pts
 
 
 def _with_fragility(p: ChartPoint, W, g) -> ChartPoint:

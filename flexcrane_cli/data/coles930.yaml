@@ -87,4 +87,4 @@ chart:
   radii_m: [4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17]
   tolerance_kN: 0.1
   safety_factor: 1.5                  # manufacturer's note: allowable = tipping / 1.5
-  structural_limit_kN: null           # optional cap on the rated load
+  structural_limit_kN: 98.1           # assumed: the rated capacity of the 10 t crane caps the rated load
