@@ -1,0 +1,136 @@
+"""`crane-chart sweep`: artifacts, determinism over --jobs, batch exit codes, --check, Ctrl-C."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+from typer.testing import CliRunner
+
+from flexcrane_cli.cli import app
+
+runner = CliRunner()
+REPO = Path(__file__).resolve().parents[1]
+SMALL = ["--times", "10", "--directions", "up", "--radii", "9,14", "--quiet"]
+
+
+def _sweep(*args):
+    return runner.invoke(app, ["sweep", *args])
+
+
+@pytest.fixture(scope="module")
+def small_chart(tmp_path_factory):
+    out = tmp_path_factory.mktemp("sweep")
+    res = _sweep("configs/coles930.yaml", *SMALL, "--jobs", "1", "--out", str(out))
+    assert res.exit_code == 0, res.output
+    return out / "coles930"
+
+
+def test_artifacts(small_chart, cfg):
+    df = pd.read_csv(small_chart / "load_chart.csv")
+    for col in ("curve", "direction", "motion_time_s", "radius_m", "theta_deg", "tipping_load_kN",
+                "rated_load_kN", "governing_curve"):
+        assert col in df.columns
+    assert set(df.curve) == {"static", "dynamic", "envelope"}
+    env = df[df.curve == "envelope"].set_index("radius_m")
+    for r in (9.0, 14.0):
+        at = df[(df.radius_m == r) & (df.curve != "envelope")]
+        assert env.loc[r, "tipping_load_kN"] == pytest.approx(at.tipping_load_kN.min())
+    lim = cfg.chart.structural_limit_kN
+    np.testing.assert_allclose(df.rated_load_kN, np.minimum(df.tipping_load_kN / 1.5, lim), rtol=1e-5)
+    man = json.loads((small_chart / "manifest.json").read_text())
+    assert man["n_simulations"] > 0 and len(man["config_sha256"]) == 64
+    assert man["largest_bracket_kN"] <= 0.1 + 1e-9
+    assert (small_chart / "load_chart.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_jobs_do_not_change_numbers(small_chart, tmp_path):
+    res = _sweep("configs/coles930.yaml", *SMALL[:-1], "--times", "10", "--directions", "up,down",
+                 "--jobs", "2", "--out", str(tmp_path))
+    assert res.exit_code == 0, res.output
+    two = pd.read_csv(tmp_path / "coles930" / "load_chart.csv")
+    one = pd.read_csv(small_chart / "load_chart.csv")
+    up = two[(two.curve == "dynamic") & (two.direction == "up")].reset_index(drop=True)
+    ref = one[one.curve == "dynamic"].reset_index(drop=True)
+    pd.testing.assert_frame_equal(up, ref)
+
+
+def test_check_passes_and_fails(small_chart, tmp_path):
+    stored = small_chart.parent
+    res = _sweep("configs/coles930.yaml", *SMALL, "--jobs", "1", "--out", str(tmp_path / "a"),
+                 "--check", str(stored))
+    assert res.exit_code == 0, res.output
+    bad = tmp_path / "stored" / "coles930"
+    bad.mkdir(parents=True)
+    df = pd.read_csv(small_chart / "load_chart.csv")
+    df.loc[df.curve == "dynamic", "tipping_load_kN"] *= 1.05
+    df.to_csv(bad / "load_chart.csv", index=False)
+    res = _sweep("configs/coles930.yaml", *SMALL, "--jobs", "1", "--out", str(tmp_path / "b"),
+                 "--check", str(tmp_path / "stored"))
+    assert res.exit_code == 1
+    assert "--check" in res.output
+
+
+def test_batch_reports_failing_config_and_finishes_others(tmp_path):
+    data = yaml.safe_load((REPO / "configs/coles930.yaml").read_text())
+    data["boom"]["youngs_modulus_Pa"] = -1.0
+    bad = tmp_path / "broken.yaml"
+    bad.write_text(yaml.safe_dump(data))
+    res = _sweep("configs/coles930.yaml", str(bad), *SMALL, "--rigid", "--jobs", "1",
+                 "--out", str(tmp_path / "out"))
+    assert res.exit_code == 1
+    assert "broken" in res.output and "youngs_modulus_Pa" in res.output
+    assert "Traceback" not in res.output
+    assert (tmp_path / "out" / "coles930" / "load_chart.csv").exists()
+    assert not (tmp_path / "out" / "broken").exists()
+
+
+def test_interrupted_sweep_leaves_previous_artifacts(small_chart, tmp_path, monkeypatch):
+    import shutil
+
+    import flexcrane_cli.sweep as sweep_mod
+
+    out = tmp_path / "out"
+    shutil.copytree(small_chart.parent, out)
+    before = {p.name: p.read_bytes() for p in (out / "coles930").iterdir()}
+    calls = {"n": 0}
+    real = sweep_mod.run_task_safely
+
+    def interrupting(task):
+        calls["n"] += 1
+        if calls["n"] == 2:
+            raise KeyboardInterrupt
+        return real(task)
+
+    monkeypatch.setattr(sweep_mod, "run_task_safely", interrupting)
+    res = _sweep("configs/coles930.yaml", "--times", "10", "--directions", "up,down", "--radii",
+                 "9,14", "--rigid", "--jobs", "1", "--out", str(out))
+    assert res.exit_code == 130
+    after = {p.name: p.read_bytes() for p in (out / "coles930").iterdir()}
+    assert after == before
+
+
+def test_unwritable_output_reported_before_simulating(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    res = _sweep("configs/coles930.yaml", *SMALL, "--out", str(blocker / "sub"))
+    assert res.exit_code == 2
+    assert "not" in res.output.lower()
+
+
+@pytest.mark.parametrize("args, key", [(["--times", "ten"], "--times"),
+                                       (["--directions", "left"], "--directions"),
+                                       (["--radii", "30"], "--radii")])
+def test_bad_sweep_options(tmp_path, args, key):
+    res = _sweep(*args, "--out", str(tmp_path))
+    assert res.exit_code == 2 and key in res.output and "Traceback" not in res.output
+
+
+def test_repository_charts_are_reproduced(tmp_path):
+    """charts/coles930/ holds the artifacts of the README's main command; a fresh sweep matches."""
+    res = _sweep("configs/coles930.yaml", "--quiet", "--out", str(tmp_path), "--check",
+                 str(REPO / "charts"))
+    assert res.exit_code == 0, res.output
