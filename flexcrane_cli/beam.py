@@ -36,6 +36,7 @@ class BoomSpec:
     elements_per_segment: tuple[int, ...]
     gauss_points: int = 4
     breakpoints_m: tuple[float, ...] = ()
+    node_stations_m: tuple[float, ...] = ()  # explicit node list (overrides the segment counts)
 
     @classmethod
     def from_config(cls, cfg) -> "BoomSpec":
@@ -47,8 +48,9 @@ class BoomSpec:
             station_height_m=tuple(s.height_m for s in b.stations),
             station_width_m=tuple(s.width_m for s in b.stations),
             wall_thickness_m=b.section.wall_thickness_m, chamfer_m=b.section.chamfer_m,
-            shape=b.section.shape, elements_per_segment=tuple(b.elements_per_segment),
-            gauss_points=b.gauss_points, breakpoints_m=tuple(cfg.breakpoints_m()))
+            shape=b.section.shape, elements_per_segment=tuple(b.elements_per_segment or ()),
+            gauss_points=b.gauss_points, breakpoints_m=tuple(cfg.breakpoints_m()),
+            node_stations_m=tuple(b.node_stations_m or ()))
 
     def section_at(self, s):
         """A(s), I(s): h and b linear between stations."""
@@ -58,7 +60,10 @@ class BoomSpec:
 
 
 def node_stations(spec: BoomSpec) -> np.ndarray:
-    """Node positions s_j: equal elements within each segment between breakpoints."""
+    """Node positions s_j: the explicit node list when given, else equal elements within each
+    segment between breakpoints."""
+    if spec.node_stations_m:
+        return np.array(spec.node_stations_m, dtype=float)
     bp = spec.breakpoints_m
     s = [bp[0]]
     for a, b, n in zip(bp[:-1], bp[1:], spec.elements_per_segment):

@@ -72,7 +72,7 @@ def run_task(task: ChartTask) -> dict:
         brackets = np.array([p.bracket_kN for p in points])
         fr_p = np.array([p.fragile_plus_kN for p in points])
         fr_m = np.array([p.fragile_minus_kN for p in points])
-    validity = _validity_at(model, st, loads)
+    validity = _validity_at(model, st, loads, model.geometry.theta_at_radius(radii))
     log.n_simulations += int(np.isfinite(loads).sum())
     rows = []
     for i, r in enumerate(radii):
@@ -85,18 +85,21 @@ def run_task(task: ChartTask) -> dict:
                 wall_s=time.perf_counter() - t0, label=task.label)
 
 
-def _validity_at(model, settings, loads_kN) -> list[str]:
-    """Model-validity flags of the run at each chart load ('ok' or the flags that fired)."""
+def _validity_at(model, settings, loads_kN, theta_R) -> list[str]:
+    """Model-validity flags of the run at each chart load, over the part of the motion that
+    decides the chart point (θ ≥ θ_R): 'ok' or the flags that fired."""
     finite = [w for w in loads_kN if np.isfinite(w) and w > 0]
     if not finite:
         return ["no tipping found"] * len(loads_kN)
     res = {r.settings.load_kN: r for r in simulate_batch(model, settings, sorted(set(finite)))}
     out = []
-    for w in loads_kN:
+    for w, thr in zip(loads_kN, theta_R):
         if not (np.isfinite(w) and w > 0):
             out.append("no tipping found")
             continue
-        flags = [k for k, v in res[float(w)].flags.items() if v.any()]
+        r = res[float(w)]
+        part = r.theta >= thr
+        flags = [k for k, v in r.flags.items() if v[part].any()]
         out.append("ok" if not flags else "+".join(flags))
     return out
 

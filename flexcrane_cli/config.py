@@ -1,20 +1,39 @@
 """YAML crane description -> validated, typed configuration (MODEL.md, every number a config value).
 
 The schema is a tree of pydantic models with ``extra='forbid'``: unknown keys are errors.
-Cross-field checks (stations in order, wall thickness vs section, stroke vs working range, ...)
-live in :func:`check_consistency` so that each message can name its key path.
+Every wrong input is reported as ONE line per problem, ``key.path: value: what is allowed``
+(for example ``boom.stations[2].width_m: -0.3: must be > 0 (m)``); pydantic's own wording is
+never shown. Scalars are validated by the small converters below (numbers must be finite,
+booleans must be true/false, a number written with a unit gets a hint in the key's unit).
+Cross-field checks (stations in order, wall thickness vs section, mesh, stroke vs working
+range, ...) are the ``_check_*`` functions, run as model validators of the smallest model
+holding all the fields involved, so that each message can name its key path.
 """
 from __future__ import annotations
 
+import difflib
 import math
+import re
+import types
+import typing
 from importlib import resources
 from pathlib import Path
-from typing import Literal, Optional
+from typing import Annotated, Any, Literal, Optional, Union
 
+import annotated_types as at
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, PositiveFloat, PositiveInt, model_validator
+from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, ValidationError,
+                      model_validator)
+from pydantic_core import PydanticCustomError
 
 BUILTIN_NAME = "coles930"
+
+#: Tolerance (m) for "equal" stations along the boom (last station = tip, node lists).
+STATION_TOL_M = 1e-9
+#: Upper limit of the total number of boom elements (the FE matrices are dense).
+MAX_ELEMENTS = 1000
+#: Whole numbers (counts) beyond this are typos, not meshes.
+MAX_COUNT = 10**9
 
 
 class ConfigError(Exception):
@@ -27,11 +46,124 @@ class ConfigError(Exception):
         super().__init__("\n".join(prefix + p for p in problems))
 
 
+# --------------------------------------------------------------------------------------------
+# scalar converters: raise PydanticCustomError with our own types; the wording (with the key's
+# unit) is made by the error formatter below, which knows the key path.
+# --------------------------------------------------------------------------------------------
+class _Kind:
+    """Marker in ``Annotated`` metadata: what kind of value a field holds (for messages)."""
+
+    def __init__(self, kind: str):
+        self.kind = kind
+
+    def __repr__(self) -> str:  # pragma: no cover - debugging aid
+        return f"_Kind({self.kind!r})"
+
+
+_NUM = r"[+-]?(?:\d[\d_]*\.?\d*|\.\d+)(?:[eE][+-]?\d+)?"
+_NUM_RE = re.compile(rf"^\s*{_NUM}\s*$")
+_NUM_UNIT_RE = re.compile(rf"^\s*({_NUM})\s*([A-Za-z%\u00b0\u00b5].*?)\s*$")
+_DECIMAL_COMMA_RE = re.compile(r"^\s*[+-]?\d+,\d+\s*$")
+
+
+def _finite(x: float, v) -> float:
+    if not math.isfinite(x):
+        raise PydanticCustomError("cfg_not_finite", "not a finite number")
+    return x
+
+
+def _to_number(v):
+    """A finite float. Numeric strings are accepted: PyYAML reads ``2e11`` (no dot) as text."""
+    if isinstance(v, bool):
+        raise PydanticCustomError("cfg_not_number", "not a number")
+    if isinstance(v, int):
+        try:
+            return float(v)
+        except OverflowError:
+            raise PydanticCustomError("cfg_too_large", "number too large") from None
+    if isinstance(v, float):
+        return _finite(v, v)
+    if isinstance(v, str):
+        if _DECIMAL_COMMA_RE.match(v):
+            pass  # the formatter suggests the decimal point
+        elif _NUM_RE.match(v):
+            try:
+                return _finite(float(v.strip()), v)
+            except ValueError:
+                pass
+        elif v.strip().lower().lstrip("+-.") in ("nan", "inf", "infinity"):
+            raise PydanticCustomError("cfg_not_finite", "not a finite number")
+        else:
+            m = _NUM_UNIT_RE.match(v)
+            if m and not re.match(r"[xXbBoO]\d", m.group(2)):  # 0x10 is no unit
+                raise PydanticCustomError("cfg_number_with_unit", "number with a unit",
+                                          {"number": m.group(1), "unit": m.group(2)})
+    raise PydanticCustomError("cfg_not_number", "not a number")
+
+
+def _to_int(v):
+    """A whole number (an integral float such as 2.0 is accepted)."""
+    if isinstance(v, bool):
+        raise PydanticCustomError("cfg_not_int", "not a whole number")
+    if isinstance(v, float) and math.isfinite(v) and v.is_integer():
+        v = int(v)
+    if isinstance(v, int):
+        if abs(v) > MAX_COUNT:
+            raise PydanticCustomError("cfg_too_large", "number too large")
+        return v
+    raise PydanticCustomError("cfg_not_int", "not a whole number")
+
+
+def _to_bool(v):
+    if isinstance(v, bool):
+        return v
+    raise PydanticCustomError("cfg_not_bool", "not true or false")
+
+
+def _to_text(v):
+    if isinstance(v, str):
+        return v
+    raise PydanticCustomError("cfg_not_text", "not text")
+
+
+def _to_pair(v):
+    if isinstance(v, (list, tuple)) and len(v) == 2:
+        return tuple(v)
+    raise PydanticCustomError("cfg_not_pair", "not a pair")
+
+
+def _choice(*choices: str):
+    def check(v):
+        if isinstance(v, str) and v in choices:
+            return v
+        raise PydanticCustomError("cfg_choice", "not one of the choices", {"choices": choices})
+
+    return Annotated[Literal[choices], BeforeValidator(check), _Kind("choice")]
+
+
+Number = Annotated[float, BeforeValidator(_to_number), _Kind("number")]
+Positive = Annotated[Number, at.Gt(0)]
+NonNegative = Annotated[Number, at.Ge(0)]
+Count = Annotated[int, BeforeValidator(_to_int), _Kind("int")]
+PositiveCount = Annotated[Count, at.Ge(1)]
+Flag = Annotated[bool, BeforeValidator(_to_bool), _Kind("bool")]
+Text = Annotated[str, BeforeValidator(_to_text), _Kind("text")]
+Point = Annotated[tuple[Number, Number], BeforeValidator(_to_pair), _Kind("pair")]
+
+
+def _raise_problems(check, obj, where: str):
+    """Run a consistency check inside a model validator; problems -> one pydantic error."""
+    try:
+        problems = check(obj)
+    except Exception as exc:  # a check must never crash the validation (no traceback)
+        problems = [f"{where}: could not be checked ({type(exc).__name__}: "
+                    f"{_one_line(str(exc))})"]
+    if problems:
+        raise PydanticCustomError("cfg_consistency", "{problems}", {"problems": "\n".join(problems)})
+
+
 class _Model(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-Point = tuple[float, float]
 
 
 class Points(_Model):
@@ -39,103 +171,161 @@ class Points(_Model):
     cylinder_base_B0_m: Point = Field(description="lift-cylinder base pivot B0 (x, y) in m")
     jack_front_m: Point = Field(description="front (load-side) jack contact, the tipping edge")
     jack_rear_m: Point = Field(description="rear jack contact")
-    chassis_cg_x_m: float = Field(description="x of the chassis + superstructure weight")
-    slew_axis_x_m: float = Field(description="x of the slewing axis (radius reference)")
+    chassis_cg_x_m: Number = Field(description="x of the chassis + superstructure weight")
+    slew_axis_x_m: Number = Field(description="x of the slewing axis (radius reference)")
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        _raise_problems(_check_points, self, "points")
+        return self
 
 
 class Chassis(_Model):
-    weight_N: PositiveFloat = Field(description="F_C, weight of chassis + superstructure")
+    weight_N: Positive = Field(description="F_C, weight of chassis + superstructure")
 
 
 class Station(_Model):
-    name: str = ""
-    s_m: float = Field(ge=0, description="distance from A0 along the boom")
-    height_m: PositiveFloat = Field(description="section height h (bending plane)")
-    width_m: PositiveFloat = Field(description="section width b")
+    name: Text = ""
+    s_m: NonNegative = Field(description="distance from A0 along the boom")
+    height_m: Positive = Field(description="section height h (bending plane)")
+    width_m: Positive = Field(description="section width b")
 
 
 class Section(_Model):
-    shape: Literal["octagonal_box", "box"] = "octagonal_box"
-    wall_thickness_m: PositiveFloat
-    chamfer_m: float = Field(0.0, ge=0, description="45 deg chamfer leg of the outer contour")
+    shape: _choice("octagonal_box", "box") = "octagonal_box"
+    wall_thickness_m: Positive
+    chamfer_m: NonNegative = Field(0.0, description="45 deg chamfer leg of the outer contour")
 
 
 class Modes(_Model):
-    axial: int = Field(1, ge=0)
-    bending_foot_span: int = Field(1, ge=0)
-    bending_tip_span: int = Field(2, ge=0)
+    axial: Count = Field(1, ge=0)
+    bending_foot_span: Count = Field(1, ge=0)
+    bending_tip_span: Count = Field(2, ge=0)
 
 
 class Boom(_Model):
-    length_m: PositiveFloat
-    bracket_station_m: PositiveFloat
-    youngs_modulus_Pa: PositiveFloat
-    density_kg_m3: PositiveFloat
+    length_m: Positive
+    bracket_station_m: Positive
+    youngs_modulus_Pa: Positive
+    density_kg_m3: Positive
     section: Section
     stations: list[Station] = Field(min_length=2)
-    elements_per_segment: list[PositiveInt]
-    gauss_points: int = Field(4, ge=2, le=10)
+    elements_per_segment: Optional[list[PositiveCount]] = Field(
+        None, description="elements per segment between the breakpoints (stations and A)")
+    node_stations_m: Optional[list[NonNegative]] = Field(
+        None, description="explicit node list (alternative to elements_per_segment): "
+                          "0, A, every station and the tip, strictly increasing")
+    gauss_points: Count = Field(4, ge=2, le=10)
     modes: Modes = Modes()
-    damping_ratio: float = Field(0.02, ge=0, lt=1)
-    rigid: bool = False
+    damping_ratio: Number = Field(0.02, ge=0, lt=1)
+    rigid: Flag = False
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        _raise_problems(_check_boom, self, "boom")
+        return self
+
+    def breakpoints_m(self) -> list[float]:
+        """Sorted mesh breakpoints along the boom: every station and the bracket station A."""
+        pts = {round(st.s_m, 12) for st in self.stations} | {round(self.bracket_station_m, 12)}
+        return sorted(pts)
+
+    def mesh_nodes_m(self) -> list[float]:
+        """Node stations of the FE mesh (the explicit list, or equal elements per segment)."""
+        if self.node_stations_m is not None:
+            return list(self.node_stations_m)
+        bp = self.breakpoints_m()
+        s = [bp[0]]
+        for a, b, n in zip(bp[:-1], bp[1:], self.elements_per_segment or ()):
+            s.extend(a + (b - a) * k / n for k in range(1, n + 1))
+        return s
 
 
 class Bracket(_Model):
-    eye_offset_m: PositiveFloat = Field(description="AD, perpendicular to the boom, cylinder side")
-    diameter_m: PositiveFloat
-    density_kg_m3: PositiveFloat
+    eye_offset_m: Positive = Field(description="AD, perpendicular to the boom, cylinder side")
+    diameter_m: Positive
+    density_kg_m3: Positive
 
 
 class Piston(_Model):
-    length_m: PositiveFloat
-    outer_diameter_m: PositiveFloat
-    wall_thickness_m: PositiveFloat
-    density_kg_m3: PositiveFloat
+    length_m: Positive
+    outer_diameter_m: Positive
+    wall_thickness_m: Positive
+    density_kg_m3: Positive
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        _raise_problems(_check_piston, self, "piston")
+        return self
 
 
 class Cylinder(_Model):
-    length_m: PositiveFloat
-    inner_diameter_m: PositiveFloat
-    outer_diameter_m: PositiveFloat
-    density_kg_m3: PositiveFloat
-    oil_density_kg_m3: float = Field(870.0, ge=0)
+    length_m: Positive
+    inner_diameter_m: Positive
+    outer_diameter_m: Positive
+    density_kg_m3: Positive
+    oil_density_kg_m3: NonNegative = 870.0
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        _raise_problems(_check_cylinder, self, "cylinder")
+        return self
 
 
 class Rope(_Model):
-    initial_length_m: PositiveFloat
+    initial_length_m: Positive
 
 
 class Motion(_Model):
-    profile: Literal["cycloidal", "trapezoidal"] = "cycloidal"
-    working_range_deg: tuple[float, float]
-    times_s: list[PositiveFloat] = Field(min_length=1)
-    directions: list[Literal["up", "down"]] = Field(["up", "down"], min_length=1)
-    ramp_s_by_time: dict[float, PositiveFloat] = {}
-    ramp_fraction_of_time: float = Field(0.05, gt=0, lt=0.5)
-    hook_load_kN: PositiveFloat = 32.4
+    profile: _choice("cycloidal", "trapezoidal") = "cycloidal"
+    working_range_deg: Annotated[Point, _Kind("range")]
+    times_s: list[Positive] = Field(min_length=1)
+    directions: list[_choice("up", "down")] = Field(["up", "down"], min_length=1)
+    ramp_s_by_time: dict[Positive, Positive] = {}
+    ramp_fraction_of_time: Number = Field(0.05, gt=0, lt=0.5)
+    hook_load_kN: Positive = 32.4
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        _raise_problems(_check_motion, self, "motion")
+        return self
+
+    def ramp_s(self, motion_time_s: float) -> float:
+        """Ramp length for a motion time: the table entry, else the fraction of T (MODEL.md §4)."""
+        t = self.ramp_table_time(motion_time_s)
+        if t is not None:
+            return self.ramp_s_by_time[t]
+        return self.ramp_fraction_of_time * motion_time_s
+
+    def ramp_table_time(self, motion_time_s: float) -> float | None:
+        """The key of ``ramp_s_by_time`` that matches a motion time, or None."""
+        for t in self.ramp_s_by_time:
+            if math.isclose(t, motion_time_s, rel_tol=1e-9):
+                return t
+        return None
 
 
 class Solver(_Model):
-    method: Literal["Radau", "BDF", "LSODA", "RK45", "DOP853"] = "Radau"
-    rtol: float = Field(1e-5, gt=0, lt=1)
-    atol: float = Field(1e-7, gt=0)
-    output_step_s: PositiveFloat = 0.01
-    max_drift_m: PositiveFloat = 1e-8
+    method: _choice("Radau", "BDF", "LSODA", "RK45", "DOP853") = "Radau"
+    rtol: Number = Field(1e-5, gt=0, lt=1)
+    atol: Number = Field(1e-7, gt=0)
+    output_step_s: Positive = 0.01
+    max_drift_m: Positive = 1e-8
 
 
 class Chart(_Model):
-    radii_m: list[PositiveFloat] = Field(min_length=1)
-    tolerance_kN: PositiveFloat = 0.1
-    safety_factor: Optional[float] = Field(1.5, gt=1.0)
-    stability_percent: Optional[float] = Field(None, gt=0, le=100)
-    structural_limit_kN: Optional[PositiveFloat] = None
-    manufacturer_kN: Optional[dict[float, PositiveFloat]] = Field(
+    radii_m: list[Positive] = Field(min_length=1)
+    tolerance_kN: Positive = 0.1
+    safety_factor: Optional[Number] = Field(1.5, gt=1.0)
+    stability_percent: Optional[Number] = Field(None, gt=0, le=100)
+    structural_limit_kN: Optional[Positive] = None
+    manufacturer_kN: Optional[dict[Positive, Positive]] = Field(
         None, description="manufacturer's chart: radius (m) -> allowable load (kN)")
 
 
 class CraneConfig(_Model):
-    name: str
-    gravity_m_s2: PositiveFloat = 9.81
+    name: Text
+    gravity_m_s2: Positive = 9.81
     points: Points
     chassis: Chassis
     boom: Boom
@@ -149,133 +339,822 @@ class CraneConfig(_Model):
 
     @model_validator(mode="after")
     def _consistent(self):
-        problems = check_consistency(self)
-        if problems:
-            raise ValueError("; ".join(problems))
+        _raise_problems(_check_crane, self, "config")
         return self
 
     # derived quantities -------------------------------------------------------------------
     def breakpoints_m(self) -> list[float]:
         """Sorted mesh breakpoints along the boom: every station and the bracket station A."""
-        pts = {round(st.s_m, 12) for st in self.boom.stations} | {round(self.boom.bracket_station_m, 12)}
-        return sorted(pts)
+        return self.boom.breakpoints_m()
 
     def ramp_s(self, motion_time_s: float) -> float:
         """Ramp length for a motion time: the table entry, else the fraction of T (MODEL.md §4)."""
-        for t, r in self.motion.ramp_s_by_time.items():
-            if math.isclose(t, motion_time_s, rel_tol=1e-9):
-                return r
-        return self.motion.ramp_fraction_of_time * motion_time_s
+        return self.motion.ramp_s(motion_time_s)
+
+
+# --------------------------------------------------------------------------------------------
+# consistency checks: each message is 'key.path: value: what is allowed'
+# --------------------------------------------------------------------------------------------
+def _g(x) -> str:
+    """A number for a message: exact for given values, short for derived ones."""
+    if isinstance(x, bool):
+        return "true" if x else "false"
+    if isinstance(x, int):
+        return str(x) if abs(x) < 10**30 else f"{str(x)[:12]}...({len(str(abs(x)))} digits)"
+    if isinstance(x, float):
+        if math.isnan(x):
+            return ".nan"
+        if math.isinf(x):
+            return ".inf" if x > 0 else "-.inf"
+        return f"{x:.12g}"
+    return str(x)
+
+
+def _d(x: float) -> str:
+    """A derived number, 4 significant digits."""
+    return f"{x:.4g}"
+
+
+def _check_points(p: Points) -> list[str]:
+    out = []
+    rear, front = p.jack_rear_m[0], p.jack_front_m[0]
+    if not rear < front:
+        out.append(f"points.jack_rear_m: x = {_g(rear)}: must be behind (less than) the front "
+                   f"jack, points.jack_front_m x = {_g(front)}")
+    elif not rear < p.chassis_cg_x_m < front:
+        out.append(f"points.chassis_cg_x_m: {_g(p.chassis_cg_x_m)}: must lie between the jacks, "
+                   f"points.jack_rear_m x = {_g(rear)} and points.jack_front_m x = {_g(front)}")
+    return out
+
+
+def _check_piston(p: Piston) -> list[str]:
+    if 2 * p.wall_thickness_m >= p.outer_diameter_m:
+        return [f"piston.wall_thickness_m: {_g(p.wall_thickness_m)}: must be less than half the "
+                f"outer diameter piston.outer_diameter_m = {_g(p.outer_diameter_m)} m"]
+    return []
+
+
+def _check_cylinder(c: Cylinder) -> list[str]:
+    if c.inner_diameter_m >= c.outer_diameter_m:
+        return [f"cylinder.inner_diameter_m: {_g(c.inner_diameter_m)}: must be less than "
+                f"cylinder.outer_diameter_m = {_g(c.outer_diameter_m)} m"]
+    return []
+
+
+def _check_boom(b: Boom) -> list[str]:
+    out: list[str] = []
+    st, L = b.stations, b.length_m
+    n = len(st)
+    # stations: 0 = A0, increasing, inside the boom, the last one at the tip
+    if st[0].s_m != 0.0:
+        out.append(f"boom.stations[0].s_m: {_g(st[0].s_m)}: must be 0 (the first station is the "
+                   f"boom foot A0)")
+    flagged = False  # the previous station was reported already: do not compare against it
+    for i in range(1, n):
+        s, prev = st[i].s_m, st[i - 1].s_m
+        n_before = len(out)
+        if i == n - 1 and abs(s - L) > STATION_TOL_M:
+            out.append(f"boom.stations[{i}].s_m: {_g(s)}: must equal boom.length_m = {_g(L)} "
+                       f"(the last station is the tip C)")
+        elif i < n - 1 and s > L:
+            out.append(f"boom.stations[{i}].s_m: {_g(s)}: outside the boom; stations lie within "
+                       f"[0, boom.length_m = {_g(L)}]")
+        elif s <= prev and not flagged:
+            out.append(f"boom.stations[{i}].s_m: {_g(s)}: must be larger than the previous "
+                       f"station's boom.stations[{i - 1}].s_m = {_g(prev)} (stations in order "
+                       f"from A0 to the tip)")
+        flagged = len(out) > n_before
+    if not b.bracket_station_m < L:
+        out.append(f"boom.bracket_station_m: {_g(b.bracket_station_m)}: must lie inside the boom, "
+                   f"between 0 and boom.length_m = {_g(L)}")
+    stations_ok = not out  # the mesh checks below need valid stations and A
+    # section: the wall and the chamfer must fit the smallest station
+    t = b.section.wall_thickness_m
+    i_min = min(range(n), key=lambda k: min(st[k].height_m, st[k].width_m))
+    h, w = st[i_min].height_m, st[i_min].width_m
+    side = min(h, w)
+    where = f"the section at boom.stations[{i_min}] ({_g(h)} x {_g(w)} m)"
+    if 2 * t >= side:
+        out.append(f"boom.section.wall_thickness_m: {_g(t)}: too large for {where}; must be less "
+                   f"than half the smaller side, {_g(side / 2)} m")
+    elif b.section.shape == "octagonal_box":
+        c = b.section.chamfer_m
+        c_max = side / 2 - (math.sqrt(2) - 1) * t
+        if c >= c_max:
+            out.append(f"boom.section.chamfer_m: {_g(c)}: too large for {where} with wall "
+                       f"{_g(t)} m; must be less than {_d(c_max)} m (half the smaller side minus "
+                       f"(sqrt 2 - 1) x wall thickness)")
+        elif c - (2 - math.sqrt(2)) * t < 0:
+            out.append(f"boom.section.chamfer_m: {_g(c)}: too small for the wall thickness "
+                       f"{_g(t)} m; must be at least (2 - sqrt 2) x boom.section.wall_thickness_m "
+                       f"= {_d((2 - math.sqrt(2)) * t)} m (the inner chamfer must not be negative)")
+    # mesh: elements per segment XOR an explicit node list
+    eps, nodes = b.elements_per_segment, b.node_stations_m
+    mesh_ok = False
+    if eps is not None and nodes is not None:
+        out.append(f"boom.node_stations_m: {_show(nodes)}: give either boom.elements_per_segment "
+                   f"or boom.node_stations_m, not both")
+    elif eps is None and nodes is None:
+        out.append("boom.elements_per_segment: missing required key; expected a list of whole "
+                   "numbers >= 1, one per segment (or give boom.node_stations_m, an explicit "
+                   "node list)")
+    elif not stations_ok:
+        pass
+    elif eps is not None:
+        bp = b.breakpoints_m()
+        nseg = len(bp) - 1
+        if len(eps) != nseg:
+            out.append(f"boom.elements_per_segment: {_show(eps)}: must list {nseg} counts, one per "
+                       f"segment between the breakpoints {_show(bp)} (stations and A)")
+        elif sum(eps) > MAX_ELEMENTS:
+            out.append(f"boom.elements_per_segment: {_show(eps)}: {sum(eps)} elements in all; at "
+                       f"most {MAX_ELEMENTS} are allowed")
+        else:
+            mesh_ok = True
+    else:
+        mesh_ok = _check_node_list(b, out)
+    # modes: at least one for a flexible boom, no more than the mesh has
+    m = b.modes
+    if not b.rigid and m.axial + m.bending_foot_span + m.bending_tip_span == 0:
+        out.append("boom.modes: 0 modes in all: a flexible boom needs at least one (or set "
+                   "boom.rigid: true)")
+    if mesh_ok:
+        s_nodes = b.mesh_nodes_m()
+        a = min(range(len(s_nodes)), key=lambda k: abs(s_nodes[k] - b.bracket_station_m))
+        avail = {"axial": len(s_nodes) - 1, "bending_foot_span": 2 * a - 1,
+                 "bending_tip_span": 2 * (len(s_nodes) - 1 - a)}
+        span = {"axial": "the boom", "bending_foot_span": "the foot span A0-A",
+                "bending_tip_span": "the tip span A-C"}
+        for fam, cap in avail.items():
+            k = getattr(m, fam)
+            if k > cap:
+                out.append(f"boom.modes.{fam}: {k}: must be <= {cap}, the degrees of freedom of "
+                           f"{span[fam]} in this mesh (refine the mesh for more modes)")
+    return out
+
+
+def _check_node_list(b: Boom, out: list[str]) -> bool:
+    """boom.node_stations_m: 0, A, every station and the tip, strictly increasing."""
+    nodes, L = b.node_stations_m, b.length_m
+    n0 = len(out)
+    key = "boom.node_stations_m"
+    if len(nodes) < 2:
+        out.append(f"{key}: {_show(nodes)}: must list at least the nodes 0, "
+                   f"boom.bracket_station_m and boom.length_m")
+        return False
+    if nodes[0] != 0.0:
+        out.append(f"{key}[0]: {_g(nodes[0])}: must be 0 (the first node is the boom foot A0)")
+    for i in range(1, len(nodes)):
+        if nodes[i] <= nodes[i - 1]:
+            out.append(f"{key}[{i}]: {_g(nodes[i])}: must be larger than the previous node "
+                       f"{_g(nodes[i - 1])} (nodes strictly increasing)")
+            break
+    if abs(nodes[-1] - L) > STATION_TOL_M:
+        out.append(f"{key}[{len(nodes) - 1}]: {_g(nodes[-1])}: must equal boom.length_m = {_g(L)} "
+                   f"(the last node is the tip C)")
+
+    def has(s):
+        return any(abs(x - s) <= STATION_TOL_M for x in nodes)
+
+    if not has(b.bracket_station_m):
+        out.append(f"{key}: {_show(nodes)}: no node at the bracket station A, "
+                   f"boom.bracket_station_m = {_g(b.bracket_station_m)}; the mesh needs a node there")
+    for i, s in enumerate(b.stations[1:-1], start=1):
+        if not has(s.s_m):
+            label = f" ({s.name})" if s.name else ""
+            out.append(f"{key}: {_show(nodes)}: no node at boom.stations[{i}].s_m = {_g(s.s_m)}"
+                       f"{label}; every station must be a node")
+    if len(nodes) - 1 > MAX_ELEMENTS:
+        out.append(f"{key}: {len(nodes)} nodes: at most {MAX_ELEMENTS} elements are allowed")
+    return len(out) == n0
+
+
+def _check_motion(m: Motion) -> list[str]:
+    out = []
+    lo, hi = m.working_range_deg
+    if not (-90 < lo < hi < 90):
+        out.append(f"motion.working_range_deg: {_show([lo, hi])}: must be [low, high] with "
+                   f"-90 < low < high < 90 (deg)")
+    times = m.times_s
+    for i, t_s in enumerate(times):
+        r = m.ramp_s(t_s)
+        if 2 * r >= t_s:
+            key = m.ramp_table_time(t_s)
+            src = (f"motion.ramp_s_by_time[{_g(key)}]" if key is not None
+                   else "motion.ramp_fraction_of_time")
+            out.append(f"motion.times_s[{i}]: {_g(t_s)}: shorter than its two ramps of {_g(r)} s "
+                       f"({src}); the motion time must be longer than {_g(2 * r)} s")
+    for t_s, r in m.ramp_s_by_time.items():
+        if 2 * r >= t_s and not any(math.isclose(t_s, x, rel_tol=1e-9) for x in times):
+            out.append(f"motion.ramp_s_by_time[{_g(t_s)}]: {_g(r)}: two ramps of {_g(r)} s do not "
+                       f"fit in the motion time {_g(t_s)} s; must be less than {_g(t_s / 2)} s")
+    return out
+
+
+def _check_crane(cfg: CraneConfig) -> list[str]:
+    """Checks across sections: piston in cylinder, linkage vs working range, chart radii."""
+    out: list[str] = []
+    pi, cy = cfg.piston, cfg.cylinder
+    if pi.outer_diameter_m >= cy.inner_diameter_m:
+        out.append(f"piston.outer_diameter_m: {_g(pi.outer_diameter_m)}: must be less than "
+                   f"cylinder.inner_diameter_m = {_g(cy.inner_diameter_m)} m (the piston runs "
+                   f"inside the cylinder)")
+    out.extend(_check_linkage(cfg))
+    return out
+
+
+def _check_linkage(cfg: CraneConfig) -> list[str]:
+    """Stroke, dead point and radii over the working range, guarded against overflow."""
+    import numpy as np
+
+    from .kinematics import CraneGeometry  # local: geometry needs a valid config
+
+    out: list[str] = []
+    p = cfg.points
+    lo, hi = cfg.motion.working_range_deg
+    key = "motion.working_range_deg"
+    try:
+        with np.errstate(all="ignore"):
+            g = CraneGeometry.from_config(cfg)
+            # s(θ)² = K0 + 2 (P cos θ + Q sin θ): a dead point where -P sin θ + Q cos θ = 0
+            ax, ay = g.A0[0] - g.B0[0], g.A0[1] - g.B0[1]
+            dx, dy = g.eye_local
+            P, Q = ax * dx + ay * dy, ay * dx - ax * dy
+            heads = {ang: float(g.piston_head_position_m(math.radians(ang))) for ang in (lo, hi)}
+            r_lo = float(g.radius_m(math.radians(max(abs(lo), abs(hi)))))
+            r_hi = float(g.radius_m(math.radians(min(max(0.0, lo), hi))))
+    except Exception as exc:
+        return [f"points: the linkage geometry cannot be evaluated ({type(exc).__name__}: "
+                f"{_one_line(str(exc))})"]
+    if not all(math.isfinite(x) for x in (P, Q, r_lo, r_hi, *heads.values())):
+        inputs = {"points.boom_foot_A0_m": max(map(abs, p.boom_foot_A0_m)),
+                  "points.cylinder_base_B0_m": max(map(abs, p.cylinder_base_B0_m)),
+                  "points.slew_axis_x_m": abs(p.slew_axis_x_m),
+                  "boom.length_m": cfg.boom.length_m,
+                  "boom.bracket_station_m": cfg.boom.bracket_station_m,
+                  "bracket.eye_offset_m": cfg.bracket.eye_offset_m,
+                  "piston.length_m": cfg.piston.length_m}
+        worst = max(inputs, key=inputs.get)
+        return [f"{worst}: {_g(inputs[worst])}: too large to evaluate the linkage geometry "
+                f"(the lengths of the crane must be realistic, in m)"]
+    if P == 0 and Q == 0:
+        out.append(f"{key}: {_show([lo, hi])}: the cylinder length does not change with the boom "
+                   f"angle (points.cylinder_base_B0_m and the rod eye D)")
+        return out
+    dead = math.degrees(math.atan2(Q, P))
+    for k in range(-2, 3):
+        th = dead + 180.0 * k
+        if lo - 1e-9 <= th <= hi + 1e-9:
+            out.append(f"{key}: {_show([lo, hi])}: the lift cylinder passes its dead point at "
+                       f"{_d(th)} deg (its length is not monotonic there); the range must stay "
+                       f"on one side of it")
+            break
+    for ang, head in heads.items():
+        if head < 0:
+            out.append(f"{key}: {_g(ang)}: puts the piston head {_d(-head)} m behind B0 (the "
+                       f"cylinder cannot retract that far; stroke range 0 .. "
+                       f"cylinder.length_m = {_g(cfg.cylinder.length_m)} m)")
+        elif head > cfg.cylinder.length_m:
+            out.append(f"{key}: {_g(ang)}: puts the piston head {_d(head)} m from B0, past the "
+                       f"cylinder length cylinder.length_m = {_g(cfg.cylinder.length_m)} m")
+    edge = p.jack_front_m[0]
+    radii = list(enumerate(cfg.chart.radii_m))
+    outside = [(i, r) for i, r in radii if not r_lo - 1e-9 <= r <= r_hi + 1e-9]
+    inside = [(i, r) for i, r in radii if (i, r) not in outside and r + p.slew_axis_x_m <= edge]
+    allowed = f"outside the radii of the working range motion.working_range_deg, " \
+              f"[{_d(r_lo)}, {_d(r_hi)}] m"
+    tipping = f"must be more than {_d(edge - p.slew_axis_x_m)} m (the tip beyond the tipping " \
+              f"edge points.jack_front_m x = {_g(edge)} m)"
+    for bad, text in ((outside, allowed), (inside, f"puts the tip inside the tipping edge; {tipping}")):
+        if len(bad) == 1:
+            out.append(f"chart.radii_m[{bad[0][0]}]: {_g(bad[0][1])}: {text}")
+        elif bad:
+            out.append(f"chart.radii_m: {_show([r for _, r in bad])} (items "
+                       f"{', '.join(str(i) for i, _ in bad)}): {text}")
+    return out
 
 
 def check_consistency(cfg: CraneConfig) -> list[str]:
-    """Cross-field checks; each message is 'key.path: value ...: what is allowed'."""
+    """All cross-field checks of a configuration; each message is 'key.path: value: allowed'.
+
+    (The model validators run these on construction; this is for an already built config,
+    e.g. one made with ``model_copy(update=...)``.)"""
     out: list[str] = []
-    b = cfg.boom
-    st = b.stations
-    for i in range(1, len(st)):
-        if st[i].s_m <= st[i - 1].s_m:
-            out.append(f"boom.stations[{i}].s_m: {st[i].s_m} must be larger than the previous "
-                       f"station's {st[i - 1].s_m} (stations in order from A0)")
-    if st[0].s_m != 0.0:
-        out.append(f"boom.stations[0].s_m: {st[0].s_m} must be 0 (the first station is A0)")
-    if abs(st[-1].s_m - b.length_m) > 1e-9:
-        out.append(f"boom.stations[{len(st) - 1}].s_m: {st[-1].s_m} must equal boom.length_m = "
-                   f"{b.length_m} (the last station is the tip C)")
-    if not 0 < b.bracket_station_m < b.length_m:
-        out.append(f"boom.bracket_station_m: {b.bracket_station_m} must lie inside the boom "
-                   f"(0, {b.length_m})")
-    t = b.section.wall_thickness_m
-    for i, s in enumerate(st):
-        if 2 * t >= min(s.height_m, s.width_m):
-            out.append(f"boom.section.wall_thickness_m: {t} too large for boom.stations[{i}] "
-                       f"({s.height_m} x {s.width_m}): must be below half the smaller side")
-        if b.section.shape == "octagonal_box":
-            c = b.section.chamfer_m
-            if 2 * c >= min(s.height_m, s.width_m):
-                out.append(f"boom.section.chamfer_m: {c} too large for boom.stations[{i}] "
-                           f"({s.height_m} x {s.width_m}): must be below half the smaller side")
-            if c - (2 - math.sqrt(2)) * t < 0:
-                out.append(f"boom.section.chamfer_m: {c} too small for wall thickness {t}: the "
-                           f"inner chamfer c - (2 - sqrt 2) t must not be negative")
-    nseg = len(cfg.breakpoints_m()) - 1
-    if len(b.elements_per_segment) != nseg:
-        out.append(f"boom.elements_per_segment: {b.elements_per_segment} must list {nseg} counts, "
-                   f"one per segment between {cfg.breakpoints_m()} (stations and A)")
-    if not b.rigid and b.modes.axial + b.modes.bending_foot_span + b.modes.bending_tip_span == 0:
-        out.append("boom.modes: 0 modes in all; a flexible boom needs at least one "
-                   "(or set boom.rigid: true)")
-    p = cfg.points
-    if not p.jack_rear_m[0] < p.jack_front_m[0]:
-        out.append(f"points.jack_rear_m: x = {p.jack_rear_m[0]} must be behind (less than) "
-                   f"points.jack_front_m x = {p.jack_front_m[0]}")
-    if cfg.piston.wall_thickness_m * 2 >= cfg.piston.outer_diameter_m:
-        out.append(f"piston.wall_thickness_m: {cfg.piston.wall_thickness_m} must be below half "
-                   f"the outer diameter {cfg.piston.outer_diameter_m}")
-    if cfg.cylinder.inner_diameter_m >= cfg.cylinder.outer_diameter_m:
-        out.append(f"cylinder.inner_diameter_m: {cfg.cylinder.inner_diameter_m} must be smaller "
-                   f"than cylinder.outer_diameter_m {cfg.cylinder.outer_diameter_m}")
-    lo, hi = cfg.motion.working_range_deg
-    if not (-90 < lo < hi < 90):
-        out.append(f"motion.working_range_deg: [{lo}, {hi}] must be increasing within (-90, 90)")
-    else:
-        from .kinematics import CraneGeometry  # local: geometry needs a valid config
-
-        g = CraneGeometry.from_config(cfg)
-        for ang in (lo, hi):
-            head = g.piston_head_position_m(math.radians(ang))
-            if head < 0:
-                out.append(f"motion.working_range_deg: {ang} puts the piston head {head:.3f} m "
-                           f"behind B0 (the cylinder cannot retract that far)")
-            elif head > cfg.cylinder.length_m:
-                out.append(f"motion.working_range_deg: {ang} puts the piston head {head:.3f} m "
-                           f"from B0, past the cylinder length {cfg.cylinder.length_m} m")
-        for i, r in enumerate(cfg.chart.radii_m):
-            r_lo, r_hi = g.radius_m(math.radians(hi)), g.radius_m(math.radians(lo))
-            if not r_lo <= r <= r_hi:
-                out.append(f"chart.radii_m[{i}]: {r} outside the working range's radii "
-                           f"[{r_lo:.3f}, {r_hi:.3f}] m")
-            elif r + p.slew_axis_x_m <= p.jack_front_m[0]:
-                out.append(f"chart.radii_m[{i}]: {r} puts the tip inside the tipping edge "
-                           f"(x = {r + p.slew_axis_x_m:.3f} <= jack_front x {p.jack_front_m[0]})")
-    for t_s in cfg.motion.times_s:
-        if 2 * cfg.ramp_s(t_s) >= t_s:
-            out.append(f"motion.times_s: {t_s} is not longer than its two ramps of "
-                       f"{cfg.ramp_s(t_s)} s")
+    for check, obj in ((_check_points, cfg.points), (_check_boom, cfg.boom),
+                       (_check_piston, cfg.piston), (_check_cylinder, cfg.cylinder),
+                       (_check_motion, cfg.motion), (_check_crane, cfg)):
+        out.extend(check(obj))
     return out
 
 
-def _format_pydantic_error(err) -> list[str]:
-    out = []
-    for e in err.errors():
-        loc = ""
-        for part in e.get("loc", ()):
-            loc += f"[{part}]" if isinstance(part, int) else (("." if loc else "") + str(part))
-        msg = e.get("msg", "")
-        if msg.startswith("Value error, "):
-            # consistency problems already carry their key paths
-            out.extend(m.strip() for m in msg[len("Value error, "):].split("; "))
-            continue
-        val = e.get("input")
-        if e.get("type") == "missing":
-            out.append(f"{loc}: missing (required key)")
-        elif e.get("type") == "extra_forbidden":
-            out.append(f"{loc}: unknown key")
+# --------------------------------------------------------------------------------------------
+# error formatting: pydantic errors -> 'key.path: value: what is allowed'
+# --------------------------------------------------------------------------------------------
+_KEY_UNITS = (("_kg_m3", "kg/m3"), ("_m_s2", "m/s2"), ("_Pa", "Pa"), ("_kN", "kN"), ("_N", "N"),
+              ("_deg", "deg"), ("_m", "m"), ("_s", "s"))
+_UNIT_OVERRIDES = {"ramp_s_by_time": "s", "stability_percent": "%"}
+_DICT_KEY_UNITS = {"ramp_s_by_time": "s", "manufacturer_kN": "m"}
+_DICT_KEY_LABELS = {"ramp_s_by_time": "motion time", "manufacturer_kN": "radius"}
+_DICT_VALUE_LABELS = {"ramp_s_by_time": "ramp", "manufacturer_kN": "allowable load"}
+
+# unit -> (dimension, factor to the SI base); "" and "%" are dimensionless
+_UNITS = {
+    "m": ("length", 1.0), "mm": ("length", 1e-3), "cm": ("length", 1e-2), "dm": ("length", 0.1),
+    "km": ("length", 1e3),
+    "N": ("force", 1.0), "kN": ("force", 1e3), "MN": ("force", 1e6),
+    "Pa": ("pressure", 1.0), "kPa": ("pressure", 1e3), "MPa": ("pressure", 1e6),
+    "GPa": ("pressure", 1e9), "N/mm2": ("pressure", 1e6), "N/m2": ("pressure", 1.0),
+    "bar": ("pressure", 1e5),
+    "s": ("time", 1.0), "ms": ("time", 1e-3), "min": ("time", 60.0), "h": ("time", 3600.0),
+    "deg": ("angle", 1.0), "rad": ("angle", 180.0 / math.pi),
+    "kg/m3": ("density", 1.0), "g/cm3": ("density", 1e3), "t/m3": ("density", 1e3),
+    "kg/dm3": ("density", 1e3),
+    "m/s2": ("acceleration", 1.0),
+    "%": ("ratio", 0.01), "": ("ratio", 1.0),
+}
+_UNITS_LOWER = {k.lower(): k for k in _UNITS}
+
+
+def _key_unit(name: str | None) -> str:
+    """The unit in a key's name: ``youngs_modulus_Pa`` -> 'Pa', ``damping_ratio`` -> ''."""
+    if not name:
+        return ""
+    if name in _UNIT_OVERRIDES:
+        return _UNIT_OVERRIDES[name]
+    for suffix, unit in _KEY_UNITS:
+        if name.endswith(suffix):
+            return unit
+    return ""
+
+
+def _norm_unit(u: str) -> str | None:
+    u = u.strip()
+    for a, b in (("°", "deg"), ("degrees", "deg"), ("degree", "deg"), ("sec", "s"),
+                 ("²", "2"), ("³", "3"), ("^", ""), ("**", ""), ("·", ""), (" ", ""),
+                 ("per", "/")):
+        u = u.replace(a, b)
+    if u in _UNITS:
+        return u
+    return _UNITS_LOWER.get(u.lower())
+
+
+def _unit_hint(number: str, unit: str, key_unit: str) -> str:
+    """'expected a plain number in Pa (...)' with the converted value when possible."""
+    what = (f"expected a plain number in {key_unit} (the unit is part of the key's name)"
+            if key_unit else "expected a plain number without a unit")
+    u = _norm_unit(unit)
+    try:
+        x = float(number)
+    except ValueError:  # pragma: no cover - the regex matched a number
+        return what
+    if u is not None and key_unit in _UNITS and _UNITS[u][0] == _UNITS[key_unit][0]:
+        value = x * _UNITS[u][1] / _UNITS[key_unit][1]
+        return f"{what}: write {value:.6g}"
+    return what
+
+
+def _one_line(s: str) -> str:
+    return " ".join(str(s).split())
+
+
+def _show(v, limit: int = 60) -> str:
+    """A given value as the user would write it in YAML, on one line and at most ~limit chars."""
+    def rec(x, depth=0) -> str:
+        if depth > 3:
+            return "..."
+        if x is None:
+            return "null"
+        if isinstance(x, (bool, float)):
+            return _g(x)
+        if isinstance(x, int):
+            return _g(x)
+        if isinstance(x, str):
+            return repr(x if len(x) <= limit else x[:limit] + "...")
+        if isinstance(x, (list, tuple)):
+            return "[" + ", ".join(rec(y, depth + 1) for y in list(x)[:20]) + \
+                (", ...]" if len(x) > 20 else "]")
+        if isinstance(x, dict):
+            items = list(x.items())[:20]
+            return "{" + ", ".join(f"{rec(k, depth + 1)}: {rec(y, depth + 1)}" for k, y in items) + \
+                (", ...}" if len(x) > 20 else "}")
+        return _one_line(repr(x))
+
+    try:
+        s = _one_line(rec(v))
+    except Exception:  # pragma: no cover - defensive
+        s = "<value>"
+    return s if len(s) <= limit else s[: limit - 3] + "..."
+
+
+def _unwrap(ann) -> tuple[Any, list]:
+    """Strip Annotated and Optional, collecting the metadata."""
+    meta: list = []
+    for _ in range(10):
+        origin = typing.get_origin(ann)
+        if origin is Annotated:
+            args = typing.get_args(ann)
+            meta.extend(args[1:])
+            ann = args[0]
+        elif origin in (Union, types.UnionType):
+            args = [a for a in typing.get_args(ann) if a is not type(None)]
+            if len(args) != 1:
+                break
+            ann = args[0]
         else:
-            out.append(f"{loc}: {val!r}: {msg}")
-    return out
+            break
+    return ann, meta
+
+
+def _is_model(ann) -> bool:
+    return isinstance(ann, type) and issubclass(ann, BaseModel)
+
+
+def _field_ann(model, name):
+    f = model.model_fields.get(name) if isinstance(name, str) else None
+    if f is None:
+        return None
+    return Annotated[(f.annotation, *f.metadata)] if f.metadata else f.annotation
+
+
+class _Where:
+    """A pydantic loc resolved against the schema: path text, field name, annotation."""
+
+    def __init__(self, loc: tuple):
+        self.parts: list[tuple[str, Any]] = []
+        self.field: str | None = None  # the last model field on the path
+        self.is_key = False  # the error is about a dict key
+        self.parent_model = None  # the model class holding the last part (for unknown keys)
+        ann: Any = CraneConfig
+        i = 0
+        while i < len(loc):
+            part = loc[i]
+            base = _unwrap(ann)[0] if ann is not None else None
+            origin = typing.get_origin(base)
+            if _is_model(base):
+                self.parts.append(("field", part))
+                self.parent_model = base
+                self.field = part if isinstance(part, str) else None
+                ann = _field_ann(base, part)
+            elif origin in (list, tuple):
+                self.parts.append(("index", part))
+                args = typing.get_args(base)
+                if origin is tuple and isinstance(part, int) and part < len(args):
+                    ann = args[part]
+                else:
+                    ann = args[0] if args else None
+                self.parent_model = None
+            elif origin is dict:
+                args = typing.get_args(base)
+                self.parts.append(("key", part))
+                self.parent_model = None
+                if i + 1 < len(loc) and loc[i + 1] == "[key]":
+                    self.is_key = True
+                    ann = args[0] if args else None
+                    i += 1
+                else:
+                    ann = args[1] if len(args) > 1 else None
+            else:
+                self.parts.append(("index" if isinstance(part, int) else "field", part))
+                self.parent_model = None
+                ann = None
+            i += 1
+        self.ann = ann
+
+    @property
+    def path(self) -> str:
+        s = ""
+        for kind, part in self.parts:
+            if kind == "field":
+                name = str(part)
+                if not s:
+                    s = name if name.isidentifier() else repr(name)
+                else:
+                    s += f".{name}" if name.isidentifier() else f"[{name!r}]"
+            else:
+                s += f"[{part}]"
+        return s or "top level"
+
+    @property
+    def unit(self) -> str:
+        if self.is_key:
+            return _DICT_KEY_UNITS.get(self.field or "", "")
+        return _key_unit(self.field)
+
+
+def _paren(unit: str) -> str:
+    return f" ({unit})" if unit else ""
+
+
+def _bounds(meta: list) -> str:
+    """'> 0', 'in [0, 1)', ... from annotated-types constraints."""
+    lo = hi = None
+    for m in meta:
+        if isinstance(m, at.Gt):
+            lo = ("(", m.gt)
+        elif isinstance(m, at.Ge):
+            lo = ("[", m.ge)
+        elif isinstance(m, at.Lt):
+            hi = (")", m.lt)
+        elif isinstance(m, at.Le):
+            hi = ("]", m.le)
+        elif isinstance(m, at.Interval):  # pragma: no cover - not used by the schema
+            if m.gt is not None:
+                lo = ("(", m.gt)
+            if m.ge is not None:
+                lo = ("[", m.ge)
+            if m.lt is not None:
+                hi = (")", m.lt)
+            if m.le is not None:
+                hi = ("]", m.le)
+    if lo and hi:
+        return f"in {lo[0]}{_g(lo[1])}, {_g(hi[1])}{hi[0]}"
+    if lo:
+        return f"{'>' if lo[0] == '(' else '>='} {_g(lo[1])}"
+    if hi:
+        return f"{'<' if hi[0] == ')' else '<='} {_g(hi[1])}"
+    return ""
+
+
+def _expect(ann, unit: str, plural: bool = False, field: str | None = None) -> str:
+    """What a value of this annotation looks like, in words."""
+    base, meta = _unwrap(ann)
+    kinds = [m.kind for m in meta if isinstance(m, _Kind)]
+    kind = kinds[-1] if kinds else None
+    if kind in ("pair", "range"):
+        xy = "[low, high]" if kind == "range" or unit == "deg" else "[x, y]"
+        return f"{'pairs' if plural else 'a pair'} {xy} of numbers{_paren(unit)}"
+    if kind == "number":
+        return f"{'numbers' if plural else 'a number'}{_paren(unit)}"
+    if kind == "int":
+        return "whole numbers" if plural else "a whole number"
+    if kind == "bool":
+        return "true or false"
+    if kind == "text":
+        return "texts" if plural else "text"
+    if kind == "choice":
+        return ("values from " if plural else "one of ") + _choices_text(typing.get_args(base))
+    if _is_model(base):
+        keys = ", ".join(base.model_fields)
+        return f"{'mappings' if plural else 'a mapping'} with the keys {keys}"
+    origin = typing.get_origin(base)
+    if origin is list:
+        args = typing.get_args(base)
+        item = _expect(args[0], unit, plural=True) if args else "items"
+        return f"a list of {item}"
+    if origin is dict:
+        args = typing.get_args(base)
+        if len(args) == 2:
+            kl = _DICT_KEY_LABELS.get(field or "", "")
+            vl = _DICT_VALUE_LABELS.get(field or "", "")
+            ku = _DICT_KEY_UNITS.get(field or "", "")
+            k = f"{kl} ({ku})" if kl else _expect(args[0], ku)
+            v = f"{vl} ({unit})" if vl else _expect(args[1], unit)
+            return f"a mapping of {k}: {v}"
+        return "a mapping"
+    return "a value of another type"
+
+
+def _choices_text(choices) -> str:
+    return ", ".join(repr(c) for c in choices)
+
+
+def _close(word, candidates) -> str | None:
+    if not isinstance(word, str) or not candidates:
+        return None
+    cands = list(candidates)
+    lower = {c.lower(): c for c in cands}
+    if word.lower() in lower:
+        return lower[word.lower()]
+    m = difflib.get_close_matches(word.lower(), list(lower), n=1, cutoff=0.6)
+    return lower[m[0]] if m else None
+
+
+def _format_one(e: dict, w: _Where) -> list[str]:
+    typ = e.get("type", "")
+    ctx = e.get("ctx") or {}
+    val = e.get("input")
+    path, unit = w.path, w.unit
+    shown = _show(val)
+    what = "key " if w.is_key else ""
+    meta = _unwrap(w.ann)[1] if w.ann is not None else []
+    if typ == "cfg_consistency":
+        return [line for line in str(ctx.get("problems", "")).split("\n") if line.strip()]
+    if typ == "missing":
+        expect = _expect(w.ann, unit, field=w.field) if w.ann is not None else ""
+        return [f"{path}: missing required key" + (f"; expected {expect}" if expect else "")]
+    if typ in ("extra_forbidden", "invalid_key"):
+        name = w.parts[-1][1] if w.parts else val
+        fields = list(w.parent_model.model_fields) if w.parent_model else []
+        if typ == "invalid_key":
+            return [f"{path}: {_show(val)}: unknown key (keys must be text); allowed keys here: "
+                    f"{', '.join(fields)}" if fields else f"{path}: unknown key (keys must be text)"]
+        best = _close(name, fields)
+        if best:
+            return [f"{path}: unknown key; did you mean {best!r}?"]
+        return [f"{path}: unknown key; allowed keys here: {', '.join(fields)}" if fields
+                else f"{path}: unknown key"]
+    if typ == "cfg_not_number":
+        hint = ""
+        if isinstance(val, str) and _DECIMAL_COMMA_RE.match(val):
+            hint = f"; use a decimal point: {val.strip().replace(',', '.')}"
+        elif isinstance(val, bool):
+            hint = " (true/false is not a number)"
+        return [f"{path}: {what}{shown}: expected a number{_paren(unit)}{hint}"]
+    if typ == "cfg_number_with_unit":
+        return [f"{path}: {what}{shown}: "
+                f"{_unit_hint(str(ctx.get('number')), str(ctx.get('unit')), unit)}"]
+    if typ == "cfg_not_finite":
+        return [f"{path}: {what}{shown}: expected a finite number{_paren(unit)}, not "
+                f"NaN or infinity"]
+    if typ == "cfg_too_large":
+        kind = _expect(w.ann, unit) if w.ann is not None else "a smaller number"
+        return [f"{path}: {what}{shown}: number too large; expected {kind}"]
+    if typ == "cfg_not_int":
+        b = _bounds(meta)
+        return [f"{path}: {shown}: expected a whole number" + (f" {b}" if b else "")]
+    if typ == "cfg_not_bool":
+        return [f"{path}: {shown}: expected true or false"]
+    if typ == "cfg_not_text":
+        return [f"{path}: {shown}: expected text (put it in quotes)"]
+    if typ == "cfg_not_pair":
+        return [f"{path}: {shown}: expected {_expect(w.ann, unit)}"]
+    if typ == "cfg_choice":
+        choices = tuple(ctx.get("choices", ()))
+        best = _close(val, choices) if isinstance(val, str) else None
+        hint = f"; did you mean {best!r}?" if best else ""
+        return [f"{path}: {shown}: must be one of {_choices_text(choices)}{hint}"]
+    if typ in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
+        b = _bounds(meta)
+        if not b:
+            op = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<",
+                  "less_than_equal": "<="}[typ]
+            bound = next(iter(ctx.values()), "")
+            b = f"{op} {_g(bound)}"
+        return [f"{path}: {what}{shown}: must be {b}{_paren(unit)}"]
+    if typ in ("too_short", "too_long"):
+        n = ctx.get("min_length" if typ == "too_short" else "max_length")
+        word = "at least" if typ == "too_short" else "at most"
+        return [f"{path}: {shown}: must list {word} {n} item{'s' if n != 1 else ''}"]
+    if typ in ("list_type", "dict_type", "model_type", "model_attributes_type", "tuple_type",
+               "mapping_type", "iterable_type"):
+        expect = _expect(w.ann, unit, field=w.field) if w.ann is not None else "another type"
+        return [f"{path}: {shown}: expected {expect}"]
+    # anything else: pydantic's message, rephrased ("Input should be" -> "must be")
+    msg = _one_line(e.get("msg", "invalid value"))
+    msg = re.sub(r"^Input should be ", "must be ", msg)
+    msg = re.sub(r"^Value error, ", "", msg)
+    msg = msg[:1].lower() + msg[1:]
+    return [f"{path}: {shown}: {msg}"]
+
+
+def format_validation_error(err: ValidationError) -> list[str]:
+    """One line per problem, each starting with its key path."""
+    errors = err.errors()
+    wheres = []
+    suggested = set()
+    for e in errors:
+        loc = tuple(e.get("loc", ()))
+        try:
+            w = _Where(loc)
+        except Exception:  # pragma: no cover - defensive
+            w = None
+        wheres.append(w)
+        if w is not None and e.get("type") == "extra_forbidden" and w.parent_model is not None:
+            best = _close(loc[-1] if loc else None, w.parent_model.model_fields)
+            if best:
+                suggested.add((loc[:-1], best))
+    out: list[str] = []
+    for e, w in zip(errors, wheres):
+        loc = tuple(e.get("loc", ()))
+        if e.get("type") == "missing" and (loc[:-1], loc[-1] if loc else None) in suggested:
+            continue  # the unknown key's "did you mean" names it already
+        try:
+            lines = _format_one(e, w)
+        except Exception:  # pragma: no cover - defensive: never lose the error
+            path = w.path if w is not None else ".".join(map(str, loc)) or "top level"
+            lines = [f"{path}: {_one_line(e.get('msg', 'invalid value'))}"]
+        for line in lines:
+            line = _one_line(line)
+            if line and line not in out:
+                out.append(line)
+    return out or ["top level: invalid configuration"]
 
 
 def parse_config(data: dict, source: str = "") -> CraneConfig:
     """Validate a mapping into a :class:`CraneConfig`, raising :class:`ConfigError`."""
-    from pydantic import ValidationError
-
     if not isinstance(data, dict):
-        raise ConfigError([f"top level: expected a mapping of keys, got {type(data).__name__}"], source)
+        if data is None:
+            problem = "the file is empty"
+        else:
+            problem = f"{_show(data)}: not a mapping"
+        raise ConfigError([f"top level: {problem}; expected a mapping with the keys "
+                           f"{', '.join(CraneConfig.model_fields)}"], source)
     try:
         return CraneConfig.model_validate(data)
     except ValidationError as err:
-        raise ConfigError(_format_pydantic_error(err), source) from None
+        raise ConfigError(format_validation_error(err), source) from None
+    except RecursionError:
+        raise ConfigError(["top level: the data is nested too deeply"], source) from None
+
+
+# --------------------------------------------------------------------------------------------
+# YAML reading: syntax errors with line numbers, duplicate keys rejected
+# --------------------------------------------------------------------------------------------
+_MERGE_TAG = "tag:yaml.org,2002:merge"
+
+
+def _duplicate_keys(loader: yaml.SafeLoader, node, path: str = "") -> list[str]:
+    """'key.path: duplicate key at line N (first at line M)' for every repeated mapping key."""
+    out: list[str] = []
+    stack = [(node, path)]
+    seen_nodes: set[int] = set()
+    while stack:
+        nd, p = stack.pop()
+        if id(nd) in seen_nodes:  # aliases
+            continue
+        seen_nodes.add(id(nd))
+        if isinstance(nd, yaml.MappingNode):
+            first: dict = {}
+            for k, v in nd.value:
+                if not isinstance(k, yaml.ScalarNode) or k.tag == _MERGE_TAG:
+                    continue
+                try:
+                    key = loader.construct_object(k)
+                    hash(key)
+                except Exception:
+                    key = k.value
+                name = str(key)
+                sub = (f"{p}.{name}" if p else name) if name.isidentifier() else f"{p}[{name}]"
+                if key in first:
+                    out.append(f"{sub}: duplicate key at line {k.start_mark.line + 1} (first "
+                               f"given at line {first[key] + 1}); give each key once")
+                else:
+                    first[key] = k.start_mark.line
+                stack.append((v, sub))
+        elif isinstance(nd, yaml.SequenceNode):
+            for i, v in enumerate(nd.value):
+                stack.append((v, f"{p}[{i}]"))
+    return sorted(out, key=lambda s: int(re.search(r"at line (\d+)", s).group(1)))
+
+
+_YAML_HINTS = (
+    ("expected <block end>", "check the indentation: keys of one mapping must line up"),
+    ("mapping values are not allowed", "a second ':' on the line, or wrong indentation; "
+                                       "quote text that contains ': '"),
+    ("could not find expected ':'", "a key without ':', or wrong indentation"),
+    ("found unhashable key", "a list or mapping cannot be a key"),
+)
+
+
+def _yaml_problem(exc: yaml.YAMLError) -> str:
+    mark = getattr(exc, "problem_mark", None)
+    where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+    problem = getattr(exc, "problem", None) or (str(exc).splitlines() or ["invalid YAML"])[0]
+    if "\\t" in repr(problem) and "cannot start any token" in problem:
+        problem = "a tab character; indent with spaces"
+    context = getattr(exc, "context", None)
+    cmark = getattr(exc, "context_mark", None)
+    if context:
+        at_line = (f" at line {cmark.line + 1}"
+                   if cmark is not None and (mark is None or cmark.line != mark.line) else "")
+        if problem.startswith("but "):
+            problem = f"{context}{at_line}, {problem}"
+        else:
+            problem += f" ({context}{at_line})"
+    for needle, hint in _YAML_HINTS:
+        if needle in problem:
+            problem += f"; {hint}"
+            break
+    return _one_line(f"YAML syntax error{where}: {problem}")
+
+
+def _load_yaml_text(text: str, source: str):
+    loader = None
+    try:
+        loader = yaml.SafeLoader(text)
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        dups = _duplicate_keys(loader, node)
+        if dups:
+            raise ConfigError(dups, source)
+        return loader.construct_document(node)
+    except yaml.reader.ReaderError as exc:  # no mark: a character that YAML does not allow
+        pos = exc.position if isinstance(exc.position, int) else 0
+        line = text.count("\n", 0, pos) + 1
+        col = pos - (text.rfind("\n", 0, pos) + 1) + 1
+        raise ConfigError([f"YAML syntax error at line {line}, column {col}: character "
+                           f"#x{exc.character:04x} is not allowed in YAML"
+                           if isinstance(exc.character, int) else
+                           f"YAML syntax error at line {line}, column {col}: {_one_line(exc.reason)}"],
+                          source) from None
+    except yaml.YAMLError as exc:
+        raise ConfigError([_yaml_problem(exc)], source) from None
+    except RecursionError:
+        raise ConfigError(["YAML syntax error: the document is nested too deeply"], source) from None
+    finally:
+        if loader is not None:
+            loader.dispose()
 
 
 def read_yaml(path: Path | str | None) -> tuple[dict, str]:
@@ -287,17 +1166,15 @@ def read_yaml(path: Path | str | None) -> tuple[dict, str]:
         path = Path(path)
         source = str(path)
         try:
-            text = path.read_text()
+            text = path.read_text(encoding="utf-8")
+        except UnicodeDecodeError as exc:
+            raise ConfigError([f"cannot read the config file: not UTF-8 text (byte "
+                               f"{exc.object[exc.start]:#04x} at offset {exc.start})"],
+                              source) from None
         except OSError as exc:
-            raise ConfigError([f"cannot read the config file: {exc.strerror}"], source) from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise ConfigError([f"YAML syntax error at {where}{problem}"], source) from None
-    return data, source
+            raise ConfigError([f"cannot read the config file: {exc.strerror or exc}"],
+                              source) from None
+    return _load_yaml_text(text, source), source
 
 
 def load_config(path: Path | str | None = None) -> CraneConfig:
