@@ -54,7 +54,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from .model import CraneModel
-from .motion import PistonMotion
+from .motion import luffing_motion
 
 KN = 1000.0
 _J = np.array([[0.0, -1.0], [1.0, 0.0]])  # +90° rotation
@@ -513,14 +513,12 @@ def _drive(model: CraneModel, mot, theta_start: float):
 
 
 def prescribed_motion(model: CraneModel, settings):
-    """The prescribed stroke |B0D|(t) of the run (equation 19/20) and the start angle; the
-    same rule as the production front (ramp default 5 % of T), rebuilt from :mod:`motion`."""
-    lo, hi = model.theta_range_rad
-    th0, th1 = (lo, hi) if settings.direction == "up" else (hi, lo)
-    ramp = settings.ramp_s if settings.ramp_s is not None else 0.05 * settings.motion_time_s
-    geo = model.geometry
-    mot = PistonMotion(settings.profile, float(geo.stroke_m(th0)), float(geo.stroke_m(th1)),
-                       settings.motion_time_s, ramp, ramp)
+    """The prescribed stroke |B0D|(t) of the run (equation 19/20) and the start angle: shared
+    input data (:func:`motion.luffing_motion`), not part of the dynamics being cross-checked."""
+    if settings.ramp_s is None:
+        raise ValueError("settings.ramp_s is not set")
+    mot, th0, _ = luffing_motion(model.geometry, model.theta_range_rad, settings.direction,
+                                 settings.profile, settings.motion_time_s, settings.ramp_s)
     return mot, th0
 
 

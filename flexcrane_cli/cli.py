@@ -57,6 +57,11 @@ def guarded(fn):
         except KeyboardInterrupt:
             _err("interrupted; no partial output was written")
             raise typer.Exit(130)
+        except Exception as exc:  # a bug: still one line, the traceback on --debug
+            if _STATE["debug"]:
+                raise
+            _err(f"internal error: {type(exc).__name__}: {exc} (run with --debug for the traceback)")
+            raise typer.Exit(EXIT_FAILED)
 
     return wrapper
 

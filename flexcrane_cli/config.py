@@ -313,6 +313,13 @@ class Solver(_Model):
     max_drift_m: Positive = 1e-8
 
 
+class Validity(_Model):
+    """Limits of the paper's model (rigid rope in tension, small swing, small deflections)."""
+
+    max_swing_deg: Positive = 10.0
+    max_tip_deflection_fraction: Positive = Field(0.02, lt=1)
+
+
 class Chart(_Model):
     radii_m: list[Positive] = Field(min_length=1)
     tolerance_kN: Positive = 0.1
@@ -335,6 +342,7 @@ class CraneConfig(_Model):
     rope: Rope
     motion: Motion
     solver: Solver = Solver()
+    validity: Validity = Validity()
     chart: Chart
 
     @model_validator(mode="after")

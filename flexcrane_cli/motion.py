@@ -118,3 +118,17 @@ class PistonMotion:
     def breakpoints(self) -> list[float]:
         """Times where the acceleration has a kink or jump (integrator restart points)."""
         return sorted({0.0, self.t1, self.t2, self.motion_time_s})
+
+
+def luffing_motion(geometry, theta_range_rad, direction: str, profile: str, motion_time_s: float,
+                   ramp_s: float) -> tuple[PistonMotion, float, float]:
+    """The stroke motion that luffs the boom over its working range (MODEL.md §4).
+
+    ``up`` runs from the first angle of the range to the second, ``down`` back; the stroke
+    ends are |B0D| at those angles. Returns the motion and the start and end angles.
+    """
+    lo, hi = theta_range_rad
+    th0, th1 = (lo, hi) if direction == "up" else (hi, lo)
+    mot = PistonMotion(profile, float(geometry.stroke_m(th0)), float(geometry.stroke_m(th1)),
+                       motion_time_s, ramp_s, ramp_s)
+    return mot, th0, th1

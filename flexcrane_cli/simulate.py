@@ -18,11 +18,9 @@ from .forces import (jack_rear_dalembert, jack_rear_eq21, jack_rear_from_invaria
                      joint_forces, moving_masses)
 from .kinematics import rot
 from .model import CraneModel
-from .motion import PistonMotion
+from .motion import PistonMotion, luffing_motion
 
 KN = 1000.0
-SWING_LIMIT_DEG = 10.0  # validity of the rigid-rope, small-swing model (paper assumption 3)
-TIP_DEFLECTION_LIMIT = 0.02  # fraction of the boom length
 
 
 class SimulationError(RuntimeError):
@@ -43,6 +41,8 @@ class RunSettings:
     output_step_s: float = 0.01
     method: str = "Radau"
     max_drift_m: float = 1e-8
+    max_swing_deg: float = 10.0  # validity of the rigid-rope, small-swing model
+    max_tip_deflection_fraction: float = 0.02
 
     def label(self) -> str:
         return f"load {self.load_kN:g} kN, T = {self.motion_time_s:g} s, {self.direction}"
@@ -55,7 +55,8 @@ def settings_from_config(cfg, **overrides) -> RunSettings:
                 ramp_s=cfg.ramp_s(T), profile=cfg.motion.profile, rtol=cfg.solver.rtol,
                 atol=cfg.solver.atol, output_step_s=cfg.solver.output_step_s,
                 method=cfg.solver.method,
-                max_drift_m=cfg.solver.max_drift_m)
+                max_drift_m=cfg.solver.max_drift_m, max_swing_deg=cfg.validity.max_swing_deg,
+                max_tip_deflection_fraction=cfg.validity.max_tip_deflection_fraction)
     if overrides.get("ramp_s") is None:
         overrides.pop("ramp_s", None)
     base.update(overrides)
@@ -63,13 +64,11 @@ def settings_from_config(cfg, **overrides) -> RunSettings:
 
 
 def piston_motion(model: CraneModel, settings: RunSettings) -> tuple[PistonMotion, float, float]:
-    lo, hi = model.theta_range_rad
-    th0, th1 = (lo, hi) if settings.direction == "up" else (hi, lo)
-    ramp = settings.ramp_s if settings.ramp_s is not None else 0.05 * settings.motion_time_s
-    geo = model.geometry
-    mot = PistonMotion(settings.profile, float(geo.stroke_m(th0)), float(geo.stroke_m(th1)),
-                       settings.motion_time_s, ramp, ramp)
-    return mot, th0, th1
+    """The prescribed stroke motion of a run and its start and end boom angles."""
+    if settings.ramp_s is None:
+        raise ValueError("RunSettings.ramp_s is not set: use settings_from_config (the config's ramp rule)")
+    return luffing_motion(model.geometry, model.theta_range_rad, settings.direction,
+                          settings.profile, settings.motion_time_s, settings.ramp_s)
 
 
 @dataclass
@@ -103,10 +102,12 @@ class SimulationResult:
         return np.degrees(self.theta)
 
     def validity_flags(self, boom_length_m: float) -> dict[str, np.ndarray]:
+        s = self.settings
         return dict(
             slack_rope=self.rope_tension_N <= 0.0,
-            large_swing=np.abs(np.degrees(self.swing_rad)) > SWING_LIMIT_DEG,
-            large_deflection=np.abs(self.node_deflection_m[:, -1]) > TIP_DEFLECTION_LIMIT * boom_length_m)
+            large_swing=np.abs(np.degrees(self.swing_rad)) > s.max_swing_deg,
+            large_deflection=np.abs(self.node_deflection_m[:, -1])
+            > s.max_tip_deflection_fraction * boom_length_m)
 
     def to_dataframe(self):
         import pandas as pd
@@ -287,8 +288,9 @@ def postprocess(model: CraneModel, settings: RunSettings, eom: EquationsOfMotion
                               f"({settings.label()}); try a smaller solver.rtol")
     res.flags = res.validity_flags(geo.tip_station)
     for name, text in (("slack_rope", "rope tension <= 0 (slack rope)"),
-                       ("large_swing", f"load swing above {SWING_LIMIT_DEG:g} deg"),
-                       ("large_deflection", f"tip deflection above {TIP_DEFLECTION_LIMIT:.0%} of the boom")):
+                       ("large_swing", f"load swing above {settings.max_swing_deg:g} deg"),
+                       ("large_deflection", f"tip deflection above "
+                                            f"{settings.max_tip_deflection_fraction:.0%} of the boom")):
         flag = res.flags[name]
         if flag.any():
             i = int(np.argmax(flag))

@@ -34,6 +34,9 @@ boom:
     - {name: C, s_m: 19.5, height_m: 0.40, width_m: 0.30}
   # Elements per segment between the breakpoints (stations and A): A0-G, G-A, A-C.
   elements_per_segment: [2, 2, 8]
+  # or an explicit node list instead (must hold 0, A, every station and the tip):
+  # node_stations_m: [0.0, 1.0, 2.0, 3.9115, 5.823, 7.532625, 9.24225, 10.951875, 12.6615,
+  #                   14.371125, 16.08075, 17.790375, 19.5]
   gauss_points: 4                     # per element, for the varying A(s), I(s)
   modes:                              # fixed-interface modes (paper, section 3)
     axial: 1                          # A0 fixed
@@ -82,6 +85,10 @@ solver:
   atol: 1.0e-7
   output_step_s: 0.01
   max_drift_m: 1.0e-8
+
+validity:                             # runs beyond these limits are flagged (issue 2)
+  max_swing_deg: 10.0
+  max_tip_deflection_fraction: 0.02   # of the boom length
 
 chart:
   radii_m: [4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17]
