@@ -126,10 +126,10 @@ def simulate(
             figs = history_figures(df, meta)
             for name, fig in figs.items():
                 stage.save_figure(name, fig)
-    _print_summary(res, out, cfg)
+    _print_summary(res, out, cfg, plots=not no_plots)
 
 
-def _print_summary(res, out: Path, cfg) -> None:
+def _print_summary(res, out: Path, cfg, plots: bool = True) -> None:
     import numpy as np
 
     s = res.settings
@@ -152,7 +152,7 @@ def _print_summary(res, out: Path, cfg) -> None:
     echo(f"  {res.n_rhs} right-hand-side evaluations")
     for w in res.warnings:
         echo(f"  warning: {w}")
-    echo(f"  wrote {out}/history.csv and plots")
+    echo(f"  wrote {out}/history.csv" + (" and plots" if plots else ""))
 
 
 @app.command()

@@ -273,7 +273,8 @@ def postprocess(model: CraneModel, settings: RunSettings, eom: EquationsOfMotion
     p_winch = -tension * parts["ell_dot"]
     p_damp = np.einsum("ti,ij,tj->t", qd[:, :n], b.damping_modal, qd[:, :n])
     s_pres = eom.drive.motion(t)[0]
-    drift = float(np.max(np.abs(lk["s"] - s_pres)))
+    drift_t = np.abs(lk["s"] - s_pres)
+    drift = float(drift_t.max())
     res = SimulationResult(
         settings=settings, model_name=model.name, rigid=model.rigid, t=t, theta=th,
         radius_m=geo.radius_m(th), piston_force_N=jf["piston_force"], F_A_N=F_A,
@@ -284,8 +285,10 @@ def postprocess(model: CraneModel, settings: RunSettings, eom: EquationsOfMotion
                     winch_power=p_winch, damping_power=p_damp),
         drift_m=drift, n_rhs=eom.n_eval, n_steps=getattr(eom, "n_steps", 0))
     if drift > settings.max_drift_m:
-        raise SimulationError(f"constraint drift {drift:.2e} m above {settings.max_drift_m:g} m "
-                              f"({settings.label()}); try a smaller solver.rtol")
+        i = int(np.argmax(drift_t))
+        raise SimulationError(f"constraint drift {drift:.2e} m above solver.max_drift_m = "
+                              f"{settings.max_drift_m:g} m ({settings.label()}) at t = {t[i]:.3f} s, "
+                              f"theta = {np.degrees(th[i]):.2f} deg; try a smaller solver.rtol")
     res.flags = res.validity_flags(geo.tip_station)
     for name, text in (("slack_rope", "rope tension <= 0 (slack rope)"),
                        ("large_swing", f"load swing above {settings.max_swing_deg:g} deg"),
