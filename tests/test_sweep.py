@@ -134,3 +134,37 @@ def test_repository_charts_are_reproduced(tmp_path):
     res = _sweep("configs/coles930.yaml", "--quiet", "--out", str(tmp_path), "--check",
                  str(REPO / "charts"))
     assert res.exit_code == 0, res.output
+
+
+def test_manufacturer_chart_beside_results(tmp_path):
+    data = yaml.safe_load((REPO / "configs/coles930.yaml").read_text())
+    data["chart"]["manufacturer_kN"] = {6.0: 80.0, 10.0: 45.0, 14.0: 25.0}
+    path = tmp_path / "withman.yaml"
+    path.write_text(yaml.safe_dump(data))
+    res = _sweep(str(path), "--times", "10", "--directions", "up", "--radii", "9,14", "--rigid",
+                 "--jobs", "1", "--quiet", "--out", str(tmp_path / "o"))
+    assert res.exit_code == 0, res.output
+    df = pd.read_csv(tmp_path / "o" / "withman" / "load_chart.csv")
+    man = df[df.curve == "manufacturer"]
+    assert list(man.radius_m) == [6.0, 10.0, 14.0]
+    dyn = df[(df.curve == "dynamic") & (df.radius_m == 14.0)].iloc[0]
+    assert dyn.manufacturer_kN == pytest.approx(25.0)
+    assert dyn.ratio_to_manufacturer == pytest.approx(dyn.tipping_load_kN / 25.0)
+    at9 = df[(df.curve == "static") & (df.radius_m == 9.0)].iloc[0]
+    assert at9.manufacturer_kN == pytest.approx(45.0 + (80.0 - 45.0) * 0.25)
+
+
+def test_rigid_and_flexible_30s_curves_close(cfg, model):
+    """Where the tipping loads are within the crane's range (R >= 10 m, < 100 kN) the flexible
+    30 s chart (the stored, reproduced one) lies within 4 % below the rigid one."""
+    from flexcrane_cli.simulate import settings_from_config
+    from flexcrane_cli.tipping import rigid_tipping_loads_kN
+
+    df = pd.read_csv(REPO / "charts" / "coles930" / "load_chart.csv")
+    radii = np.arange(10.0, 18.0)
+    for d in ("up", "down"):
+        flex = df[(df.curve == "dynamic") & (df.motion_time_s == 30) & (df.direction == d)]
+        flex = flex.set_index("radius_m").loc[radii, "tipping_load_kN"].to_numpy()
+        rigid = rigid_tipping_loads_kN(model, settings_from_config(cfg, motion_time_s=30.0, direction=d), radii)
+        assert np.all(np.abs(flex / rigid - 1) < 0.04)
+        assert np.all(flex <= rigid * 1.001)
