@@ -263,9 +263,5 @@ def schema():
     typer.echo(json.dumps(CraneConfig.model_json_schema(), indent=2))
 
 
-def run():  # pragma: no cover - console entry point alias
-    app()
-
-
 if __name__ == "__main__":  # pragma: no cover
     sys.exit(app())
