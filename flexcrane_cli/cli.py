@@ -221,6 +221,10 @@ def sweep(
     """Tipping-load charts (static, dynamic per motion time and direction, envelope, rated)."""
     from .sweep import run_sweep
 
+    if tolerance_kN is not None and not (math.isfinite(tolerance_kN) and tolerance_kN > 0):
+        _bad("--tolerance-kN", tolerance_kN, "must be a positive number of kN")
+    if jobs is not None and jobs < 1:
+        _bad("--jobs", jobs, "must be at least 1")
     code = run_sweep(configs or [None], times=_csv_floats(times, "--times"),
                      directions=_directions(directions), radii=_csv_floats(radii, "--radii"),
                      tolerance_kN=tolerance_kN, jobs=jobs, rigid=rigid, out=out, check=check,

@@ -205,3 +205,16 @@ def test_node13_two_time_scales_and_chirp(run, model):
     osc10 = np.ptp(detr[early])
     detr30 = r30.node_deflection_m[:, -1] - np.polyval(np.polyfit(r30.t, r30.node_deflection_m[:, -1], 3), r30.t)
     assert osc10 > 2 * np.ptp(detr30[(r30.t > 1.5) & (r30.t < 12)])
+
+
+def test_discontinuous_acceleration_lowers_capacity(run):
+    """Paper's closing remark: a profile with jumps in the piston acceleration lowers the
+    capacity. At the same peak acceleration (trapezoid with half the ramp of the cycloid) the
+    minimum F_A drops, and the boom's own share of the dip (flexible − rigid) grows."""
+    cyc, cyc_r = run(10.0, "up", ramp_s=1.0), run(10.0, "up", rigid=True, ramp_s=1.0)
+    trap = run(10.0, "up", profile="trapezoidal", ramp_s=0.5)
+    trap_r = run(10.0, "up", rigid=True, profile="trapezoidal", ramp_s=0.5)
+    assert trap.F_A_N.min() < cyc.F_A_N.min() - 2e3
+    dip_cyc = cyc.F_A_N.min() - cyc_r.F_A_N.min()
+    dip_trap = trap.F_A_N.min() - trap_r.F_A_N.min()
+    assert dip_trap < dip_cyc - 1e3

@@ -123,7 +123,9 @@ def test_unwritable_output_reported_before_simulating(tmp_path):
 
 @pytest.mark.parametrize("args, key", [(["--times", "ten"], "--times"),
                                        (["--directions", "left"], "--directions"),
-                                       (["--radii", "30"], "--radii")])
+                                       (["--radii", "30"], "--radii"),
+                                       (["--tolerance-kN", "-1"], "--tolerance-kN"),
+                                       (["--jobs", "0"], "--jobs")])
 def test_bad_sweep_options(tmp_path, args, key):
     res = _sweep(*args, "--out", str(tmp_path))
     assert res.exit_code == 2 and key in res.output and "Traceback" not in res.output
