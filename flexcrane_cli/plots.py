@@ -9,6 +9,7 @@ from __future__ import annotations
 from typing import Any, Mapping, Sequence
 
 import matplotlib
+import matplotlib.ticker
 
 matplotlib.use("Agg")
 
@@ -345,7 +346,21 @@ def load_chart_figure(chart: pd.DataFrame, meta: Mapping[str, Any]) -> Figure:
 
     ax.set_xlabel("radius [m]")
     ax.set_ylabel("capacity [kN]")
-    ax.set_ylim(bottom=0.0)
+    values = pd.concat([chart["tipping_load_kN"], chart["rated_load_kN"]]).astype(float)
+    values = values[np.isfinite(values) & (values > 0)]
+    if not values.empty and values.max() / values.min() > 8:
+        # small-radius capacities are an order of magnitude above the long-radius ones:
+        # a log axis keeps the working range readable
+        ax.set_yscale("log")
+        ax.set_ylim(values.min() / 1.3, values.max() * 1.3)
+        lo, hi = ax.get_ylim()
+        ticks = [v * 10**k for k in range(-1, 5) for v in (1, 2, 3, 5) if lo <= v * 10**k <= hi]
+        ax.yaxis.set_major_locator(matplotlib.ticker.FixedLocator(ticks))
+        ax.yaxis.set_major_formatter(matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}"))
+        ax.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        ax.grid(True, which="minor", alpha=0.2)
+    else:
+        ax.set_ylim(bottom=0.0)
     if len(ax.lines) > 1:
         ax.legend(loc="best", fontsize=9)
     title = f"{meta['crane_name']}: tipping-load chart" if meta.get("crane_name") else "Tipping-load chart"
