@@ -12,7 +12,7 @@ from typing import List, Optional
 import typer
 
 from . import __version__
-from .config import ConfigError, config_name, load_config
+from .config import ConfigError, load_config
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
                   help="Tipping-load charts of mobile cranes with flexible booms.")

@@ -17,7 +17,7 @@ import pandas as pd
 
 from . import __version__
 from .chart import assemble_chart, chart_tasks, compare_charts, run_task_safely
-from .config import BUILTIN_NAME, ConfigError, config_name, load_config, read_yaml
+from .config import BUILTIN_NAME, ConfigError, config_name, load_config
 from .executor import make_executor
 from .output import OutputError, StagedOutput, ensure_writable_dir
 

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .model import CraneModel
-from .simulate import KN, RunSettings, simulate_batch
+from .simulate import RunSettings, simulate_batch
 
 FRAGILITY_N = 2000.0  # report the loads at which g_R would be ±2 kN
 

@@ -114,8 +114,6 @@ def test_rigid_piston_force_from_virtual_work(cfg, model):
         dyC = geo.tip_station * np.cos(th)
         ds = (geo.stroke_m(th + h) - geo.stroke_m(th - h)) / (2 * h)
         # oil column (fixed to the tube, turning with β): weight moment about B0 times dβ/dθ
-        D = geo.eye_position(th)
-        s = np.linalg.norm(D - np.asarray(geo.B0))
         dbeta = (np.arctan2(*(geo.eye_position(th + h) - geo.B0)[::-1])
                  - np.arctan2(*(geo.eye_position(th - h) - geo.B0)[::-1])) / (2 * h)
         m_oil = m.oil_density * m.oil_area_m2 * sh
