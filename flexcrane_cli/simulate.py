@@ -96,6 +96,7 @@ class SimulationResult:
     n_rhs: int = 0
     n_steps: int = 0
     warnings: list = field(default_factory=list)
+    flags: dict = field(default_factory=dict)
 
     @property
     def theta_deg(self):
@@ -130,8 +131,6 @@ class SimulationResult:
             cols[f"flag_{name}"] = flag
         return pd.DataFrame(cols)
 
-    flags: dict = field(default_factory=dict)
-
 
 def simulate(model: CraneModel, settings: RunSettings) -> SimulationResult:
     """Simulate one motion (MODEL.md §4, §5) and recover forces and F_A (§6)."""
@@ -162,8 +161,12 @@ def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only
     T = settings.motion_time_s
     nt = int(round(T / settings.output_step_s)) + 1
     t_out = np.linspace(0.0, T, nt)
-    label = replace(settings, load_kN=loads_kN[0]) if len(loads_kN) == 1 else settings
-    xs = _integrate(eom, x0.ravel(), mot.breakpoints(), t_out, label)
+    if len(loads_kN) == 1:
+        what = replace(settings, load_kN=loads_kN[0]).label()
+    else:
+        what = (f"batch of {len(loads_kN)} loads {min(loads_kN):g}-{max(loads_kN):g} kN, "
+                f"T = {T:g} s, {settings.direction}")
+    xs = _integrate(eom, x0.ravel(), mot.breakpoints(), t_out, settings, what)
     xs = xs.reshape(nt, len(m_load), k)
     if jack_only:
         th = drive.boom(t_out)[0]
@@ -178,7 +181,7 @@ def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only
     return out
 
 
-def _integrate(eom: EquationsOfMotion, x0, breakpoints, t_out, settings: RunSettings):
+def _integrate(eom: EquationsOfMotion, x0, breakpoints, t_out, settings: RunSettings, what: str):
     """Integrate segment by segment between the profile's breakpoints; states at t_out."""
     xs = np.empty((len(t_out), len(x0)))
     x = x0
@@ -203,7 +206,7 @@ def _integrate(eom: EquationsOfMotion, x0, breakpoints, t_out, settings: RunSett
             t_fail = sol.t[-1] if sol is not None and len(sol.t) else a
             th = float(eom.drive.boom(np.array(t_fail))[0])
             raise SimulationError(
-                f"integration failed ({settings.label()}) at t = {t_fail:.3f} s, theta = "
+                f"integration failed ({what}) at t = {t_fail:.3f} s, theta = "
                 f"{math.degrees(th):.2f} deg: {reason}; try a smaller solver.rtol, another "
                 f"solver.method, or a longer motion time")
         keep = np.isin(t_seg, t_out[sel])
