@@ -16,8 +16,6 @@ import pytest
 
 from flexcrane_cli.augmented import (ANGLE_ROWS, LENGTH_ROWS, N_CONSTRAINTS, build_system,
                                      prescribed_motion, run_augmented)
-from flexcrane_cli.config import load_config
-from flexcrane_cli.model import build_model
 from flexcrane_cli.simulate import piston_motion, settings_from_config, simulate
 
 LOAD_KN = 32.4
@@ -27,16 +25,6 @@ DRIFT_TOL_M = 1e-8
 PROD_TOL = dict(rtol=1e-9, atol=1e-11)
 
 QUANTITIES = ("piston_force_N", "F_A0_N", "F_B0_N", "eta", "swing_rad")
-
-
-@pytest.fixture(scope="module")
-def cfg():
-    return load_config(None)
-
-
-@pytest.fixture(scope="module")
-def model(cfg):
-    return build_model(cfg)
 
 
 def _system(model, settings, include_oil=True):
