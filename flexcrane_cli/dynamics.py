@@ -80,7 +80,8 @@ class EquationsOfMotion:
         b = self.model.boom
         self.n = b.n_modes
         self.tip0 = np.array([self.model.geometry.tip_station, 0.0])
-        self.n_eval = 0
+        self.n_eval = 0  # right-hand-side evaluations
+        self.n_steps = 0  # set by the integrator
         # time-invariant parts of the fast path, per hook load: A11 = M + m_L Φ_Cᵀ Φ_C and
         # the matrices of the boom's linear terms
         pc = b.phi_tip

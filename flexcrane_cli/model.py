@@ -119,12 +119,8 @@ class CraneModel:
 
     def as_rigid(self) -> "CraneModel":
         """The same crane with a rigid boom (no modal coordinates)."""
-        return replace(self, boom=_select_modes(self.boom, 0), rigid=True)
-
-
-def _select_modes(boom: ReducedBoom, n: int) -> ReducedBoom:
-    modes = ModeSet(boom.modes.shapes[:, :n], boom.modes.omega_rad_s[:n], boom.modes.family[:n])
-    return reduce_boom(boom.fe, modes, 0.0) if n == 0 else boom
+        no_modes = ModeSet(np.zeros((self.boom.fe.n_dof, 0)), np.zeros(0), [])
+        return replace(self, boom=reduce_boom(self.boom.fe, no_modes, 0.0), rigid=True)
 
 
 def build_model(cfg, rigid: bool | None = None) -> CraneModel:

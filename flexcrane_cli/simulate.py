@@ -168,17 +168,15 @@ def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only
                 f"T = {T:g} s, {settings.direction}")
     xs = _integrate(eom, x0.ravel(), mot.breakpoints(), t_out, settings, what)
     xs = xs.reshape(nt, len(m_load), k)
+    # the drive is the same for every load: evaluate it once at the output steps
+    th, thd, thdd = drive.boom(t_out)
+    kin = (th, thd, thdd, *drive.rope(th, thd, thdd))
     if jack_only:
-        th = drive.boom(t_out)[0]
-        FA = np.array([jack_reaction_history(model, EquationsOfMotion(model, drive, m_load[j]),
-                                             t_out, xs[:, j]) for j in range(len(m_load))])
+        FA = np.array([jack_reaction_history(model, eom, t_out, xs[:, j], m_load[j], kin)
+                       for j in range(len(m_load))])
         return t_out, th, FA
-    out = []
-    for j, w in enumerate(loads_kN):
-        single = EquationsOfMotion(model, drive, m_load[j])
-        single.n_eval, single.n_steps = eom.n_eval, eom.n_steps
-        out.append(postprocess(model, replace(settings, load_kN=w), single, t_out, xs[:, j]))
-    return out
+    return [postprocess(model, replace(settings, load_kN=w), eom, t_out, xs[:, j], m_load[j], kin)
+            for j, w in enumerate(loads_kN)]
 
 
 def _integrate(eom: EquationsOfMotion, x0, breakpoints, t_out, settings: RunSettings, what: str):
@@ -217,12 +215,13 @@ def _integrate(eom: EquationsOfMotion, x0, breakpoints, t_out, settings: RunSett
     return xs
 
 
-def _solved_kinematics(model: CraneModel, eom: EquationsOfMotion, t, xs):
-    """Accelerations and the load's and tip's motion in n at the output steps."""
+def _solved_kinematics(model: CraneModel, eom: EquationsOfMotion, t, xs, load_mass, kin):
+    """Accelerations and the load's and tip's motion in n at the output steps, for one load
+    of the batch (``kin``: the drive θ, θ̇, θ̈, ℓ, ℓ̇, ℓ̈ at t, or None to evaluate it)."""
     n = model.boom.n_modes
     m = n + 1
     q, qd = xs[:, :m], xs[:, m:]
-    qdd, parts = eom.accelerations(t, q, qd)
+    qdd, parts = eom.accelerations(t, q, qd, load_mass=load_mass, kin=kin)
     th, thd = parts["theta"], parts["theta_dot"]
     ell = parts["ell"]
     R = rot(th)
@@ -238,28 +237,30 @@ def _solved_kinematics(model: CraneModel, eom: EquationsOfMotion, t, xs):
                 load_v=load_v, load_a=np.einsum("tij,tj->ti", R, parts["load_acc_n1"]))
 
 
-def jack_reaction_history(model: CraneModel, eom: EquationsOfMotion, t, xs) -> np.ndarray:
+def jack_reaction_history(model: CraneModel, eom: EquationsOfMotion, t, xs, load_mass,
+                          kin=None) -> np.ndarray:
     """F_A(t) only, from the invariant mass integrals (the sweep's fast path)."""
-    k = _solved_kinematics(model, eom, t, xs)
+    k = _solved_kinematics(model, eom, t, xs, load_mass, kin)
     n = model.boom.n_modes
     p = k["parts"]
     return jack_rear_from_invariants(model, p["theta"], p["theta_dot"], p["theta_ddot"],
                                      k["q"][:, :n], k["qd"][:, :n], k["qdd"][:, :n], k["load_r"],
-                                     k["load_a"], float(np.atleast_1d(eom.load_mass)[0]))
+                                     k["load_a"], float(load_mass))
 
 
 def postprocess(model: CraneModel, settings: RunSettings, eom: EquationsOfMotion, t, xs,
-                include_oil: bool = True) -> SimulationResult:
-    """Forces, F_A (eq. 21 and d'Alembert), energies and validity flags at the steps t."""
+                load_mass: float, kin=None, include_oil: bool = True) -> SimulationResult:
+    """Forces, F_A (eq. 21 and d'Alembert), energies and validity flags at the steps t, for
+    the load of mass ``load_mass`` (one of the batch integrated by ``eom``)."""
     n = model.boom.n_modes
-    k = _solved_kinematics(model, eom, t, xs)
+    k = _solved_kinematics(model, eom, t, xs, load_mass, kin)
     q, qd, qdd, parts = k["q"], k["qd"], k["qdd"], k["parts"]
     th, thd, thdd = parts["theta"], parts["theta_dot"], parts["theta_ddot"]
     ell = parts["ell"]
     geo = model.geometry
     b = model.boom
     tip_r, e, load_r, load_v, load_a = k["tip_r"], k["e"], k["load_r"], k["load_v"], k["load_a"]
-    m_load = float(np.atleast_1d(eom.load_mass)[0])
+    m_load = float(load_mass)
     upper, cyl, load, lk = moving_masses(model, th, thd, thdd, q[:, :n], qd[:, :n], qdd[:, :n],
                                          load_r, load_v, load_a, m_load, include_oil)
     jf = joint_forces(model, upper, cyl, load, lk, th, tip_r)
@@ -286,7 +287,7 @@ def postprocess(model: CraneModel, settings: RunSettings, eom: EquationsOfMotion
         rope_length_m=ell, eta=q[:, :n],
         energy=dict(kinetic=kin, potential=pot, elastic=elastic, piston_power=p_piston,
                     winch_power=p_winch, damping_power=p_damp),
-        drift_m=drift, n_rhs=eom.n_eval, n_steps=getattr(eom, "n_steps", 0))
+        drift_m=drift, n_rhs=eom.n_eval, n_steps=eom.n_steps)
     if drift > settings.max_drift_m:
         i = int(np.argmax(drift_t))
         raise SimulationError(f"constraint drift {drift:.2e} m above solver.max_drift_m = "
