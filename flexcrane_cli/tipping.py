@@ -177,14 +177,13 @@ def dynamic_tipping_loads(model: CraneModel, settings: RunSettings, radii_m, tol
         W = np.array(sorted(samples))
         G = np.array([samples[w] for w in W])  # (nW, nr)
         for i in range(len(radii_m)):
-            tips = np.nonzero(G[:, i] <= 0)[0]
-            if len(tips) == 0:
+            j = _first_tipping(G[:, i])
+            if j is None:
                 if W[-1] >= cap:
                     points[i] = ChartPoint(radii_m[i], theta_R[i], W[-1], np.inf)
                 else:
                     proposals.append(min(W[-1] * 1.5, cap))
                 continue
-            j = tips[0]
             if j == 0:
                 if W[0] <= floor:
                     points[i] = ChartPoint(radii_m[i], theta_R[i], 0.0, W[0])
@@ -199,15 +198,20 @@ def dynamic_tipping_loads(model: CraneModel, settings: RunSettings, radii_m, tol
         if not proposals:
             break
         evaluate(proposals)
+    W = np.array(sorted(samples))
     for i, p in enumerate(points):
         if p is None:  # not converged in max_rounds: report the bracket as it stands
-            W = np.array(sorted(samples))
-            G = np.array([samples[w][i] for w in W])
-            tips = np.nonzero(G <= 0)[0]
-            hi = W[tips[0]] if len(tips) else np.inf
-            lo = W[tips[0] - 1] if len(tips) and tips[0] > 0 else 0.0
+            j = _first_tipping(np.array([samples[w][i] for w in W]))
+            hi = W[j] if j is not None else np.inf
+            lo = W[j - 1] if j else 0.0
             points[i] = ChartPoint(radii_m[i], theta_R[i], lo, hi)
     return points
+
+
+def _first_tipping(g) -> int | None:
+    """Index of the lowest sampled load (loads ascending) with g_R ≤ 0, or None."""
+    tips = np.nonzero(np.asarray(g) <= 0)[0]
+    return int(tips[0]) if len(tips) else None
 
 
 def _refinement_loads(lo, hi, g_lo, g_hi, tol, n_split=4):
