@@ -10,7 +10,7 @@ import time
 
 import numpy as np
 
-from flexcrane_cli.chart import chart_tasks, run_task
+from flexcrane_cli.chart import chart_tasks, run_task, with_overrides
 from flexcrane_cli.config import load_config, parse_config
 from flexcrane_cli.sweep import run_sweep
 
@@ -29,7 +29,7 @@ def default_sweep() -> None:
 
 
 def one_curve(cfg, radii, label):
-    task = chart_tasks(cfg, times_s=[10.0], directions=["up"], radii_m=radii)[0]
+    task = chart_tasks(with_overrides(cfg, times_s=[10.0], directions=["up"], radii_m=radii))[0]
     t0 = time.perf_counter()
     res = run_task(task)
     print(f"  {label:<28} {time.perf_counter() - t0:7.1f} s  {res['n_simulations']:5d} simulations "

@@ -40,14 +40,37 @@ class ChartTask:
         return f"{self.motion_time_s:g} s {self.direction}"
 
 
-def chart_tasks(cfg, times_s=None, directions=None, radii_m=None, tolerance_kN=None,
-                rigid=False) -> list[ChartTask]:
+_OVERRIDE_OPTIONS = {"motion.times_s": "--times", "motion.directions": "--directions",
+                     "chart.radii_m": "--radii", "chart.tolerance_kN": "--tolerance-kN"}
+
+
+def with_overrides(cfg, times_s=None, directions=None, radii_m=None, tolerance_kN=None):
+    """The config with command-line overrides, validated by the config's own checks (ramps vs
+    motion time, radii vs working range and tipping edge, ...); problems name the option."""
+    from .config import ConfigError, parse_config
+
     data = cfg.model_dump(mode="json")
-    times_s = list(times_s or cfg.motion.times_s)
-    directions = list(directions or cfg.motion.directions)
-    radii = tuple(float(r) for r in (radii_m or cfg.chart.radii_m))
-    tol = float(tolerance_kN or cfg.chart.tolerance_kN)
-    return [ChartTask(data, float(T), d, radii, tol, rigid) for T in times_s for d in directions]
+    for (section, key), value in {("motion", "times_s"): times_s, ("motion", "directions"): directions,
+                                  ("chart", "radii_m"): radii_m,
+                                  ("chart", "tolerance_kN"): tolerance_kN}.items():
+        if value is not None:
+            data[section][key] = value
+    try:
+        return parse_config(data)
+    except ConfigError as exc:
+        lines = []
+        for line in exc.problems:
+            opt = next((o for k, o in _OVERRIDE_OPTIONS.items() if line.startswith(k)), None)
+            lines.append(f"{opt} (overrides {line})" if opt else line)
+        raise ConfigError(lines) from None
+
+
+def chart_tasks(cfg, rigid=False) -> list[ChartTask]:
+    """One task per motion time and direction of the config."""
+    data = cfg.model_dump(mode="json")
+    radii = tuple(float(r) for r in cfg.chart.radii_m)
+    return [ChartTask(data, float(T), d, radii, float(cfg.chart.tolerance_kN), rigid)
+            for T in cfg.motion.times_s for d in cfg.motion.directions]
 
 
 def run_task(task: ChartTask) -> dict:

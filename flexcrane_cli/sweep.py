@@ -7,7 +7,6 @@ the others still finish. Exit code 0 only if every chart was made (and, with --c
 from __future__ import annotations
 
 import hashlib
-import math
 import sys
 import time
 from pathlib import Path
@@ -16,7 +15,7 @@ import numpy as np
 import pandas as pd
 
 from . import __version__
-from .chart import assemble_chart, chart_tasks, compare_charts, run_task_safely
+from .chart import assemble_chart, chart_tasks, compare_charts, run_task_safely, with_overrides
 from .config import BUILTIN_NAME, ConfigError, config_name, load_config
 from .executor import make_executor
 from .output import OutputError, StagedOutput, ensure_writable_dir
@@ -72,8 +71,8 @@ def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None,
                 raise ConfigError([f"two configs share the name '{name}' (output folder)"], str(path))
             names.add(name)
             cfg = load_config(path)
-            tasks = chart_tasks(cfg, times, directions, radii, tolerance_kN, rigid)
-            _check_radii(cfg, tasks)
+            cfg = with_overrides(cfg, times, directions, radii, tolerance_kN)
+            tasks = chart_tasks(cfg, rigid)
             target = ensure_writable_dir(Path(out) / name)
         except (ConfigError, OutputError) as exc:
             for line in str(exc).splitlines():
@@ -146,18 +145,6 @@ def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None,
         _write(target, chart, manifest, cfg)
         _print_chart(echo, name, chart, manifest, target, quiet)
     return 0 if ok else 1
-
-
-def _check_radii(cfg, tasks):
-    from .kinematics import CraneGeometry
-
-    g = CraneGeometry.from_config(cfg)
-    lo, hi = cfg.motion.working_range_deg
-    r_lo, r_hi = g.radius_m(math.radians(hi)), g.radius_m(math.radians(lo))
-    bad = [r for r in tasks[0].radii_m if not (r_lo <= r <= r_hi) or r + g.slew_axis_x <= g.jack_front[0]]
-    if bad:
-        raise ConfigError([f"--radii: {bad} outside the working range's radii [{r_lo:.3f}, "
-                           f"{r_hi:.3f}] m or inside the tipping edge"])
 
 
 def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg) -> None:
