@@ -143,9 +143,14 @@ def test_batched_loads_equal_single(cfg, model):
     masses = np.array([1000.0, 3300.0, 5000.0])
     x = rng.normal(scale=0.05, size=(3, 2 * (model.boom.n_modes + 1)))
     batch = EquationsOfMotion(model, drive, masses).rhs(4.2, x.ravel()).reshape(3, -1)
+    m = model.boom.n_modes + 1
     for k, mL in enumerate(masses):
         single = EquationsOfMotion(model, drive, mL).rhs(4.2, x[k])
         np.testing.assert_allclose(batch[k], single, rtol=1e-10, atol=1e-9)
+        # the vectorised form used for post-processing (linear solve, no block elimination)
+        qdd, _ = EquationsOfMotion(model, drive, masses).accelerations(
+            np.array(4.2), x[k, :m][None], x[k, m:][None], load_mass=mL)
+        np.testing.assert_allclose(qdd[0], single[m:], rtol=1e-10, atol=1e-9)
 
 
 def test_converged_in_the_tolerances(cfg, model):
