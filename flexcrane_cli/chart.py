@@ -19,8 +19,8 @@ from .tipping import (SearchLog, dynamic_tipping_loads, rated_load_kN, rigid_tip
                       static_tipping_load_N)
 
 COLUMNS = ["curve", "direction", "motion_time_s", "radius_m", "theta_deg", "tipping_load_kN",
-           "rated_load_kN", "governing_curve", "bracket_kN", "fragile_plus2kN_kN",
-           "fragile_minus2kN_kN", "validity", "manufacturer_kN", "ratio_to_manufacturer"]
+           "rated_load_kN", "governing_curve", "bracket_kN", "fragile_plus_kN",
+           "fragile_minus_kN", "validity", "manufacturer_kN", "ratio_to_manufacturer"]
 
 
 @dataclass(frozen=True)
@@ -90,7 +90,10 @@ def run_task(task: ChartTask) -> dict:
         loads, brackets = guess, np.zeros_like(guess)
         fr_p = fr_m = np.full_like(guess, np.nan)
     else:
-        points = dynamic_tipping_loads(model, st, radii, task.tolerance_kN, guess, log=log)
+        points = dynamic_tipping_loads(model, st, radii, task.tolerance_kN, guess,
+                                       scan_factors=tuple(cfg.chart.scan_factors_of_rigid),
+                                       fragility_fraction=cfg.chart.fragility_fraction_of_load,
+                                       log=log)
         loads = np.array([p.tipping_load_kN for p in points])
         brackets = np.array([p.bracket_kN for p in points])
         fr_p = np.array([p.fragile_plus_kN for p in points])
@@ -102,7 +105,7 @@ def run_task(task: ChartTask) -> dict:
         rows.append(dict(curve="dynamic", direction=task.direction, motion_time_s=task.motion_time_s,
                          radius_m=r, theta_deg=math.degrees(model.geometry.theta_at_radius(r)),
                          tipping_load_kN=loads[i], bracket_kN=brackets[i],
-                         fragile_plus2kN_kN=fr_p[i], fragile_minus2kN_kN=fr_m[i],
+                         fragile_plus_kN=fr_p[i], fragile_minus_kN=fr_m[i],
                          validity=validity[i]))
     return dict(rows=rows, n_simulations=log.n_simulations, n_batches=log.n_batches,
                 wall_s=time.perf_counter() - t0, label=task.label)

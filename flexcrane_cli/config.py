@@ -189,15 +189,17 @@ class Station(_Model):
 
 
 class Section(_Model):
-    shape: _choice("octagonal_box", "box") = "octagonal_box"
-    wall_thickness_m: Positive
-    chamfer_m: NonNegative = Field(0.0, description="45 deg chamfer leg of the outer contour")
+    shape: _choice("octagonal_box", "box") = Field(
+        description="hollow section: octagonal_box (h x b box with 45 deg chamfers) or box")
+    wall_thickness_m: Positive = Field(description="constant wall thickness t (m)")
+    chamfer_m: NonNegative = Field(description="45 deg chamfer leg c of the outer contour (m); "
+                                               "0 for shape box")
 
 
 class Modes(_Model):
-    axial: Count = Field(1, ge=0)
-    bending_foot_span: Count = Field(1, ge=0)
-    bending_tip_span: Count = Field(2, ge=0)
+    axial: Count = Field(ge=0, description="axial fixed-interface modes (A0 fixed)")
+    bending_foot_span: Count = Field(ge=0, description="bending modes of A0-A (A0 hinged, A clamped)")
+    bending_tip_span: Count = Field(ge=0, description="bending modes of A-C (A clamped, C free)")
 
 
 class Boom(_Model):
@@ -213,8 +215,9 @@ class Boom(_Model):
         None, description="explicit node list (alternative to elements_per_segment): "
                           "0, A, every station and the tip, strictly increasing")
     gauss_points: Count = Field(4, ge=2, le=10)
-    modes: Modes = Modes()
-    damping_ratio: Number = Field(0.02, ge=0, lt=1)
+    modes: Modes = Field(description="number of fixed-interface modes per family")
+    damping_ratio: Number = Field(ge=0, lt=1, description="Rayleigh damping ratio at the two "
+                                                          "lowest frequencies of the boom alone")
     rigid: Flag = False
 
     @model_validator(mode="after")
@@ -239,7 +242,13 @@ class Boom(_Model):
 
 
 class Bracket(_Model):
-    eye_offset_m: Positive = Field(description="AD, perpendicular to the boom, cylinder side")
+    eye_side: _choice("below", "above") = Field(
+        description="side of the boom chord A0-A on which the rod eye D lies (the cylinder side)")
+    eye_offset_m: Positive = Field(description="AD: distance of the rod eye D from the boom "
+                                               "chord, perpendicular to it (m)")
+    eye_along_m: Number = Field(description="offset of D along the chord from the bracket "
+                                            "station A, positive towards the tip (m); 0: AD "
+                                            "perpendicular to the boom")
     diameter_m: Positive
     density_kg_m3: Positive
 
@@ -261,7 +270,7 @@ class Cylinder(_Model):
     inner_diameter_m: Positive
     outer_diameter_m: Positive
     density_kg_m3: Positive
-    oil_density_kg_m3: NonNegative = 870.0
+    oil_density_kg_m3: NonNegative = Field(description="oil column density (kg/m3); 0: no oil mass")
 
     @model_validator(mode="after")
     def _consistent(self):
@@ -274,13 +283,15 @@ class Rope(_Model):
 
 
 class Motion(_Model):
-    profile: _choice("cycloidal", "trapezoidal") = "cycloidal"
+    profile: _choice("cycloidal", "trapezoidal") = Field(
+        description="piston speed profile in the ramps: cycloidal (paper eq. 20) or trapezoidal")
     working_range_deg: Annotated[Point, _Kind("range")]
     times_s: list[Positive] = Field(min_length=1)
     directions: list[_choice("up", "down")] = Field(["up", "down"], min_length=1)
     ramp_s_by_time: dict[Positive, Positive] = {}
-    ramp_fraction_of_time: Number = Field(0.05, gt=0, lt=0.5)
-    hook_load_kN: Positive = 32.4
+    ramp_fraction_of_time: Number = Field(gt=0, lt=0.5, description="ramp length as a fraction "
+                                          "of the motion time T, for T not in ramp_s_by_time")
+    hook_load_kN: Positive = Field(description="hook load of a single simulate/modes run (kN)")
 
     @model_validator(mode="after")
     def _consistent(self):
@@ -318,8 +329,18 @@ class Validity(_Model):
 
 
 class Chart(_Model):
-    radii_m: list[Positive] = Field(min_length=1)
-    tolerance_kN: Positive = 0.1
+    radii_m: list[Positive] = Field(
+        min_length=1, description="chart radii R (m), slew axis to the undeformed tip")
+    tolerance_kN: Positive = Field(description="final bracket width of each dynamic tipping load (kN)")
+    scan_factors_of_rigid: list[Positive] = Field(
+        [0.6, 0.8, 0.9, 1.0, 1.1, 1.25], min_length=1,
+        description="first scan of the flexible search: loads = these factors x the rigid chart")
+    fragility_fraction_of_load: Number = Field(
+        0.05, gt=0, lt=1, description="the fragility band reports the loads at which the lowest "
+                                      "jack reaction is +/- this fraction of the load's weight")
+    check_relative_tolerance: Number = Field(
+        0.005, gt=0, lt=1, description="--check: allowed difference max(2 x tolerance_kN, this "
+                                       "fraction x the stored load)")
     safety_factor: Optional[Number] = Field(1.5, gt=1.0)
     stability_percent: Optional[Number] = Field(None, gt=0, le=100)
     structural_limit_kN: Optional[Positive] = None
@@ -598,6 +619,7 @@ def _check_linkage(cfg: CraneConfig) -> list[str]:
                   "boom.length_m": cfg.boom.length_m,
                   "boom.bracket_station_m": cfg.boom.bracket_station_m,
                   "bracket.eye_offset_m": cfg.bracket.eye_offset_m,
+                  "bracket.eye_along_m": abs(cfg.bracket.eye_along_m),
                   "piston.length_m": cfg.piston.length_m}
         worst = max(inputs, key=inputs.get)
         return [f"{worst}: {_g(inputs[worst])}: too large to evaluate the linkage geometry "

@@ -21,6 +21,15 @@ def rot(theta):
     return np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)
 
 
+def eye_local_m(bracket_station_m: float, eye_side: str, eye_offset_m: float,
+                eye_along_m: float) -> tuple[float, float]:
+    """The rod eye D in the boom frame n¹ (x along the chord A0→A, y normal to it, towards the
+    upper side at θ = 0): D = (s_A + along, −AD) below the chord, (s_A + along, +AD) above
+    (docs/model.md §1)."""
+    sign = {"below": -1.0, "above": 1.0}[eye_side]
+    return (bracket_station_m + eye_along_m, sign * eye_offset_m)
+
+
 @dataclass(frozen=True)
 class CraneGeometry:
     """Points of the chassis and the linkage; moment arms of equation (21) derived from them."""
@@ -32,7 +41,7 @@ class CraneGeometry:
     chassis_cg_x: float
     slew_axis_x: float
     tip_station: float  # s of C
-    eye_local: tuple[float, float]  # D in n¹ (s_A, −AD)
+    eye_local: tuple[float, float]  # D in n¹: (s_A + along, ∓AD), see eye_local_m
     piston_length: float  # BD
     cylinder_length: float
 
@@ -43,7 +52,8 @@ class CraneGeometry:
                    jack_front=tuple(p.jack_front_m), jack_rear=tuple(p.jack_rear_m),
                    chassis_cg_x=p.chassis_cg_x_m, slew_axis_x=p.slew_axis_x_m,
                    tip_station=cfg.boom.length_m,
-                   eye_local=(cfg.boom.bracket_station_m, -cfg.bracket.eye_offset_m),
+                   eye_local=eye_local_m(cfg.boom.bracket_station_m, cfg.bracket.eye_side,
+                                         cfg.bracket.eye_offset_m, cfg.bracket.eye_along_m),
                    piston_length=cfg.piston.length_m, cylinder_length=cfg.cylinder.length_m)
 
     # moment arms of equation (21) about the tipping edge (jack B)

@@ -134,7 +134,8 @@ def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None,
             else:
                 problems = compare_charts(chart, pd.read_csv(stored_path, keep_default_na=False,
                                                             na_values=[""]),
-                                          max(tasks[0].tolerance_kN * 2, 0.2))
+                                          2 * tasks[0].tolerance_kN,
+                                          cfg.chart.check_relative_tolerance)
                 for p in problems[:20]:
                     err(f"{name}: --check: {p}")
                 if problems:

@@ -25,8 +25,6 @@ import numpy as np
 from .model import CraneModel
 from .simulate import RunSettings, simulate_batch
 
-FRAGILITY_N = 2000.0  # report the loads at which g_R would be ±2 kN
-
 
 def static_tipping_load_N(model: CraneModel, theta) -> np.ndarray:
     """W_tip(θ) = [F_C·C − Σ m_i g (x_i − x_B)] / (x_C − x_B): rigid crane at rest (MODEL.md §6).
@@ -81,8 +79,8 @@ class ChartPoint:
     theta_rad: float
     lo_kN: float
     hi_kN: float
-    fragile_plus_kN: float = np.nan  # load at which g_R first falls to +2 kN
-    fragile_minus_kN: float = np.nan  # load at which g_R first falls to −2 kN
+    fragile_plus_kN: float = np.nan  # load at which g_R first falls to +f·W (fragility band)
+    fragile_minus_kN: float = np.nan  # load at which g_R first falls to −f·W
 
     @property
     def tipping_load_kN(self) -> float:
@@ -109,9 +107,15 @@ def _jack_reactions(model, settings, loads_kN):
 
 def rigid_tipping_loads_kN(model: CraneModel, settings: RunSettings, radii_m,
                            log: SearchLog | None = None) -> np.ndarray:
-    """Exact rigid-boom dynamic tipping loads: F_A(t; W) = a(t) + W b(t), from two loads."""
+    """Exact rigid-boom dynamic tipping loads: F_A(t; W) = a(t) + W b(t), from two loads.
+
+    Any two loads give a and b exactly; they are taken on the crane's scale, half and all of
+    the static tipping load at the chart's largest radius (docs/model.md §6)."""
     rigid = model if model.rigid else model.as_rigid()
-    w1, w2 = 10.0, 20.0
+    radii = np.asarray(radii_m, float)
+    w2 = float(static_tipping_load_N(rigid, rigid.geometry.theta_at_radius(radii.max()))[0]) / 1e3
+    w2 = w2 if np.isfinite(w2) and w2 > 0 else rigid.chassis_weight_N / 1e3
+    w1 = 0.5 * w2
     theta, FA = _jack_reactions(rigid, settings, [w1, w2])
     if log is not None:
         log.n_simulations += 2
@@ -138,11 +142,16 @@ def rigid_tipping_loads_kN(model: CraneModel, settings: RunSettings, radii_m,
 
 def dynamic_tipping_loads(model: CraneModel, settings: RunSettings, radii_m, tolerance_kN: float,
                           guess_kN, scan_factors=(0.6, 0.8, 0.9, 1.0, 1.1, 1.25),
+                          fragility_fraction: float = 0.05,
                           max_load_kN: float | None = None, max_rounds: int = 40,
                           batch_size: int = 128, log: SearchLog | None = None) -> list[ChartPoint]:
     """Smallest W with g_R(W) ≤ 0 at each radius, to within ``tolerance_kN``.
 
+    ``scan_factors`` (chart.scan_factors_of_rigid) and ``fragility_fraction``
+    (chart.fragility_fraction_of_load) come from the config (docs/model.md §6).
+
     1. scan: loads around the guesses (the rigid chart), all radii sharing every simulation;
+       a radius without a finite positive guess starts from its static tipping load;
     2. per radius the bracket is [largest sampled W below the smallest tipping sample, that
        sample]; extend it down or up when no sample tips or the lowest one does;
     3. refine: per round and radius, two loads around the secant root of the bracket (g is close
@@ -153,8 +162,11 @@ def dynamic_tipping_loads(model: CraneModel, settings: RunSettings, radii_m, tol
     theta_R = model.geometry.theta_at_radius(radii_m)
     guess = np.asarray(guess_kN, float)
     finite = np.isfinite(guess) & (guess > 0)
-    fallback = np.nanmax(np.where(finite, guess, np.nan)) if finite.any() else 50.0
-    guess = np.where(finite, guess, fallback)
+    if not finite.all():
+        static_kN = static_tipping_load_N(model, theta_R) / 1e3
+        usable = np.isfinite(static_kN) & (static_kN > 0)
+        fallback = np.where(usable, static_kN, model.chassis_weight_N / 1e3)
+        guess = np.where(finite, guess, fallback)
     cap = max_load_kN if max_load_kN is not None else 20.0 * guess.max()
     floor = 1e-3 * max(tolerance_kN, 1e-3)
     samples = log.samples
@@ -192,7 +204,8 @@ def dynamic_tipping_loads(model: CraneModel, settings: RunSettings, radii_m, tol
                 continue
             lo, hi = W[j - 1], W[j]
             if hi - lo <= tolerance_kN * (1 + 1e-9):
-                points[i] = _with_fragility(ChartPoint(radii_m[i], theta_R[i], lo, hi), W, G[:, i])
+                points[i] = _with_fragility(ChartPoint(radii_m[i], theta_R[i], lo, hi), W, G[:, i],
+                                            fragility_fraction)
                 continue
             proposals.extend(_refinement_loads(lo, hi, G[j - 1, i], G[j, i], tolerance_kN))
         if not proposals:
@@ -227,9 +240,11 @@ def _refinement_loads(lo, hi, g_lo, g_hi, tol, n_split=4):
     return pts
 
 
-def _with_fragility(p: ChartPoint, W, g) -> ChartPoint:
-    """Loads where g first falls to +2 kN and to −2 kN (linear between samples)."""
-    for level, attr in ((FRAGILITY_N, "fragile_plus_kN"), (-FRAGILITY_N, "fragile_minus_kN")):
+def _with_fragility(p: ChartPoint, W, g, fraction: float) -> ChartPoint:
+    """Loads where g first falls to +f·W and to −f·W, W the tipping load's weight (linear
+    between samples): far apart = a flat, fragile root."""
+    level_N = fraction * p.tipping_load_kN * 1e3
+    for level, attr in ((level_N, "fragile_plus_kN"), (-level_N, "fragile_minus_kN")):
         below = np.nonzero(g <= level)[0]
         if len(below) == 0:
             continue

@@ -1,12 +1,12 @@
 # COLES Mobile 930 (10 t), the crane of "Tipping loads of mobile cranes with flexible booms".
-# The model is described in MODEL.md. SI units throughout (m, kg, N, s, Pa); angles in degrees.
-# Values marked "assumed" are not in the paper's text (its figures are missing); they are the
-# named assumptions of MODEL.md.
+# The model is described in docs/model.md. SI units throughout (m, kg, N, s, Pa); angles in
+# degrees. Values marked "assumed" are not in the paper's text (its figures are missing); they
+# are the named assumptions of docs/model.md §9.
 name: COLES Mobile 930
 gravity_m_s2: 9.81
 
 # Fixed frame n: origin O below the boom foot at the height of the cylinder base pivot,
-# x horizontal towards the load, y vertically up (MODEL.md section 1; a reconstruction of Figure 2).
+# x horizontal towards the load, y vertically up (docs/model.md §1; a reconstruction of Figure 2).
 points:
   boom_foot_A0_m: [0.0, 0.805]        # OA0 = 805 mm
   cylinder_base_B0_m: [2.35, 0.0]     # OB0 = 2350 mm
@@ -22,7 +22,7 @@ chassis:
 boom:
   length_m: 19.5                      # A0C: A0G 2000 + GC 17500
   bracket_station_m: 5.823            # A: lift-cylinder bracket, A0A = 5823
-  youngs_modulus_Pa: 2.0e11
+  youngs_modulus_Pa: 2.0e+11
   density_kg_m3: 5750.0
   section:
     shape: octagonal_box              # assumed (Figure 3 missing): h x b box, 45 deg chamfers
@@ -47,7 +47,9 @@ boom:
 
 # Body 2: bracket rod A0-D, rigid, pivots at A0; D = A + AD perpendicular to the boom.
 bracket:
-  eye_offset_m: 0.565                 # AD, on the cylinder side of the boom
+  eye_side: below                     # the rod eye D (and the cylinder) below the boom chord
+  eye_offset_m: 0.565                 # AD
+  eye_along_m: 0.0                    # D straight across the chord from A (A0A perpendicular to AD)
   diameter_m: 0.025
   density_kg_m3: 7850.0
 
@@ -86,12 +88,15 @@ solver:
   output_step_s: 0.01
   max_drift_m: 1.0e-8
 
-validity:                             # runs beyond these limits are flagged (issue 2)
+validity:                             # runs beyond these limits are flagged (docs/model.md §7)
   max_swing_deg: 10.0
   max_tip_deflection_fraction: 0.02   # of the boom length
 
 chart:
   radii_m: [4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17]
-  tolerance_kN: 0.1
+  tolerance_kN: 0.1                   # final bracket width of each dynamic tipping load
+  scan_factors_of_rigid: [0.6, 0.8, 0.9, 1.0, 1.1, 1.25]   # first scan, x the rigid chart
+  fragility_fraction_of_load: 0.05    # fragility band: loads where min F_A = +/-5 % of W
+  check_relative_tolerance: 0.005     # --check: max(2 x tolerance_kN, 0.5 % of the stored load)
   safety_factor: 1.5                  # manufacturer's note: allowable = tipping / 1.5
   structural_limit_kN: 98.1           # assumed: the rated capacity of the 10 t crane caps the rated load
