@@ -261,10 +261,10 @@ def validate(configs: List[Path] = typer.Argument(..., help="Crane YAML files to
 
 @app.command()
 def schema():
-    """Print the JSON Schema of the crane description (for editors)."""
-    from .config import CraneConfig
+    """Print the JSON Schema (draft 2020-12) of the crane description (for editors)."""
+    from .schema import crane_json_schema
 
-    typer.echo(json.dumps(CraneConfig.model_json_schema(), indent=2))
+    typer.echo(json.dumps(crane_json_schema(), indent=2, ensure_ascii=False))
 
 
 if __name__ == "__main__":  # pragma: no cover

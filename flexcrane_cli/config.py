@@ -288,7 +288,8 @@ class Motion(_Model):
     working_range_deg: Annotated[Point, _Kind("range")]
     times_s: list[Positive] = Field(min_length=1)
     directions: list[_choice("up", "down")] = Field(["up", "down"], min_length=1)
-    ramp_s_by_time: dict[Positive, Positive] = {}
+    ramp_s_by_time: dict[Positive, Positive] = Field(
+        {}, description="ramp length (s) by motion time T (s); other T use ramp_fraction_of_time")
     ramp_fraction_of_time: Number = Field(gt=0, lt=0.5, description="ramp length as a fraction "
                                           "of the motion time T, for T not in ramp_s_by_time")
     hook_load_kN: Positive = Field(description="hook load of a single simulate/modes run (kN)")
