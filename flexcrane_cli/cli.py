@@ -135,7 +135,7 @@ def _print_summary(res, out: Path, cfg, plots: bool = True) -> None:
     s = res.settings
     echo = typer.echo
     echo(f"{cfg.name}: {s.label()}{' (rigid boom)' if res.rigid else ''}")
-    i = int(np.argmax(res.piston_force_N))
+    i = int(np.argmax(np.abs(res.piston_force_N)))  # a pulling cylinder: negative (tension)
     echo(f"  peak piston force  {res.piston_force_N[i] / 1e3:10.1f} kN at theta = {res.theta_deg[i]:.1f} deg")
     j = int(np.argmin(res.F_A_N))
     echo(f"  minimum F_A        {res.F_A_N[j] / 1e3:10.2f} kN at theta = {res.theta_deg[j]:.1f} deg "
