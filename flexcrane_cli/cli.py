@@ -89,7 +89,9 @@ def simulate(
     rigid: bool = typer.Option(False, "--rigid", help="Rigid boom (no modal coordinates)."),
     ramp: Optional[float] = typer.Option(None, "--ramp", help="Ramp length in s (default: config rule)."),
     profile: Optional[str] = typer.Option(None, "--profile", help="cycloidal or trapezoidal."),
-    out: Path = typer.Option(Path("out/simulate"), "--out", help="Output directory."),
+    out: Optional[Path] = typer.Option(
+        None, "--out", help="Output directory (default: out/<config name>-<direction>-<T>s, "
+                            "with -rigid for a rigid boom: one folder per run)."),
     no_plots: bool = typer.Option(False, "--no-plots", help="Write history.csv only."),
 ):
     """Simulate one luffing motion; write history.csv and the paper's plots."""
@@ -110,8 +112,10 @@ def simulate(
         _bad("--ramp", ramp_s, f"ramps must be positive and their sum shorter than T = {time} s")
     if profile is not None and profile not in ("cycloidal", "trapezoidal"):
         _bad("--profile", profile, "allowed: cycloidal, trapezoidal")
-    ensure_writable_dir(out)
     model = build_model(cfg, rigid=True if rigid else None)
+    if out is None:
+        out = default_simulate_dir(config, direction, time, model.rigid)
+    ensure_writable_dir(out)
     settings = settings_from_config(cfg, motion_time_s=time, load_kN=load_kN, direction=direction,
                                     ramp_s=ramp_s, **({"profile": profile} if profile else {}))
     res = run(model, settings)
@@ -127,6 +131,13 @@ def simulate(
             for name, fig in figs.items():
                 stage.save_figure(name, fig)
     _print_summary(res, out, cfg, plots=not no_plots)
+
+
+def default_simulate_dir(config: Optional[Path], direction: str, time_s: float, rigid: bool) -> Path:
+    """out/<config name>-<direction>-<T>s[-rigid]: one folder per kind of run."""
+    from .config import config_name
+
+    return Path("out") / f"{config_name(config)}-{direction}-{time_s:g}s{'-rigid' if rigid else ''}"
 
 
 def _print_summary(res, out: Path, cfg, plots: bool = True) -> None:

@@ -192,3 +192,19 @@ def test_demo_charts_are_reproduced(tmp_path):
     res = runner.invoke(app, ["sweep", str(DEMO), "--quiet", "--jobs", "2", "--out", str(tmp_path),
                               "--check", str(REPO / "charts")])
     assert res.exit_code == 0, res.output
+
+
+def test_simulate_default_out_is_one_folder_per_run(tmp_path, monkeypatch):
+    """Without --out, each run goes to out/<config name>-<direction>-<T>s[-rigid]; a second run
+    of another kind does not overwrite the first."""
+    monkeypatch.chdir(tmp_path)
+    for direction in ("up", "down"):
+        res = runner.invoke(app, ["simulate", str(DEMO), "--time", "4", "--ramp", "0.5", "--rigid",
+                                  "--direction", direction, "--no-plots"])
+        assert res.exit_code == 0, res.output
+    res = runner.invoke(app, ["simulate", str(DEMO), "--time", "4", "--ramp", "0.5", "--no-plots"])
+    assert res.exit_code == 0, res.output
+    made = sorted(p.name for p in (tmp_path / "out").iterdir())
+    assert made == ["demo_rear_pull-down-4s-rigid", "demo_rear_pull-up-4s",
+                    "demo_rear_pull-up-4s-rigid"]
+    assert all((tmp_path / "out" / d / "history.csv").exists() for d in made)
