@@ -133,3 +133,58 @@ def test_rated_load():
     np.testing.assert_allclose(rated_load_kN(t, 1.5), t / 1.5)
     np.testing.assert_allclose(rated_load_kN(t, 1.5, structural_limit_kN=98.1), [20, 60, 98.1])
     np.testing.assert_allclose(rated_load_kN(t, None, stability_percent=85), 0.85 * t)
+
+
+@pytest.mark.parametrize("fraction", [0.02, 0.05])
+def test_fragility_band_is_a_fraction_of_the_load(fraction):
+    """g affine in W, g = k (W0 − W): the band ends are where g = ±f·W_tip, closed form
+    W0 ∓ f·W_tip/k (chart.fragility_fraction_of_load)."""
+    from flexcrane_cli.tipping import ChartPoint, _with_fragility
+
+    W0, k = 80.0, 300.0  # kN, N per kN
+    W = np.linspace(60.0, 100.0, 41)
+    g = k * (W0 - W)
+    p = _with_fragility(ChartPoint(10.0, 0.5, 79.95, 80.05), W, g, fraction)
+    half = fraction * 80.0 * 1e3 / k
+    assert p.fragile_plus_kN == pytest.approx(W0 - half, rel=1e-12)
+    assert p.fragile_minus_kN == pytest.approx(W0 + half, rel=1e-12)
+
+
+def test_search_starts_from_static_without_a_rigid_guess(cfg, model):
+    """A radius without a finite rigid guess starts from its static tipping load (no fixed
+    fallback load): it finds the exact rigid chart point (rigid boom, for speed)."""
+    rigid = model.as_rigid()
+    st = settings_from_config(cfg, motion_time_s=10.0, direction="up")
+    radii = np.array([14.0])
+    exact = rigid_tipping_loads_kN(rigid, st, radii)[0]
+    from flexcrane_cli.tipping import SearchLog
+
+    log = SearchLog()
+    p = dynamic_tipping_loads(rigid, st, radii, 0.1, np.array([np.inf]), log=log)[0]
+    assert p.lo_kN < exact <= p.hi_kN and p.bracket_kN <= 0.1 + 1e-9
+    static_kN = static_tipping_load_N(rigid, rigid.geometry.theta_at_radius(14.0))[0] / 1e3
+    assert min(log.samples) == pytest.approx(0.6 * static_kN, rel=1e-6)  # the first scan
+
+
+def test_chart_passes_the_config_search_constants(cfg, monkeypatch):
+    """Bookkeeping: run_task hands chart.scan_factors_of_rigid and
+    chart.fragility_fraction_of_load to the search."""
+    import flexcrane_cli.chart as chart
+
+    seen = {}
+
+    class Stop(Exception):
+        pass
+
+    def spy(*args, **kwargs):
+        seen.update(kwargs)
+        raise Stop
+
+    data = cfg.model_dump(mode="json")
+    data["chart"]["scan_factors_of_rigid"] = [0.7, 1.0, 1.3]
+    data["chart"]["fragility_fraction_of_load"] = 0.03
+    monkeypatch.setattr(chart, "dynamic_tipping_loads", spy)
+    task = chart.ChartTask(data, 10.0, "up", (14.0,), 0.1, False)
+    with pytest.raises(Stop):
+        chart.run_task(task)
+    assert seen["scan_factors"] == (0.7, 1.0, 1.3) and seen["fragility_fraction"] == 0.03
