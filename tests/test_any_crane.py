@@ -208,3 +208,36 @@ def test_simulate_default_out_is_one_folder_per_run(tmp_path, monkeypatch):
     assert made == ["demo_rear_pull-down-4s-rigid", "demo_rear_pull-up-4s",
                     "demo_rear_pull-up-4s-rigid"]
     assert all((tmp_path / "out" / d / "history.csv").exists() for d in made)
+
+
+def test_check_tolerance_from_the_config(tmp_path):
+    """--check allows max(2 x chart.tolerance_kN, chart.check_relative_tolerance x load): a stored
+    chart 0.4 % off passes at 0.5 % and fails at 0.2 % (rigid, one curve, 2 x 0.05 kN absolute)."""
+    import pandas as pd
+    import yaml
+
+    def config(rel):
+        data = yaml.safe_load(DEMO.read_text())
+        data["chart"]["check_relative_tolerance"] = rel
+        data["chart"]["tolerance_kN"] = 0.05
+        path = tmp_path / f"rel{rel:g}" / "demo_rear_pull.yaml"
+        path.parent.mkdir()
+        path.write_text(yaml.safe_dump(data))
+        return str(path)
+
+    small = ["--times", "10", "--directions", "up", "--radii", "17", "--rigid", "--quiet",
+             "--jobs", "1"]
+    loose, tight = config(0.005), config(0.002)
+    res = runner.invoke(app, ["sweep", loose, *small, "--out", str(tmp_path / "ref")])
+    assert res.exit_code == 0, res.output
+    stored = tmp_path / "stored" / "demo_rear_pull"
+    stored.mkdir(parents=True)
+    df = pd.read_csv(tmp_path / "ref" / "demo_rear_pull" / "load_chart.csv")
+    df[["tipping_load_kN", "rated_load_kN"]] *= 1.004
+    assert (df.tipping_load_kN * 0.004 > 2 * 0.1).all()  # beyond the absolute allowance
+    df.to_csv(stored / "load_chart.csv", index=False)
+    check = ["--check", str(tmp_path / "stored")]
+    res = runner.invoke(app, ["sweep", loose, *small, "--out", str(tmp_path / "a"), *check])
+    assert res.exit_code == 0, res.output
+    res = runner.invoke(app, ["sweep", tight, *small, "--out", str(tmp_path / "b"), *check])
+    assert res.exit_code == 1 and "--check" in res.output
