@@ -1,4 +1,4 @@
-"""Tapered planar frame elements of the boom, assembly and fixed-interface modes (MODEL.md §3).
+"""Tapered planar frame elements of the boom, assembly and fixed-interface modes (docs/model.md §3).
 
 Each node carries (u, v, ψ): axial and transverse displacement in the boom frame n¹ and the
 section rotation. Elements are Euler–Bernoulli (Hermite cubic bending, linear axial) with the
@@ -162,7 +162,7 @@ class ModeSet:
 
 
 def _family_dofs(fe: BoomFE) -> dict[str, np.ndarray]:
-    """Free DOFs of each mode family (MODEL.md §3): axial — A0 fixed; bending — A0 hinged,
+    """Free DOFs of each mode family (docs/model.md §3): axial — A0 fixed; bending — A0 hinged,
     A clamped, which splits the boom into the spans A0–A and A–C."""
     n = len(fe.s_nodes)
     a = fe.interface_node

@@ -1,4 +1,4 @@
-"""Load charts: static, dynamic and envelope curves for one crane (MODEL.md §6, issue 4).
+"""Load charts: static, dynamic and envelope curves for one crane (docs/model.md §6).
 
 ``chart_tasks`` lists the independent pieces (one per motion time and direction), ``run_task``
 computes one (pure: config in, rows out — safe to run in worker processes), ``assemble_chart``

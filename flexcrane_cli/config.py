@@ -1,4 +1,4 @@
-"""YAML crane description -> validated, typed configuration (MODEL.md, every number a config value).
+"""YAML crane description -> validated, typed configuration (docs/model.md; every number a config value).
 
 The schema is a tree of pydantic models with ``extra='forbid'``: unknown keys are errors.
 Every wrong input is reported as ONE line per problem, ``key.path: value: what is allowed``
@@ -300,7 +300,7 @@ class Motion(_Model):
         return self
 
     def ramp_s(self, motion_time_s: float) -> float:
-        """Ramp length for a motion time: the table entry, else the fraction of T (MODEL.md §4)."""
+        """Ramp length for a motion time: the table entry, else the fraction of T (docs/model.md §4)."""
         t = self.ramp_table_time(motion_time_s)
         if t is not None:
             return self.ramp_s_by_time[t]
@@ -375,7 +375,7 @@ class CraneConfig(_Model):
         return self.boom.breakpoints_m()
 
     def ramp_s(self, motion_time_s: float) -> float:
-        """Ramp length for a motion time: the table entry, else the fraction of T (MODEL.md §4)."""
+        """Ramp length for a motion time: the table entry, else the fraction of T (docs/model.md §4)."""
         return self.motion.ramp_s(motion_time_s)
 
 

@@ -1,4 +1,4 @@
-"""Equations of motion in the independent coordinates (MODEL.md §5).
+"""Equations of motion in the independent coordinates (docs/model.md §5).
 
 The piston speed (19) prescribes the luffing linkage completely: θ(t), θ̇, θ̈ of the boom frame
 and the motion of bodies 2–4 follow from kinematics alone (:mod:`kinematics`). What is left free
@@ -48,7 +48,7 @@ class Drive:
                 L * c * thd, L * (c * thdd - s * thd * thd))
 
     def rope(self, theta, theta_dot, theta_ddot):
-        """ℓ, ℓ̇, ℓ̈: rope length keeping the load height (paper assumption 5, MODEL.md §4)."""
+        """ℓ, ℓ̇, ℓ̈: rope length keeping the load height (paper assumption 5, docs/model.md §4)."""
         g = self.model.geometry
         L = g.tip_station
         y_c = g.A0[1] + L * np.sin(theta)

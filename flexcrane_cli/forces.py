@@ -1,4 +1,4 @@
-"""Constraint forces, jack reaction and energy from a solved motion (MODEL.md §5, §6).
+"""Constraint forces, jack reaction and energy from a solved motion (docs/model.md §5, §6).
 
 Given θ(t) and the solved η, φ with their rates and accelerations, every material point's
 acceleration is known. The multipliers of the joints follow from Newton–Euler balances:

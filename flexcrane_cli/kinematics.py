@@ -1,4 +1,4 @@
-"""Rigid kinematics of the luffing linkage (MODEL.md §1, §2, §4).
+"""Rigid kinematics of the luffing linkage (docs/model.md §1, §2, §4).
 
 The boom frame n¹ rotates about A0 by θ (the chord A0→A). The rod eye D is fixed in n¹
 (body 2 turns with the boom: the sliding joint at A equalises the rotations and the modes

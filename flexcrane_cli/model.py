@@ -1,4 +1,4 @@
-"""The crane as data: geometry, the reduced flexible boom and the rigid bodies (MODEL.md §2, §3).
+"""The crane as data: geometry, the reduced flexible boom and the rigid bodies (docs/model.md §2, §3).
 
 Built once per configuration; every time-invariant quantity (FE matrices, modes, the
 floating-frame mass integrals of paper eq. 8, 9) is computed here, never in the time loop.

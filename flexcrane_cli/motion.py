@@ -1,4 +1,4 @@
-"""Prescribed piston extension rate v(t) = d|B0D|/dt (paper equation 20, MODEL.md §4).
+"""Prescribed piston extension rate v(t) = d|B0D|/dt (paper equation 20, docs/model.md §4).
 
 Each profile gives the stroke increment, the rate and the acceleration in closed form,
 vectorised over t. Profiles are normalised: unit cruise speed; :class:`PistonMotion` scales
@@ -122,7 +122,7 @@ class PistonMotion:
 
 def luffing_motion(geometry, theta_range_rad, direction: str, profile: str, motion_time_s: float,
                    ramp_s: float) -> tuple[PistonMotion, float, float]:
-    """The stroke motion that luffs the boom over its working range (MODEL.md §4).
+    """The stroke motion that luffs the boom over its working range (docs/model.md §4).
 
     ``up`` runs from the first angle of the range to the second, ``down`` back; the stroke
     ends are |B0D| at those angles. Returns the motion and the start and end angles.

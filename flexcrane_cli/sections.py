@@ -1,4 +1,4 @@
-"""Hollow-polygon section properties of the boom (MODEL.md §3).
+"""Hollow-polygon section properties of the boom (docs/model.md §3).
 
 The section is the outer contour minus the inner one. Area and second moment come from the
 exact polygon (Green's theorem) formulas. Coordinates: y along the height h (the bending
@@ -40,7 +40,7 @@ def octagon_vertices(h: float, b: float, c: float) -> tuple[np.ndarray, np.ndarr
 
 
 def hollow_octagon_properties(h: float, b: float, t: float, c: float) -> tuple[float, float]:
-    """Area A and second moment I of an octagonal box of wall t (MODEL.md §3).
+    """Area A and second moment I of an octagonal box of wall t (docs/model.md §3).
 
     The inner contour is the outer one offset inwards by t: an (h − 2t) × (b − 2t) rectangle
     with chamfer leg c − (2 − √2) t. Returns (A in m², I in m⁴).

@@ -1,6 +1,6 @@
 """``simulate()``: one luffing motion of the crane with a hook load -> a time-history result.
 
-The front function of the solver (MODEL.md §4–§6): builds the prescribed drive, starts from
+The front function of the solver (docs/model.md §4–§6): builds the prescribed drive, starts from
 static equilibrium, integrates the reduced equations (:mod:`dynamics`) with a variable-step
 scipy method, restarting at the profile's breakpoints, and recovers the constraint forces,
 F_A and the energy terms at the output steps (:mod:`forces`).
@@ -133,7 +133,7 @@ class SimulationResult:
 
 
 def simulate(model: CraneModel, settings: RunSettings) -> SimulationResult:
-    """Simulate one motion (MODEL.md §4, §5) and recover forces and F_A (§6)."""
+    """Simulate one motion (docs/model.md §4, §5) and recover forces and F_A (§6)."""
     return simulate_batch(model, settings, [settings.load_kN])[0]
 
 

@@ -1,4 +1,4 @@
-"""Tipping loads (MODEL.md §6): static closed form, and dynamic tipping loads by root finding.
+"""Tipping loads (docs/model.md §6): static closed form, and dynamic tipping loads by root finding.
 
 Criterion: the rear jack lifts off when F_A ≤ 0 (equation 21). For a chart radius R (boom
 angle θ_R) and a hook load W, let
@@ -27,7 +27,7 @@ from .simulate import RunSettings, simulate_batch
 
 
 def static_tipping_load_N(model: CraneModel, theta) -> np.ndarray:
-    """W_tip(θ) = [F_C·C − Σ m_i g (x_i − x_B)] / (x_C − x_B): rigid crane at rest (MODEL.md §6).
+    """W_tip(θ) = [F_C·C − Σ m_i g (x_i − x_B)] / (x_C − x_B): rigid crane at rest (docs/model.md §6).
 
     Every moving mass at its rigid position: the boom's mass cloud, the bracket rod, the piston,
     the cylinder tube and the oil column; the rope hangs vertically from the tip.

@@ -1,4 +1,4 @@
-"""The dynamics against independent quantities (MODEL.md §7)."""
+"""The dynamics against independent quantities (docs/model.md §8)."""
 from __future__ import annotations
 
 import numpy as np
@@ -169,7 +169,7 @@ def test_rigid_and_flexible_close_at_30s(run):
     assert np.abs(flex.F_A_N - rigid.F_A_N).max() < 0.1 * W_TEST
 
 
-# --- the paper's observations (MODEL.md §7) ---------------------------------------------------
+# --- the paper's observations (docs/model.md §8) ---------------------------------------------------
 
 @pytest.mark.parametrize("T", [10.0, 30.0])
 def test_piston_force_falls_as_the_boom_rises(run, T):

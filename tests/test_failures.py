@@ -1,4 +1,4 @@
-"""Numerical failures end the run with what, when and where, and exit code 1 (issue 3)."""
+"""Numerical failures end the run with what, when and where, and exit code 1."""
 from __future__ import annotations
 
 import numpy as np

@@ -1,8 +1,8 @@
-"""Tests of flexcrane_cli.modal and of the reduced boom of flexcrane_cli.model (MODEL.md §3).
+"""Tests of flexcrane_cli.modal and of the reduced boom of flexcrane_cli.model (docs/model.md §3).
 
 References: the simple pendulum √(g/ℓ), a Rayleigh quotient of the clamped tip span carrying
 the hook load (built from the full FE static tip-load deflection, not from the modes), rigid-
-body identities of the FE mass matrix, and the figures quoted in MODEL.md.
+body identities of the FE mass matrix, and the figures quoted in docs/model.md.
 """
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ def pendulum_Hz(ell):
 
 
 def rope_length(theta_rad):
-    """Load height fixed: ℓ = ℓ0 + L (sin θ − sin θ_lo), ℓ0 = 2.0 m at θ_lo = 0 (MODEL.md)."""
+    """Load height fixed: ℓ = ℓ0 + L (sin θ − sin θ_lo), ℓ0 = 2.0 m at θ_lo = 0 (docs/model.md)."""
     return 2.0 + 19.5 * math.sin(theta_rad)
 
 
@@ -41,13 +41,13 @@ def rope_length(theta_rad):
 
 
 def test_reduced_boom_alone_frequencies(model):
-    """MODEL.md §3: the two lowest frequencies of the reduced boom alone are ≈ 5.1 and 25 Hz."""
+    """docs/model.md §3: the two lowest frequencies of the reduced boom alone are ≈ 5.1 and 25 Hz."""
     b = model.boom
     lam = eigh(b.stiffness_modal, b.mass_modal, eigvals_only=True)
     f = np.sqrt(lam) / (2 * math.pi)
     assert f[0] == pytest.approx(5.1, abs=0.1)  # 5.078
     assert f[1] == pytest.approx(25.0, abs=0.5)  # 25.06
-    # the axial and foot-span modes are the stiff ones (MODEL.md: 86, 118 Hz)
+    # the axial and foot-span modes are the stiff ones (docs/model.md §3.3: 86, 118 Hz)
     assert f[2] == pytest.approx(86.0, abs=1.0)
     assert f[3] == pytest.approx(118.0, abs=1.0)
     np.testing.assert_allclose(np.sort(f), np.sort(b.modes.frequency_Hz), rtol=1e-10)
@@ -137,7 +137,7 @@ def _tip_span_with_load_rayleigh_Hz(model, load_mass):
 
 def test_loaded_frequencies_horizontal_boom(model):
     """θ = 0, 32.4 kN: the lowest is the load swing √(g/ℓ)/(2π) with ℓ = 2.0 m (measured
-    0.3525 Hz, −0.003 %); the next is the first boom mode, ≈ 1.3 Hz (MODEL.md), measured
+    0.3525 Hz, −0.003 %); the next is the first boom mode, ≈ 1.3 Hz (docs/model.md), measured
     1.3315 Hz, +0.44 % above the full-FE Rayleigh estimate 1.3257 Hz."""
     f = loaded_frequencies_Hz(model, 0.0, M_LOAD)
     assert len(f) == model.boom.n_modes + 1
@@ -160,7 +160,7 @@ def test_loaded_pendulum_frequency_follows_rope_length(model, theta_deg):
 
 
 def test_loaded_first_boom_mode_lightly_damped(model):
-    """MODEL.md §3: with Rayleigh damping tuned to the boom alone, the loaded first boom mode
+    """docs/model.md §3: with Rayleigh damping tuned to the boom alone, the loaded first boom mode
     (~1.3 Hz) is damped far less than 2 % (the load mass carries no damping). One-mode
     estimate: ζ ≈ (α + β ω₁²) / (2 ω_loaded (1 + m_L φ_C²)); measured 0.55 %."""
     b = model.boom

@@ -1,4 +1,4 @@
-"""Tests of flexcrane_cli.sections: polygon formulas and the hollow boom section (MODEL.md §3).
+"""Tests of flexcrane_cli.sections: polygon formulas and the hollow boom section (docs/model.md §3).
 
 Every expected value is computed by hand (closed-form formulas written out here), never by
 calling the code under test a second time.
@@ -171,7 +171,7 @@ def test_section_properties_vectorised():
 
 
 def test_default_boom_mass_and_centre():
-    """MODEL.md §3: about 2149 kg, centre of mass about 8.71 m from A0."""
+    """docs/model.md §3: about 2149 kg, centre of mass about 8.71 m from A0."""
     boom = build_model(load_config(None)).boom
     assert boom.mass_kg == pytest.approx(2149.0, abs=1.0)
     assert boom.first_moment_kg_m / boom.mass_kg == pytest.approx(8.71, abs=0.01)
