@@ -163,3 +163,53 @@ def test_model_dump_round_trip(default_cfg, mode):
     assert parse_config(default_cfg.model_dump(mode=mode)) == default_cfg
     nodes_cfg = _with_nodes([0.0, 1.0, 2.0, 4.0, 5.823, 8.0, 12.0, 16.0, 19.5])
     assert parse_config(nodes_cfg.model_dump(mode=mode)) == nodes_cfg
+
+
+# values that describe a particular crane: required, never a silent COLES 930 default
+CRANE_SPECIFIC = [("cylinder", "oil_density_kg_m3"), ("motion", "hook_load_kN"),
+                  ("boom", "modes"), ("boom", "damping_ratio"), ("motion", "ramp_fraction_of_time"),
+                  ("motion", "profile"), ("bracket", "eye_side"), ("bracket", "eye_along_m"),
+                  ("chart", "tolerance_kN"), ("boom", "section", "shape"),
+                  ("boom", "section", "chamfer_m"), ("boom", "modes", "bending_tip_span")]
+
+
+@pytest.mark.parametrize("path", CRANE_SPECIFIC, ids=".".join)
+def test_crane_specific_values_are_required(path):
+    data = read_yaml(None)[0]
+    node = data
+    for k in path[:-1]:
+        node = node[k]
+    del node[path[-1]]
+    with pytest.raises(ConfigError) as exc:
+        parse_config(data)
+    assert str(exc.value).startswith(f"{'.'.join(path)}: missing required key")
+
+
+def _defaulted_fields(model, prefix=""):
+    """Key paths of every field that has a default (recursing into sub-models; list items as
+    ``key[].field``)."""
+    from pydantic import BaseModel
+
+    def is_model(a):
+        return isinstance(a, type) and issubclass(a, BaseModel)
+
+    out = []
+    for name, f in model.model_fields.items():
+        key = f"{prefix}{name}"
+        if not f.is_required():
+            out.append(key)
+        ann = f.annotation
+        is_list = getattr(ann, "__origin__", None) is list
+        for a in getattr(ann, "__args__", (ann,)):
+            if is_model(a):
+                out.extend(_defaulted_fields(a, key + ("[]." if is_list else ".")))
+    return out
+
+
+def test_every_default_is_documented():
+    """Each remaining default holds for every crane and is listed in docs/model.md §9.2."""
+    text = (ROOT / "docs" / "model.md").read_text()
+    section = text[text.index("### 9.2"):]
+    missing = [k for k in _defaulted_fields(CraneConfig)
+               if f"`{k}`" not in section and k not in ("solver", "validity")]
+    assert missing == []
