@@ -586,6 +586,13 @@ def _check_crane(cfg: CraneConfig) -> list[str]:
         out.append(f"piston.outer_diameter_m: {_g(pi.outer_diameter_m)}: must be less than "
                    f"cylinder.inner_diameter_m = {_g(cy.inner_diameter_m)} m (the piston runs "
                    f"inside the cylinder)")
+    s_D = cfg.boom.bracket_station_m + cfg.bracket.eye_along_m
+    if not 0 < s_D < cfg.boom.length_m:
+        out.append(f"bracket.eye_along_m: {_g(cfg.bracket.eye_along_m)}: puts the rod eye D at "
+                   f"{_d(s_D)} m along the boom; D must lie between A0 and the tip, so the value "
+                   f"must be between {_d(-cfg.boom.bracket_station_m)} and "
+                   f"{_d(cfg.boom.length_m - cfg.boom.bracket_station_m)} m")
+        return out
     out.extend(_check_linkage(cfg))
     return out
 

@@ -213,3 +213,13 @@ def test_every_default_is_documented():
     missing = [k for k in _defaulted_fields(CraneConfig)
                if f"`{k}`" not in section and k not in ("solver", "validity")]
     assert missing == []
+
+
+def test_rod_eye_must_lie_along_the_boom():
+    data = read_yaml(None)[0]
+    data["bracket"]["eye_along_m"] = -6.0
+    with pytest.raises(ConfigError) as exc:
+        parse_config(data)
+    assert exc.value.problems == [
+        "bracket.eye_along_m: -6: puts the rod eye D at -0.177 m along the boom; D must lie "
+        "between A0 and the tip, so the value must be between -5.823 and 13.68 m"]
