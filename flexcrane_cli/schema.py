@@ -25,6 +25,27 @@ _UNITS = (("_kg_m3", "kg/m³"), ("_m_s2", "m/s²"), ("_kN", "kN"), ("_Pa", "Pa")
 POSITIVE_NUMBER_KEY = r"^\+?(?=[^eE]*[1-9])(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$"
 
 
+#: descriptions of the sections (the $defs), docs/model.md sections in brackets
+SECTION_DESCRIPTIONS = {
+    "CraneConfig": "A mobile crane with a flexible boom (docs/model.md)",
+    "Points": "points of the chassis and the linkage in the fixed frame, x towards the load, "
+              "y up (m; docs/model.md §1)",
+    "Chassis": "chassis and superstructure (docs/model.md §6.1)",
+    "Boom": "body 1, the flexible boom A0-C (docs/model.md §3)",
+    "Section": "hollow section of the boom (docs/model.md §3.1)",
+    "Station": "a boom station: section height and width at a distance from A0",
+    "Modes": "fixed-interface modes per family (docs/model.md §3.3)",
+    "Bracket": "body 2, the bracket rod A0-D with the rod eye D (docs/model.md §1, §2)",
+    "Piston": "body 3, piston and rod from the piston head B to D (docs/model.md §2)",
+    "Cylinder": "body 4, the cylinder tube from B0 with its oil column (docs/model.md §2)",
+    "Rope": "body 5, rigid rope from the tip C to the hook load (docs/model.md §4)",
+    "Motion": "the luffing motion: profile, working range, times, ramps (docs/model.md §4)",
+    "Solver": "time integration (docs/model.md §5)",
+    "Validity": "limits beyond which runs are flagged (docs/model.md §7)",
+    "Chart": "load-chart radii, search and rating (docs/model.md §6)",
+}
+
+
 def unit_of(key: str) -> str | None:
     """The unit named by a key's suffix (``length_m`` -> m), or None."""
     for suffix, unit in _UNITS:
@@ -61,7 +82,9 @@ def _annotate_properties(node):
         for key, prop in (node.get("properties") or {}).items():
             unit = unit_of(key)
             prop["title"] = _title(key)
-            desc = prop.get("description") or _title(key).split(" (")[0].lower()
+            ref = prop.get("$ref", "").rsplit("/", 1)[-1]
+            desc = (prop.get("description") or SECTION_DESCRIPTIONS.get(ref)
+                    or _title(key).split(" (")[0].lower())
             if unit and f"({unit})" not in desc and f" in {unit}" not in desc:
                 desc = f"{desc} ({unit})"
             prop["description"] = desc
@@ -81,6 +104,9 @@ def crane_json_schema() -> dict:
     from .config import CraneConfig
 
     schema = copy.deepcopy(CraneConfig.model_json_schema())
+    for name, d in schema.get("$defs", {}).items():
+        if name in SECTION_DESCRIPTIONS:
+            d["description"] = SECTION_DESCRIPTIONS[name]
     _rename_bounds(schema)
     _annotate_properties(schema)
     schema.pop("title", None)

@@ -241,3 +241,11 @@ def test_check_tolerance_from_the_config(tmp_path):
     assert res.exit_code == 0, res.output
     res = runner.invoke(app, ["sweep", tight, *small, "--out", str(tmp_path / "b"), *check])
     assert res.exit_code == 1 and "--check" in res.output
+
+
+def test_validate_every_shipped_config():
+    paths = sorted(str(p) for p in (REPO / "configs").glob("*.yaml"))
+    assert len(paths) >= 2
+    res = runner.invoke(app, ["validate", *paths])
+    assert res.exit_code == 0, res.output
+    assert res.output.count(": ok (") == len(paths)
