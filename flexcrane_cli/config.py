@@ -1,4 +1,5 @@
-"""YAML crane description -> validated, typed configuration (docs/model.md; every number a config value).
+"""YAML crane description -> validated, typed configuration (docs/model.md §9: every number
+a config value).
 
 The schema is a tree of pydantic models with ``extra='forbid'``: unknown keys are errors.
 Every wrong input is reported as ONE line per problem, ``key.path: value: what is allowed``
@@ -198,7 +199,8 @@ class Section(_Model):
 
 class Modes(_Model):
     axial: Count = Field(ge=0, description="axial fixed-interface modes (A0 fixed)")
-    bending_foot_span: Count = Field(ge=0, description="bending modes of A0-A (A0 hinged, A clamped)")
+    bending_foot_span: Count = Field(ge=0,
+                                    description="bending modes of A0-A (A0 hinged, A clamped)")
     bending_tip_span: Count = Field(ge=0, description="bending modes of A-C (A clamped, C free)")
 
 
@@ -300,7 +302,7 @@ class Motion(_Model):
         return self
 
     def ramp_s(self, motion_time_s: float) -> float:
-        """Ramp length for a motion time: the table entry, else the fraction of T (docs/model.md §4)."""
+        """Ramp length for a motion time T: the table entry, else a fraction of T (docs/model.md §4)."""
         t = self.ramp_table_time(motion_time_s)
         if t is not None:
             return self.ramp_s_by_time[t]
@@ -332,7 +334,8 @@ class Validity(_Model):
 class Chart(_Model):
     radii_m: list[Positive] = Field(
         min_length=1, description="chart radii R (m), slew axis to the undeformed tip")
-    tolerance_kN: Positive = Field(description="final bracket width of each dynamic tipping load (kN)")
+    tolerance_kN: Positive = Field(
+        description="final bracket width of each dynamic tipping load (kN)")
     scan_factors_of_rigid: list[Positive] = Field(
         [0.6, 0.8, 0.9, 1.0, 1.1, 1.25], min_length=1,
         description="first scan of the flexible search: loads = these factors x the rigid chart")
@@ -375,7 +378,7 @@ class CraneConfig(_Model):
         return self.boom.breakpoints_m()
 
     def ramp_s(self, motion_time_s: float) -> float:
-        """Ramp length for a motion time: the table entry, else the fraction of T (docs/model.md §4)."""
+        """Ramp length for a motion time T: the table entry, else a fraction of T (docs/model.md §4)."""
         return self.motion.ramp_s(motion_time_s)
 
 

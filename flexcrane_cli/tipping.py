@@ -27,7 +27,8 @@ from .simulate import RunSettings, simulate_batch
 
 
 def static_tipping_load_N(model: CraneModel, theta) -> np.ndarray:
-    """W_tip(θ) = [F_C·C − Σ m_i g (x_i − x_B)] / (x_C − x_B): rigid crane at rest (docs/model.md §6).
+    """W_tip(θ) = [F_C·C − Σ m_i g (x_i − x_B)] / (x_C − x_B): rigid crane at rest
+    (docs/model.md §6.2).
 
     Every moving mass at its rigid position: the boom's mass cloud, the bracket rod, the piston,
     the cylinder tube and the oil column; the rope hangs vertically from the tip.
