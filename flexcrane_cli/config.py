@@ -302,7 +302,7 @@ class Motion(_Model):
         return self
 
     def ramp_s(self, motion_time_s: float) -> float:
-        """Ramp length for a motion time T: the table entry, else a fraction of T (docs/model.md §4)."""
+        """Ramp length for T: the table entry, else a fraction of T (docs/model.md §4)."""
         t = self.ramp_table_time(motion_time_s)
         if t is not None:
             return self.ramp_s_by_time[t]
@@ -378,7 +378,7 @@ class CraneConfig(_Model):
         return self.boom.breakpoints_m()
 
     def ramp_s(self, motion_time_s: float) -> float:
-        """Ramp length for a motion time T: the table entry, else a fraction of T (docs/model.md §4)."""
+        """Ramp length for T: the table entry, else a fraction of T (docs/model.md §4)."""
         return self.motion.ramp_s(motion_time_s)
 
 
