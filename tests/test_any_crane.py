@@ -249,3 +249,16 @@ def test_validate_every_shipped_config():
     res = runner.invoke(app, ["validate", *paths])
     assert res.exit_code == 0, res.output
     assert res.output.count(": ok (") == len(paths)
+
+
+def test_slow_rigid_chart_of_demo_matches_static(demo_cfg, demo_model):
+    """T = 300 s up, rigid boom: the dynamic tipping loads of the pulling-cylinder crane equal
+    the static closed form (±0.5 %) at every chart radius."""
+    from flexcrane_cli.tipping import rigid_tipping_loads_kN
+
+    rigid = demo_model.as_rigid()
+    st = settings_from_config(demo_cfg, motion_time_s=300.0, direction="up", output_step_s=0.05)
+    radii = np.array(demo_cfg.chart.radii_m, float)
+    W = rigid_tipping_loads_kN(rigid, st, radii)
+    static = static_tipping_load_N(rigid, rigid.geometry.theta_at_radius(radii)) / 1e3
+    np.testing.assert_allclose(W, static, rtol=5e-3)
