@@ -154,7 +154,7 @@ def test_above_boom_static_moment_balance(demo_cfg, slow_rigid_run):
         W, x, _, _, _, _ = _weights_and_x(demo_cfg, m, th)
         xC = p.boom_foot_A0_m[0] + demo_cfg.boom.length_m * math.cos(th)
         FA = (FC_C - (W * (x - xB)).sum() - 40e3 * (xC - xB)) / span
-        assert r.F_A_N[i] == pytest.approx(FA, abs=2e-3 * 40e3)
+        assert r.F_A_N[i] == pytest.approx(FA, abs=5e-4 * 40e3)  # measured 2.8 N
         w_tip = (FC_C - (W * (x - xB)).sum()) / (xC - xB)
         assert float(static_tipping_load_N(m, th)[0]) == pytest.approx(w_tip, rel=1e-9)
 
