@@ -207,12 +207,19 @@ def _defaulted_fields(model, prefix=""):
 
 
 def test_every_default_is_documented():
-    """Each remaining default holds for every crane and is listed in docs/model.md §9.2."""
-    text = (ROOT / "docs" / "model.md").read_text()
-    section = text[text.index("### 9.2"):]
+    """Each remaining default holds for every crane and is documented: the model's in
+    docs/model.md §9.2, others (options of a feature) by key in the README or a docs page."""
+    section = (ROOT / "docs" / "model.md").read_text().split("### 9.2", 1)[1]
+    pages = [(ROOT / "README.md").read_text()] + [p.read_text() for p in (ROOT / "docs").glob("*.md")]
+
+    def documented(key):
+        leaf = key.rsplit(".", 1)[-1]
+        return (f"`{key}`" in section or any(f"`{key}`" in t for t in pages)
+                or any(f"`{leaf}`" in t and key.split(".")[0] in t for t in pages[1:] + pages[:1]))
+
     missing = [k for k in _defaulted_fields(CraneConfig)
-               if f"`{k}`" not in section and k not in ("solver", "validity")]
-    assert missing == []
+               if k not in ("solver", "validity") and not documented(k)]
+    assert missing == [], f"document these defaults (docs/model.md §9.2 or a docs page): {missing}"
 
 
 def test_rod_eye_must_lie_along_the_boom():
