@@ -181,6 +181,9 @@ def run_task_safely(task: ChartTask) -> dict:
         return run_task(task)
     except SimulationError as exc:
         return dict(error=str(exc), label=task.label)
+    except (ArithmeticError, ValueError, MemoryError, np.linalg.LinAlgError) as exc:
+        return dict(error=f"numerical failure: {type(exc).__name__}: {' '.join(str(exc).split())[:200]}; "
+                          f"check the crane's data or try another solver.method", label=task.label)
 
 
 def compare_charts(fresh: pd.DataFrame, stored: pd.DataFrame, tolerance_kN: float,
@@ -188,15 +191,22 @@ def compare_charts(fresh: pd.DataFrame, stored: pd.DataFrame, tolerance_kN: floa
     """Differences beyond max(tolerance, rel_tol · load) between two load charts."""
     key = ["curve", "direction", "motion_time_s", "radius_m"]
 
-    def keyed(df):
+    problems = []
+
+    def keyed(df, which):
         d = df.copy()
         d["direction"] = d["direction"].fillna("").astype(str)
+        for c in ("motion_time_s", "radius_m", "tipping_load_kN", "rated_load_kN"):
+            d[c] = pd.to_numeric(d[c], errors="coerce")
         d["motion_time_s"] = d["motion_time_s"].fillna(-1.0).round(6)
         d["radius_m"] = d["radius_m"].round(6)
-        return d.set_index(key)
+        d = d.set_index(key)
+        dup = d.index.duplicated()
+        for k in d.index[dup].unique():
+            problems.append(f"chart point {k} appears more than once in the {which} chart")
+        return d[~dup]
 
-    a, b = keyed(fresh), keyed(stored)
-    problems = []
+    a, b = keyed(fresh, "new"), keyed(stored, "stored")
     missing = a.index.symmetric_difference(b.index)
     for k in missing:
         problems.append(f"chart point {k} is in only one of the two charts")

@@ -5,7 +5,10 @@ from __future__ import annotations
 import functools
 import json
 import math
+import os
+import signal
 import sys
+import threading
 from pathlib import Path
 from typing import List, Optional
 
@@ -20,24 +23,41 @@ app = typer.Typer(add_completion=False, no_args_is_help=True,
 _STATE = {"debug": False}
 EXIT_BAD_INPUT = 2
 EXIT_FAILED = 1
+#: Resource bound of `modes`: boom angles of the loaded table (one eigenproblem each).
+MAX_MODE_ANGLES = 10_000
 
 
 def _err(msg: str) -> None:
     typer.echo(f"error: {msg}", err=True)
 
 
+def _sigterm_as_interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
 def guarded(fn):
-    """Turn the known failure classes into one-line messages and exit codes (no traceback)."""
+    """Turn the known failure classes into one-line messages and exit codes (no traceback).
+    SIGTERM is handled like Ctrl-C (staged output discarded, workers stopped)."""
 
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
         from .output import OutputError
         from .simulate import SimulationError
 
+        if threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGTERM, _sigterm_as_interrupt)
         try:
             return fn(*args, **kwargs)
         except typer.Exit:
             raise
+        except BrokenPipeError:  # `crane-chart simulate | head`: the files are written already
+            try:
+                devnull = os.open(os.devnull, os.O_WRONLY)
+                os.dup2(devnull, sys.stdout.fileno())
+            except (OSError, ValueError):
+                pass
+            _err("output pipe closed (broken pipe); the files were written as reported so far")
+            raise typer.Exit(EXIT_FAILED)
         except ConfigError as exc:
             if _STATE["debug"]:
                 raise
@@ -48,7 +68,7 @@ def guarded(fn):
             if _STATE["debug"]:
                 raise
             _err(str(exc))
-            raise typer.Exit(EXIT_BAD_INPUT)
+            raise typer.Exit(getattr(exc, "exit_code", EXIT_BAD_INPUT))
         except SimulationError as exc:
             if _STATE["debug"]:
                 raise
@@ -66,17 +86,43 @@ def guarded(fn):
     return wrapper
 
 
-@app.callback()
-def main(debug: bool = typer.Option(False, "--debug", help="Show tracebacks on errors."),
-         version: bool = typer.Option(False, "--version", help="Print the version and exit.")):
-    _STATE["debug"] = debug
-    if version:
+def _print_version(value: bool):
+    if value:
         typer.echo(__version__)
         raise typer.Exit()
 
 
+@app.callback()
+def main(debug: bool = typer.Option(False, "--debug", help="Show tracebacks on errors."),
+         version: bool = typer.Option(False, "--version", help="Print the version and exit.",
+                                      is_eager=True, callback=_print_version)):
+    _STATE["debug"] = debug
+
+
 def _bad(key: str, value, allowed: str):
     raise ConfigError([f"{key}: {value!r}: {allowed}"])
+
+
+def _plausible(key: str, value: float, config_key: str) -> None:
+    """An option overriding a config value obeys the same plausibility bounds."""
+    from .config import PLAUSIBLE
+
+    lo, hi = PLAUSIBLE[config_key]
+    if not lo <= value <= hi:
+        _bad(key, value, f"outside the plausible range {lo:g} .. {hi:g} (as {config_key}; README, "
+                         f"plausibility bounds)")
+
+
+def _preflight(cfg, model, time_key: Optional[str] = None, settings=None) -> None:
+    """Unloaded stability and the output grid, before any work (ConfigError, exit 2)."""
+    from .checks import unloaded_stability_problems
+    from .simulate import output_times_s
+
+    problems = unloaded_stability_problems(cfg, model)
+    if problems:
+        raise ConfigError(problems)
+    if settings is not None:
+        output_times_s(model, settings, key=time_key)
 
 
 @app.command()
@@ -102,9 +148,11 @@ def simulate(
         _bad("--direction", direction, "allowed: up, down")
     if not math.isfinite(time) or time <= 0:
         _bad("--time", time, "the motion time must be a positive number of seconds")
+    _plausible("--time", time, "motion.times_s[]")
     load_kN = cfg.motion.hook_load_kN if load is None else load
     if not math.isfinite(load_kN) or load_kN <= 0:
         _bad("--load", load_kN, "the hook load must be a positive number of kN")
+    _plausible("--load", load_kN, "motion.hook_load_kN")
     ramp_s = cfg.ramp_s(time) if ramp is None else ramp
     if not (ramp_s > 0 and 2 * ramp_s < time):
         _bad("--ramp", ramp_s, f"ramps must be positive and their sum shorter than T = {time} s")
@@ -114,6 +162,7 @@ def simulate(
     model = build_model(cfg, rigid=True if rigid else None)
     settings = settings_from_config(cfg, motion_time_s=time, load_kN=load_kN, direction=direction,
                                     ramp_s=ramp_s, **({"profile": profile} if profile else {}))
+    _preflight(cfg, model, "--time", settings)
     res = run(model, settings)
     df = res.to_dataframe()
     meta = dict(load_kN=load_kN, motion_time_s=time, direction=direction, crane_name=cfg.name,
@@ -174,12 +223,19 @@ def modes(
     load_kN = cfg.motion.hook_load_kN if load is None else load
     if not math.isfinite(load_kN) or load_kN <= 0:
         _bad("--load", load_kN, "the hook load must be a positive number of kN")
-    if not step_deg > 0:
-        _bad("--step-deg", step_deg, "must be positive")
+    _plausible("--load", load_kN, "motion.hook_load_kN")
+    if not (step_deg > 0 and math.isfinite(step_deg)):
+        _bad("--step-deg", step_deg, "must be a positive number of degrees")
+    lo, hi = cfg.motion.working_range_deg
+    n_angles = (hi - lo) / step_deg + 1
+    if n_angles > MAX_MODE_ANGLES:
+        _bad("--step-deg", step_deg, f"gives {n_angles:.3g} boom angles over {lo:g}..{hi:g} deg; at "
+                                     f"most {MAX_MODE_ANGLES} (a step of at least "
+                                     f"{(hi - lo) / (MAX_MODE_ANGLES - 1):.3g} deg)")
     ensure_writable_dir(out)
     model = build_model(cfg)
+    _preflight(cfg, model)
     boom = boom_frequency_table(model)
-    lo, hi = cfg.motion.working_range_deg
     angles = np.unique(np.append(np.arange(lo, hi, step_deg), hi))
     loaded = loaded_frequency_table(model, load_kN, angles)
     with StagedOutput(out) as stage:
@@ -214,8 +270,11 @@ def sweep(
     tolerance_kN: Optional[float] = typer.Option(None, "--tolerance-kN", help="Bisection tolerance (default: config)."),
     jobs: Optional[int] = typer.Option(None, "--jobs", help="Worker processes (default: all cores)."),
     rigid: bool = typer.Option(False, "--rigid", help="Rigid boom."),
-    out: Path = typer.Option(Path("charts"), "--out", help="Output directory; one folder per config."),
-    check: Optional[Path] = typer.Option(None, "--check", help="Compare with stored artifacts in DIR; exit 1 beyond tolerance."),
+    out: Optional[Path] = typer.Option(None, "--out", help="Output directory; one folder per config "
+                                       "(default: charts; with --check: none, compare only)."),
+    check: Optional[Path] = typer.Option(None, "--check", help="Compare with the stored charts in DIR; "
+                                         "exit 1 beyond tolerance. A check never writes into DIR: "
+                                         "without --out nothing is written, --out DIR is refused."),
     quiet: bool = typer.Option(False, "--quiet", help="No progress output."),
 ):
     """Tipping-load charts (static, dynamic per motion time and direction, envelope, rated)."""
@@ -245,18 +304,32 @@ def _directions(text: Optional[str]) -> Optional[list[str]]:
 @guarded
 def validate(configs: List[Path] = typer.Argument(..., help="Crane YAML files to check.")):
     """Check crane descriptions without simulating (exit 2 if any is invalid)."""
-    bad = 0
+    from .checks import unloaded_stability_problems
+    from .model import build_model
+
+    bad = failed = 0
     for path in configs:
         try:
             cfg = load_config(path)
+            problems = unloaded_stability_problems(cfg, build_model(cfg))
+            if problems:
+                raise ConfigError(problems, str(path))
         except ConfigError as exc:
             bad += 1
             for line in str(exc).splitlines():
                 _err(line)
             continue
+        except Exception as exc:  # a bug for this file only: report it by name, go on
+            failed += 1
+            _err(f"{path}: internal error: {type(exc).__name__}: {exc} (run with --debug)")
+            if _STATE["debug"]:
+                raise
+            continue
         typer.echo(f"{path}: ok ({cfg.name})")
     if bad:
         raise typer.Exit(EXIT_BAD_INPUT)
+    if failed:
+        raise typer.Exit(EXIT_FAILED)
 
 
 @app.command()

@@ -31,6 +31,41 @@ STATION_TOL_M = 1e-9
 MAX_ELEMENTS = 1000
 #: Whole numbers (counts) beyond this are typos, not meshes.
 MAX_COUNT = 10**9
+#: A crane description larger than this is refused before it is read (README "Limits").
+MAX_CONFIG_BYTES = 1 << 20
+#: Output steps of one run allowed by solver.output_step_s (simulate.MAX_OUTPUT_STEPS is the
+#: bound of the refined grid, checked with the model).
+MAX_OUTPUT_STEPS = 200_000
+
+#: Physical plausibility bounds (inclusive, in the key's unit): a value outside cannot
+#: describe a mobile crane (5 t .. 100 t cranes use about a tenth to a hundredth of each
+#: range). Documented in the README, "Plausibility bounds". ``[]`` = every list item.
+PLAUSIBLE = {
+    "gravity_m_s2": (0.1, 100.0),
+    "chassis.weight_N": (1e3, 1e9),
+    "boom.length_m": (0.5, 500.0),
+    "boom.youngs_modulus_Pa": (1e8, 1e13),
+    "boom.density_kg_m3": (100.0, 1e5),
+    "boom.section.wall_thickness_m": (1e-4, 1.0),
+    "boom.stations[].height_m": (1e-3, 50.0),
+    "boom.stations[].width_m": (1e-3, 50.0),
+    "bracket.eye_offset_m": (1e-3, 100.0),
+    "bracket.diameter_m": (1e-4, 10.0),
+    "bracket.density_kg_m3": (100.0, 1e5),
+    "piston.length_m": (1e-2, 500.0),
+    "piston.outer_diameter_m": (1e-3, 10.0),
+    "piston.wall_thickness_m": (1e-4, 5.0),
+    "piston.density_kg_m3": (100.0, 1e5),
+    "cylinder.length_m": (1e-2, 500.0),
+    "cylinder.inner_diameter_m": (1e-3, 10.0),
+    "cylinder.outer_diameter_m": (1e-3, 10.0),
+    "cylinder.density_kg_m3": (100.0, 1e5),
+    "cylinder.oil_density_kg_m3": (0.0, 1e5),
+    "rope.initial_length_m": (1e-3, 2000.0),
+    "motion.times_s[]": (1e-3, 1e4),
+    "motion.hook_load_kN": (1e-3, 1e6),
+    "chart.structural_limit_kN": (1e-3, 1e6),
+}
 
 
 class ConfigError(Exception):
@@ -556,9 +591,65 @@ def _check_motion(m: Motion) -> list[str]:
     return out
 
 
+def _plausible_values(cfg: CraneConfig, key: str):
+    """(key path, value) for a PLAUSIBLE key, with ``[]`` expanded over the list."""
+    items = [("", cfg)]
+    for part in key.split("."):
+        name, each = (part[:-2], True) if part.endswith("[]") else (part, False)
+        nxt = []
+        for path, obj in items:
+            val = getattr(obj, name, None)
+            p = f"{path}.{name}" if path else name
+            if val is None:
+                continue
+            if each:
+                nxt.extend((f"{p}[{i}]", v) for i, v in enumerate(val))
+            else:
+                nxt.append((p, val))
+        items = nxt
+    return items
+
+
+def _check_plausible(cfg: CraneConfig) -> list[str]:
+    """Values no crane can have (PLAUSIBLE), and null where a value is required."""
+    from .config_errors import _key_unit
+
+    out = []
+    for key, (lo, hi) in PLAUSIBLE.items():
+        unit = _key_unit(key.split(".")[-1].rstrip("[]"))
+        for path, v in _plausible_values(cfg, key):
+            if not lo <= v <= hi:
+                out.append(f"{path}: {_g(v)}: outside the plausible range {lo:g} .. {hi:g} {unit} "
+                           f"for a crane (README, plausibility bounds)".replace("  ", " "))
+    ch = cfg.chart
+    if ch.safety_factor is None and ch.stability_percent is None:
+        out.append("chart.safety_factor: null: give a safety factor > 1 (or set "
+                   "chart.stability_percent) to rate the chart")
+    for key, values in (("chart.radii_m", ch.radii_m), ("motion.times_s", cfg.motion.times_s),
+                        ("motion.directions", cfg.motion.directions)):
+        for i, v in enumerate(values):
+            j = next((j for j, w in enumerate(values[:i]) if w == v or (
+                not isinstance(v, str) and math.isclose(w, v, rel_tol=1e-9))), None)
+            if j is not None:
+                out.append(f"{key}[{i}]: {_g(v)}: given twice (also item {j}); give each once")
+                break
+    for i, t_s in enumerate(cfg.motion.times_s):
+        steps = t_s / cfg.solver.output_step_s
+        if steps > MAX_OUTPUT_STEPS:
+            out.append(f"solver.output_step_s: {_g(cfg.solver.output_step_s)}: gives {_d(steps)} "
+                       f"output steps for motion.times_s[{i}] = {_g(t_s)} s; at most "
+                       f"{MAX_OUTPUT_STEPS} per run (a step of at least "
+                       f"{_d(t_s / MAX_OUTPUT_STEPS)} s)")
+            break
+    return out
+
+
 def _check_crane(cfg: CraneConfig) -> list[str]:
-    """Checks across sections: piston in cylinder, linkage vs working range, chart radii."""
-    out: list[str] = []
+    """Checks across sections: plausibility, piston in cylinder, linkage vs working range,
+    chart radii."""
+    out: list[str] = _check_plausible(cfg)
+    if out:
+        return out  # the geometry of implausible numbers is not worth evaluating
     pi, cy = cfg.piston, cfg.cylinder
     if pi.outer_diameter_m >= cy.inner_diameter_m:
         out.append(f"piston.outer_diameter_m: {_g(pi.outer_diameter_m)}: must be less than "
@@ -799,6 +890,8 @@ def _load_yaml_text(text: str, source: str):
         raise ConfigError([_yaml_problem(exc)], source) from None
     except RecursionError:
         raise ConfigError(["YAML syntax error: the document is nested too deeply"], source) from None
+    except (ValueError, OverflowError) as exc:  # e.g. an integer of 5000 digits
+        raise ConfigError([f"YAML value cannot be read: {_one_line(str(exc))[:120]}"], source) from None
     finally:
         if loader is not None:
             loader.dispose()
@@ -813,7 +906,7 @@ def read_yaml(path: Path | str | None) -> tuple[dict, str]:
         path = Path(path)
         source = str(path)
         try:
-            text = path.read_text(encoding="utf-8")
+            text = read_config_bytes(path).decode("utf-8")
         except UnicodeDecodeError as exc:
             raise ConfigError([f"cannot read the config file: not UTF-8 text (byte "
                                f"{exc.object[exc.start]:#04x} at offset {exc.start})"],
@@ -824,11 +917,53 @@ def read_yaml(path: Path | str | None) -> tuple[dict, str]:
     return _load_yaml_text(text, source), source
 
 
-def load_config(path: Path | str | None = None) -> CraneConfig:
-    """Load and validate a crane description; ``None`` gives the built-in COLES 930."""
-    data, source = read_yaml(path)
-    return parse_config(data, source)
+def read_config_bytes(path: Path | str | None) -> bytes:
+    """The bytes of a config file (the built-in one for None), refused above MAX_CONFIG_BYTES
+    before it is read."""
+    if path is None:
+        return resources.files("flexcrane_cli.data").joinpath(f"{BUILTIN_NAME}.yaml").read_bytes()
+    path = Path(path)
+    try:
+        size = path.stat().st_size
+        if size > MAX_CONFIG_BYTES:
+            raise ConfigError([f"the file has {size} bytes: at most {MAX_CONFIG_BYTES} bytes are "
+                               f"allowed for a crane description"], str(path))
+        with open(path, "rb") as f:
+            data = f.read(MAX_CONFIG_BYTES + 1)
+    except OSError as exc:
+        raise ConfigError([f"cannot read the config file: {exc.strerror or exc}"], str(path)) from None
+    if len(data) > MAX_CONFIG_BYTES:  # a device or pipe without a size
+        raise ConfigError([f"the file has more than {MAX_CONFIG_BYTES} bytes: at most "
+                           f"{MAX_CONFIG_BYTES} are allowed for a crane description"], str(path))
+    return data
+
+
+def load_config(path: Path | str | None = None, data: bytes | None = None) -> CraneConfig:
+    """Load and validate a crane description; ``None`` gives the built-in COLES 930. With
+    ``data`` (the file's bytes, read once by the caller) the file is not read again."""
+    if data is None:
+        yaml_data, source = read_yaml(path)
+    else:
+        source = str(path) if path is not None else f"<built-in {BUILTIN_NAME}>"
+        try:
+            text = data.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            raise ConfigError([f"cannot read the config file: not UTF-8 text (byte "
+                               f"{exc.object[exc.start]:#04x} at offset {exc.start})"], source) from None
+        yaml_data = _load_yaml_text(text, source)
+    return parse_config(yaml_data, source)
+
+
+_SAFE_NAME_RE = re.compile(r"^\w[\w.+-]*$")
 
 
 def config_name(path: Path | str | None) -> str:
     return BUILTIN_NAME if path is None else Path(path).stem
+
+
+def check_output_name(name: str, path) -> None:
+    """The output folder named after a config file must be a plain folder name inside --out."""
+    if not _SAFE_NAME_RE.match(name) or name in (".", ".."):
+        raise ConfigError([f"the file name gives the output folder name {name!r}, which is not a "
+                           f"plain folder name: rename the file (letters, digits, '_', '-', '.', "
+                           f"'+', not starting with '.' or '-')"], str(path))

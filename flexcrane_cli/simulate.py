@@ -22,9 +22,52 @@ from .motion import PistonMotion, luffing_motion
 
 KN = 1000.0
 
+#: Output-grid resolution (README "Output grid"): tipping is searched on the output steps, so
+#: the step is the finest of solver.output_step_s, the motion time / MIN_STEPS_PER_MOTION, a
+#: ramp / STEPS_PER_RAMP and the period of the boom's lowest mode / STEPS_PER_PERIOD.
+MIN_STEPS_PER_MOTION = 200
+STEPS_PER_RAMP = 10
+STEPS_PER_PERIOD = 10
+#: Resource bounds checked before any work: output steps of one run, and the states held at
+#: once by a batched integration (larger batches are split; 8 bytes each).
+MAX_OUTPUT_STEPS = 200_000
+MAX_BATCH_STATE_VALUES = 20_000_000
+
 
 class SimulationError(RuntimeError):
     """A numerical failure, with what was being simulated and where it failed."""
+
+
+def output_step_s(model: CraneModel, settings: "RunSettings") -> float:
+    """The output step of a run: fine enough to resolve the motion and the boom's lowest mode
+    (an upper bound is solver.output_step_s; see the constants above)."""
+    T = settings.motion_time_s
+    ramp = settings.ramp_s if settings.ramp_s is not None else T
+    dt = min(settings.output_step_s, T / MIN_STEPS_PER_MOTION, ramp / STEPS_PER_RAMP)
+    if model.boom.n_modes:
+        f_low = float(np.min(model.boom.modes.frequency_Hz))
+        if f_low > 0 and math.isfinite(f_low):
+            dt = min(dt, 1.0 / (STEPS_PER_PERIOD * f_low))
+    return dt
+
+
+def output_times_s(model: CraneModel, settings: "RunSettings", key: str = "motion time") -> np.ndarray:
+    """The output grid 0..T of a run (:func:`output_step_s`); a grid beyond MAX_OUTPUT_STEPS is
+    refused before any work as a ConfigError naming ``key`` (the option or config key of T)."""
+    from .config import ConfigError
+
+    T = settings.motion_time_s
+    dt = output_step_s(model, settings)
+    steps = T / dt if dt > 0 else math.inf
+    if not (math.isfinite(steps) and steps <= MAX_OUTPUT_STEPS):
+        f = (f", the boom's lowest mode {float(np.min(model.boom.modes.frequency_Hz)):.3g} Hz"
+             if model.boom.n_modes else "")
+        raise ConfigError([f"{key}: {T:g}: needs {steps:.3g} output steps of {dt:.3g} s "
+                           f"(solver.output_step_s = {settings.output_step_s:g} s, ramps of "
+                           f"{settings.ramp_s:g} s{f}); at most {MAX_OUTPUT_STEPS} per run: use a "
+                           f"shorter motion time or a larger solver.output_step_s"])
+    nt = int(math.ceil(steps - 1e-9)) + 1
+    return np.linspace(0.0, T, nt)
 
 
 @dataclass(frozen=True)
@@ -150,6 +193,15 @@ def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only
     for w in loads_kN:
         if not (w > 0 and math.isfinite(w)):
             raise SimulationError(f"hook load must be a positive number of kN, got {w}")
+    t_out = output_times_s(model, settings)
+    k = 2 * (model.boom.n_modes + 1)
+    per_batch = max(1, MAX_BATCH_STATE_VALUES // (len(t_out) * k))
+    if len(loads_kN) > per_batch:  # bounded memory: split the batch
+        parts = [simulate_batch(model, settings, loads_kN[i:i + per_batch], jack_only)
+                 for i in range(0, len(loads_kN), per_batch)]
+        if jack_only:
+            return parts[0][0], parts[0][1], np.concatenate([p[2] for p in parts])
+        return [r for p in parts for r in p]
     mot, th0, _ = piston_motion(model, settings)
     drive = Drive(model, mot, th0)
     m_load = np.array(loads_kN) * KN / model.gravity
@@ -159,8 +211,7 @@ def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only
     x0 = np.zeros((len(m_load), k))
     x0[:, :n] = static_equilibrium(model, th0, m_load)
     T = settings.motion_time_s
-    nt = int(round(T / settings.output_step_s)) + 1
-    t_out = np.linspace(0.0, T, nt)
+    nt = len(t_out)
     if len(loads_kN) == 1:
         what = replace(settings, load_kN=loads_kN[0]).label()
     else:
@@ -174,9 +225,27 @@ def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only
     if jack_only:
         FA = np.array([jack_reaction_history(model, eom, t_out, xs[:, j], m_load[j], kin)
                        for j in range(len(m_load))])
+        _check_finite(model, t_out, th, FA, what)
         return t_out, th, FA
-    return [postprocess(model, replace(settings, load_kN=w), eom, t_out, xs[:, j], m_load[j], kin)
-            for j, w in enumerate(loads_kN)]
+    res = [postprocess(model, replace(settings, load_kN=w), eom, t_out, xs[:, j], m_load[j], kin)
+           for j, w in enumerate(loads_kN)]
+    _check_finite(model, t_out, th, np.array([r.F_A_N for r in res]), what)
+    return res
+
+
+def _check_finite(model: CraneModel, t, theta, F_A, what: str) -> None:
+    """Non-finite jack reactions are a numerical failure, never 'stable' (F_A = inf > 0)."""
+    bad = ~np.isfinite(F_A)
+    if not bad.any():
+        return
+    i = int(np.argmax(bad.any(axis=0)))
+    weights = {"chassis.weight_N": model.chassis_weight_N * model.geometry.arm_chassis_m,
+               "boom.density_kg_m3": model.boom.mass_kg, "gravity_m_s2": model.gravity}
+    culprit = next((k for k, v in weights.items() if not np.isfinite(v) or abs(v) > 1e150), None)
+    hint = (f"; {culprit} is out of range" if culprit else
+            "; try a smaller solver.rtol or check the crane's data")
+    raise SimulationError(f"non-finite jack reaction F_A ({what}) at t = {t[i]:.3f} s, theta = "
+                          f"{math.degrees(float(theta[i])):.2f} deg{hint}")
 
 
 def _integrate(eom: EquationsOfMotion, x0, breakpoints, t_out, settings: RunSettings, what: str):

@@ -1,12 +1,23 @@
 """``crane-chart sweep``: load charts for one or more cranes, in parallel, written atomically.
 
 Each config gives one chart task per motion time and direction; all tasks of all configs go
-to one executor. A config whose YAML is invalid or whose simulation fails is reported by name;
-the others still finish. Exit code 0 only if every chart was made (and, with --check, matches).
+to one executor. Every per-config failure (invalid YAML or values, an unsafe output name, a
+crane that tips unloaded, a numerical failure, a chart with a non-finite or negative capacity,
+an unreadable ``--check`` reference, a full disk) is reported by name; the others still
+finish. Exit code 0 only if every chart was made (and, with --check, matches); 2 if no config
+could be started; 1 otherwise.
+
+Output (README, "Output: nothing wrong said, nothing lost"): the whole ``--out`` directory is
+locked against a second run before any work; each chart directory ``--out/<name>/`` is replaced
+as a whole (:class:`output.ChartDirectoryUpdate`). The manifest holds the SHA-256 of the config
+bytes that were parsed (read once) and of every file of the set. ``--check DIR`` never writes
+into DIR: without ``--out`` it only compares; an ``--out`` that is DIR is refused.
 """
 from __future__ import annotations
 
+import contextlib
 import hashlib
+import os
 import sys
 import time
 from pathlib import Path
@@ -16,19 +27,16 @@ import pandas as pd
 
 from . import __version__
 from .chart import assemble_chart, chart_tasks, compare_charts, run_task_safely, with_overrides
-from .config import BUILTIN_NAME, ConfigError, config_name, load_config
+from .config import (BUILTIN_NAME, ConfigError, check_output_name, config_name, load_config,
+                     read_config_bytes)
 from .executor import make_executor
-from .output import OutputError, StagedOutput, ensure_writable_dir
+from .output import ChartDirectoryUpdate, OutputError, OutputLock
+from .simulate import SimulationError
 
-
-def _config_hash(path) -> str:
-    if path is None:
-        from importlib import resources
-
-        data = resources.files("flexcrane_cli.data").joinpath(f"{BUILTIN_NAME}.yaml").read_bytes()
-    else:
-        data = Path(path).read_bytes()
-    return hashlib.sha256(data).hexdigest()
+DEFAULT_OUT = Path("charts")
+CAPACITY_CURVES = ("static", "dynamic", "envelope")
+REFERENCE_COLUMNS = ("curve", "direction", "motion_time_s", "radius_m", "tipping_load_kN",
+                     "rated_load_kN")
 
 
 class _Progress:
@@ -58,11 +66,61 @@ class _Progress:
             self.bar.stop()
 
 
+def _same_or_inside(a: Path, b: Path) -> bool:
+    """Whether directory a is b or lies inside it (after resolving links)."""
+    ra, rb = os.path.realpath(a), os.path.realpath(b)
+    return ra == rb or ra.startswith(rb.rstrip(os.sep) + os.sep)
+
+
+def resolve_out(out, check) -> Path | None:
+    """The output directory: ``--out``, else ``charts`` -- or None (compare only) with --check.
+    A check never writes into its reference."""
+    if out is None:
+        return None if check is not None else DEFAULT_OUT
+    out = Path(out)
+    if check is not None and _same_or_inside(out, Path(check)):
+        raise ConfigError([_NOT_INTO_REFERENCE.format(out=str(out), check=str(check))])
+    return out
+
+
+_NOT_INTO_REFERENCE = ("--out: {out!r}: is (or is inside) the --check reference {check!r}; a check "
+                       "never writes into its reference: give another --out, or leave --out out "
+                       "to compare only")
+
+
 def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None, jobs=None,
-              rigid=False, out=Path("charts"), check=None, quiet=False, echo=print, err=print) -> int:
+              rigid=False, out=None, check=None, quiet=False, echo=print, err=print) -> int:
+    out_dir = resolve_out(out, check)
+    lock = OutputLock(out_dir) if out_dir is not None else contextlib.nullcontext()
+    with lock:
+        return _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_dir,
+                           check, quiet, echo, err)
+
+
+def _prepare(path, name, times, directions, radii, tolerance_kN, rigid):
+    """Read (once), validate and preflight one config: (cfg, tasks, sha256 of its bytes)."""
+    from .checks import preflight
+    from .model import build_model
+
+    check_output_name(name, path)
+    data = read_config_bytes(path)
+    cfg = load_config(path, data)
+    cfg = with_overrides(cfg, times, directions, radii, tolerance_kN)
+    try:
+        preflight(cfg, build_model(cfg, rigid=True if rigid else None))
+    except ConfigError as exc:
+        if times is None:
+            raise
+        raise ConfigError([f"--times (overrides {p})" if p.startswith("motion.times_s") else p
+                           for p in exc.problems]) from None
+    return cfg, chart_tasks(cfg, rigid), hashlib.sha256(data).hexdigest()
+
+
+def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_dir, check,
+                quiet, echo, err) -> int:
     t_start = time.perf_counter()
     ok = True
-    crane = []  # (name, path, cfg, tasks)
+    crane = []  # (name, path, cfg, tasks, sha256)
     names = set()
     for path in paths:
         name = config_name(path)
@@ -70,16 +128,23 @@ def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None,
             if name in names:
                 raise ConfigError([f"two configs share the name '{name}' (output folder)"], str(path))
             names.add(name)
-            cfg = load_config(path)
-            cfg = with_overrides(cfg, times, directions, radii, tolerance_kN)
-            tasks = chart_tasks(cfg, rigid)
-            target = ensure_writable_dir(Path(out) / name)
+            cfg, tasks, sha = _prepare(path, name, times, directions, radii, tolerance_kN, rigid)
+            if out_dir is not None and check is not None and (
+                    _same_or_inside(out_dir / name, Path(check) / name)
+                    or _same_or_inside(Path(check) / name, out_dir / name)):
+                raise ConfigError([_NOT_INTO_REFERENCE.format(out=str(out_dir), check=str(check))])
+            if out_dir is not None and (out_dir / name).exists() and not (out_dir / name).is_dir():
+                raise OutputError(f"output directory '{out_dir / name}' is not writable: it exists "
+                                  f"and is not a directory")
         except (ConfigError, OutputError) as exc:
-            for line in str(exc).splitlines():
-                err(f"{name}: {line}")
+            _report(err, name, exc)
             ok = False
             continue
-        crane.append((name, path, cfg, tasks, target))
+        except Exception as exc:  # a bug for this config only: report it, go on
+            err(f"{name}: internal error: {type(exc).__name__}: {exc}")
+            ok = False
+            continue
+        crane.append((name, path, cfg, tasks, sha))
     if not crane:
         return 2
     flat = [(ci, t) for ci, c in enumerate(crane) for t in c[3]]
@@ -89,18 +154,19 @@ def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None,
     progress = _Progress(len(flat), quiet, echo)
     results = [None] * len(flat)
     try:
-        for k, res in executor.run(run_task_safely, [flat[i][1] for i in order]):
-            i = order[k]
-            results[i] = res
-            name = crane[flat[i][0]][0]
-            if "error" in res:
-                progress.step(f"{name}: {res['label']} FAILED")
-            else:
-                progress.step(f"{name}: {res['label']} done in {res['wall_s']:.1f} s "
-                              f"({res['n_simulations']} simulations)")
+        with contextlib.closing(executor.run(run_task_safely, [flat[i][1] for i in order])) as it:
+            for k, res in it:
+                i = order[k]
+                results[i] = res
+                name = crane[flat[i][0]][0]
+                if "error" in res:
+                    progress.step(f"{name}: {res['label']} FAILED")
+                else:
+                    progress.step(f"{name}: {res['label']} done in {res['wall_s']:.1f} s "
+                                  f"({res['n_simulations']} simulations)")
     finally:
         progress.close()
-    for ci, (name, path, cfg, tasks, target) in enumerate(crane):
+    for ci, (name, path, cfg, tasks, sha) in enumerate(crane):
         mine = [results[i] for i, (c, _) in enumerate(flat) if c == ci]
         failed = [r for r in mine if "error" in r]
         if failed:
@@ -108,43 +174,104 @@ def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None,
                 err(f"{name}: {r['label']}: {r['error']}")
             ok = False
             continue
-        rows = [row for r in mine for row in r["rows"]]
-        chart = assemble_chart(cfg, rows)
-        n_sims = sum(r["n_simulations"] for r in mine)
-        brackets = chart.loc[chart.curve == "dynamic", "bracket_kN"].astype(float)
-        manifest = dict(
-            config=str(path) if path is not None else f"<built-in {BUILTIN_NAME}>",
-            config_sha256=_config_hash(path), crane=cfg.name, package_version=__version__,
-            settings=dict(motion_times_s=sorted({t.motion_time_s for t in tasks}, reverse=True),
-                          directions=sorted({t.direction for t in tasks}, reverse=True),
-                          radii_m=list(tasks[0].radii_m), tolerance_kN=tasks[0].tolerance_kN,
-                          rigid=rigid, safety_factor=cfg.chart.safety_factor,
-                          stability_percent=cfg.chart.stability_percent,
-                          structural_limit_kN=cfg.chart.structural_limit_kN,
-                          solver=cfg.solver.model_dump()),
-            n_simulations=n_sims, wall_time_s=round(time.perf_counter() - t_start, 2),
-            largest_bracket_kN=float(brackets.max()) if len(brackets) else 0.0,
-            tasks=[{k: r[k] for k in ("label", "n_simulations", "n_batches")} | {"wall_s": round(r["wall_s"], 2)}
-                   for r in mine])
-        if check is not None:
-            stored_path = Path(check) / name / "load_chart.csv"
-            if not stored_path.exists():
-                err(f"{name}: --check: no stored chart at {stored_path}")
-                ok = False
-            else:
-                problems = compare_charts(chart, pd.read_csv(stored_path, keep_default_na=False,
-                                                            na_values=[""]),
-                                          max(tasks[0].tolerance_kN * 2, 0.2))
-                for p in problems[:20]:
-                    err(f"{name}: --check: {p}")
-                if problems:
-                    err(f"{name}: --check: {len(problems)} differences beyond tolerance")
-                    ok = False
-                else:
-                    echo(f"{name}: matches {stored_path}")
-        _write(target, chart, manifest, cfg)
-        _print_chart(echo, name, chart, manifest, target, quiet)
+        try:
+            ok &= _finish(name, path, cfg, tasks, sha, mine, rigid, out_dir, check, quiet, echo,
+                          err, t_start)
+        except (ConfigError, OutputError, SimulationError) as exc:
+            _report(err, name, exc)
+            ok = False
+        except Exception as exc:  # a bug for this config only: report it, go on
+            err(f"{name}: internal error: {type(exc).__name__}: {exc}")
+            ok = False
     return 0 if ok else 1
+
+
+def _report(err, name, exc) -> None:
+    for line in str(exc).splitlines():
+        err(f"{name}: {line}")
+
+
+def _finish(name, path, cfg, tasks, sha, mine, rigid, out_dir, check, quiet, echo, err,
+            t_start) -> bool:
+    """Assemble, verify, compare and write one config's chart; False if it failed or differs."""
+    rows = [row for r in mine for row in r["rows"]]
+    chart = assemble_chart(cfg, rows)
+    verify_capacities(chart)
+    n_sims = sum(r["n_simulations"] for r in mine)
+    brackets = chart.loc[chart.curve == "dynamic", "bracket_kN"].astype(float)
+    manifest = dict(
+        config=str(path) if path is not None else f"<built-in {BUILTIN_NAME}>",
+        config_sha256=sha, crane=cfg.name, package_version=__version__,
+        settings=dict(motion_times_s=sorted({t.motion_time_s for t in tasks}, reverse=True),
+                      directions=sorted({t.direction for t in tasks}, reverse=True),
+                      radii_m=list(tasks[0].radii_m), tolerance_kN=tasks[0].tolerance_kN,
+                      rigid=rigid, safety_factor=cfg.chart.safety_factor,
+                      stability_percent=cfg.chart.stability_percent,
+                      structural_limit_kN=cfg.chart.structural_limit_kN,
+                      solver=cfg.solver.model_dump()),
+        n_simulations=n_sims, wall_time_s=round(time.perf_counter() - t_start, 2),
+        largest_bracket_kN=float(brackets.max()) if len(brackets) else 0.0,
+        tasks=[{k: r[k] for k in ("label", "n_simulations", "n_batches")} | {"wall_s": round(r["wall_s"], 2)}
+               for r in mine])
+    ok = True
+    if check is not None:
+        ok = _check_against(name, chart, Path(check) / name / "load_chart.csv",
+                            max(tasks[0].tolerance_kN * 2, 0.2), echo, err)
+    if out_dir is not None:
+        target = out_dir / name
+        _write(target, chart, manifest, cfg)
+        _print_chart(echo, name, chart, manifest, f"wrote {target}/load_chart.csv, load_chart.png, "
+                     f"manifest.json", quiet)
+    else:
+        _print_chart(echo, name, chart, manifest, "compared only (no --out: nothing written)", quiet)
+    return ok
+
+
+def verify_capacities(chart: pd.DataFrame) -> None:
+    """A chart never holds a negative or non-finite capacity: SimulationError naming the point."""
+    cap = chart[chart.curve.isin(CAPACITY_CURVES)]
+    for col in ("tipping_load_kN", "rated_load_kN"):
+        vals = pd.to_numeric(cap[col], errors="coerce").to_numpy(float)
+        bad = ~(np.isfinite(vals) & (vals >= 0))
+        if bad.any():
+            r = cap[bad].iloc[0]
+            what = r.curve if r.curve != "dynamic" else f"dynamic {r.motion_time_s:g} s {r.direction}"
+            raise SimulationError(
+                f"{what} curve at R = {r.radius_m:g} m: {col} = {vals[bad][0]:g} is not a capacity "
+                f"({int(bad.sum())} such points); no chart was written: a dynamic curve without a "
+                f"tipping load below the search cap (20 x the rigid chart) means the crane data or "
+                f"solver settings are off, check them (or run with --rigid to compare)")
+
+
+def read_reference(path: Path) -> pd.DataFrame:
+    """A stored load chart for --check; OutputError (one line) if it is not one."""
+    try:
+        df = pd.read_csv(path, keep_default_na=False, na_values=[""])
+    except FileNotFoundError:
+        raise OutputError(f"--check: no stored chart at {path}", exit_code=1) from None
+    except (OSError, UnicodeDecodeError, ValueError, pd.errors.ParserError,
+            pd.errors.EmptyDataError) as exc:
+        reason = " ".join(str(exc).split())[:100] or type(exc).__name__
+        raise OutputError(f"--check: {path}: not a load chart CSV ({reason})", exit_code=1) from None
+    missing = [c for c in REFERENCE_COLUMNS if c not in df.columns]
+    if missing:
+        raise OutputError(f"--check: {path}: not a load chart: no column(s) {', '.join(missing)}",
+                          exit_code=1)
+    for c in ("motion_time_s", "radius_m", "tipping_load_kN", "rated_load_kN"):
+        df[c] = pd.to_numeric(df[c], errors="coerce")
+    return df
+
+
+def _check_against(name, chart, stored_path, tolerance_kN, echo, err) -> bool:
+    stored = read_reference(stored_path)
+    problems = compare_charts(chart, stored, tolerance_kN)
+    for p in problems[:20]:
+        err(f"{name}: --check: {p}")
+    if problems:
+        err(f"{name}: --check: {len(problems)} differences beyond tolerance")
+        return False
+    echo(f"{name}: matches {stored_path}")
+    return True
 
 
 def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg) -> None:
@@ -157,13 +284,13 @@ def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg) -> None:
         note += f", max {ch.structural_limit_kN:g} kN"
     fig = load_chart_figure(chart.replace([np.inf, -np.inf], np.nan),
                             dict(crane_name=cfg.name, rating_note=note))
-    with StagedOutput(target) as stage:
+    with ChartDirectoryUpdate(target) as stage:
         stage.write_csv("load_chart.csv", chart, float_format="%.6g")
         stage.save_figure("load_chart.png", fig)
-        stage.write_json("manifest.json", manifest)
+        stage.write_json("manifest.json", manifest | {"files_sha256": stage.staged_sha256()})
 
 
-def _print_chart(echo, name, chart, manifest, target, quiet):
+def _print_chart(echo, name, chart, manifest, wrote, quiet):
     if quiet:
         return
     env = chart[chart.curve == "envelope"]
@@ -171,5 +298,4 @@ def _print_chart(echo, name, chart, manifest, target, quiet):
     echo("  radius_m  tipping_kN  rated_kN  governing")
     for _, r in env.iterrows():
         echo(f"  {r.radius_m:8.2f}  {r.tipping_load_kN:10.2f}  {r.rated_load_kN:8.2f}  {r.governing_curve}")
-    echo(f"  {manifest['n_simulations']} simulations, {manifest['wall_time_s']:.1f} s; "
-         f"wrote {target}/load_chart.csv, load_chart.png, manifest.json")
+    echo(f"  {manifest['n_simulations']} simulations, {manifest['wall_time_s']:.1f} s; {wrote}")

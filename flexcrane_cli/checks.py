@@ -1,0 +1,63 @@
+"""Checks of a crane that need its model, run by ``validate`` and before any simulation.
+
+* The unloaded crane must stand over the whole working range (README, "Unloaded stability"):
+  with no hook load the moment of all weights about the tipping edge (the front jack, x_B),
+
+      M0(θ) = F_C·C − Σ m_i g (x_i(θ) − x_B) = W_tip(θ) · (x_C(θ) − x_B),
+
+  must be positive; W_tip is :func:`tipping.static_tipping_load_N` (MODEL.md §6), so a
+  negative static capacity with the tip beyond the edge means the crane tips unloaded.
+* The output grid of every run fits the resource bound (:func:`simulate.output_times_s`).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .config import ConfigError, _d, _g
+from .simulate import output_times_s, settings_from_config
+from .tipping import static_tipping_load_N
+
+#: Boom angles checked per degree of the working range (the moment is smooth in θ).
+ANGLES_PER_DEG = 4
+
+
+def unloaded_moment_Nm(model, theta) -> np.ndarray:
+    """M0(θ): restoring moment of the unloaded crane about the front jack (N m, > 0 stands)."""
+    theta = np.atleast_1d(np.asarray(theta, float))
+    geo = model.geometry
+    x_tip = geo.A0[0] + geo.tip_station * np.cos(theta)
+    return static_tipping_load_N(model, theta) * (x_tip - geo.jack_front[0])
+
+
+def unloaded_stability_problems(cfg, model) -> list[str]:
+    """'chassis.weight_N: ...' when the unloaded crane tips anywhere in the working range."""
+    lo, hi = cfg.motion.working_range_deg
+    deg = np.linspace(lo, hi, max(2, int(math.ceil((hi - lo) * ANGLES_PER_DEG)) + 1))
+    with np.errstate(all="ignore"):
+        m0 = unloaded_moment_Nm(model, np.radians(deg))
+    if not np.all(np.isfinite(m0)):
+        return [f"chassis.weight_N: {_g(cfg.chassis.weight_N)}: the moment of the unloaded crane "
+                f"about the front jack cannot be evaluated (non-finite); check the masses and "
+                f"points of the crane"]
+    i = int(np.argmin(m0))
+    if m0[i] > 0:
+        return []
+    arm = model.geometry.arm_chassis_m
+    need = (cfg.chassis.weight_N * arm - m0[i]) / arm if arm > 0 else math.inf
+    return [f"chassis.weight_N: {_g(cfg.chassis.weight_N)}: the unloaded crane tips over its "
+            f"front jack (points.jack_front_m) at theta = {_d(deg[i])} deg (restoring moment "
+            f"{_d(m0[i] / 1e3)} kN m); it must stand over motion.working_range_deg: a chassis "
+            f"weight above {_d(need)} N, or the front jack further out"]
+
+
+def preflight(cfg, model, times_key: str = "motion.times_s", directions=None) -> None:
+    """Raise ConfigError (before any simulation) for an unloaded crane that tips or a motion
+    whose output grid exceeds the resource bound."""
+    problems = unloaded_stability_problems(cfg, model)
+    if problems:
+        raise ConfigError(problems)
+    for i, T in enumerate(cfg.motion.times_s):
+        st = settings_from_config(cfg, motion_time_s=float(T))
+        output_times_s(model, st, key=f"{times_key}[{i}]" if times_key == "motion.times_s" else times_key)
