@@ -62,10 +62,15 @@ def output_times_s(model: CraneModel, settings: "RunSettings", key: str = "motio
     if not (math.isfinite(steps) and steps <= MAX_OUTPUT_STEPS):
         f = (f", the boom's lowest mode {float(np.min(model.boom.modes.frequency_Hz)):.3g} Hz"
              if model.boom.n_modes else "")
+        from dataclasses import replace
+
+        coarsest = output_step_s(model, replace(settings, output_step_s=math.inf))
+        fix = (f"solver.output_step_s of at least {T / MAX_OUTPUT_STEPS:.3g} s"
+               if T / coarsest <= MAX_OUTPUT_STEPS else "a shorter motion time")
         raise ConfigError([f"{key}: {T:g}: needs {steps:.3g} output steps of {dt:.3g} s "
                            f"(solver.output_step_s = {settings.output_step_s:g} s, ramps of "
-                           f"{settings.ramp_s:g} s{f}); at most {MAX_OUTPUT_STEPS} per run: use a "
-                           f"shorter motion time or a larger solver.output_step_s"])
+                           f"{settings.ramp_s:g} s{f}); at most {MAX_OUTPUT_STEPS} per run: use "
+                           f"{fix}"])
     nt = int(math.ceil(steps - 1e-9)) + 1
     return np.linspace(0.0, T, nt)
 

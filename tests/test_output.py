@@ -323,7 +323,7 @@ def test_staged_output_failing_replace_rolls_back(tmp_path, frame, monkeypatch, 
             raise OSError(5, "Input/output error")
         return real_replace(src, dst)
 
-    with pytest.raises(OSError, match="Input/output error"):
+    with pytest.raises(OutputError, match="Input/output error"):  # one line, exit 1
         with StagedOutput(tmp_path) as stage:
             write_set(stage, frame, "two")
             stage.write_text("new.txt", "did not exist before")
