@@ -718,7 +718,8 @@ def recover_leftovers(directory: str | os.PathLike[str]) -> list[str]:
       ``<name>`` moved aside, new renamed in); then the old directory is removed.
     * ``.staging-*/`` with a journal: a file-set commit was under way: rolled back to the old
       files. Without a journal: never committed, removed.
-    * ``.crane-chart-new-*``, ``.crane-chart-old-*`` without a journal: removed.
+    * ``.crane-chart-new-*``, ``.crane-chart-old-*`` without a journal, half-written journals
+      and write probes: removed.
 
     Returns what was done (one line per item), for tests and ``--debug``.
     """
@@ -758,6 +759,10 @@ def recover_leftovers(directory: str | os.PathLike[str]) -> list[str]:
             done.append(f"removed {entry.name}")
         elif entry.name.startswith((_NEW_PREFIX, _OLD_PREFIX)) and entry.is_dir():
             shutil.rmtree(entry, ignore_errors=True)
+            done.append(f"removed {entry.name}")
+        elif (entry.name.startswith(("." + _SWAP_PREFIX, ".write-probe-"))
+              and entry.name.endswith(".tmp") and entry.is_file()):  # a journal half-written
+            _unlink_quietly(entry)
             done.append(f"removed {entry.name}")
     return done
 

@@ -1,0 +1,138 @@
+"""Issue 8, item 5: a chart directory update is all-or-nothing at every step of the commit.
+
+Fault injection: the k-th rename/replace of an update (every k) is interrupted, either
+
+* in-process (KeyboardInterrupt, as Ctrl-C or a failing call would arrive): the run's own
+  handlers must leave one complete set, and no leftovers; or
+* by death (a forked child calls ``os._exit`` instead of the k-th call, like SIGKILL): the
+  directory holds one complete set or is absent with a journal; the next run that takes the
+  lock recovers one complete set and removes the leftovers.
+
+A set is consistent when its manifest names the run and holds the SHA-256 of the other files.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from pathlib import Path
+
+import pytest
+
+from flexcrane_cli.output import ChartDirectoryUpdate, OutputLock, StagedOutput
+
+NAMES = ("load_chart.csv", "load_chart.png", "manifest.json")
+
+
+class Died(BaseException):
+    pass
+
+
+def publish(kind: str, target: Path, run: str) -> None:
+    """One complete set of the run ``run`` (CSV, PNG, manifest with the others' hashes)."""
+    ctx = ChartDirectoryUpdate(target) if kind == "chart" else StagedOutput(target)
+    with ctx as st:
+        st.write_text("load_chart.csv", f"curve,run\nstatic,{run}\n")
+        st.write_bytes("load_chart.png", b"\x89PNG\r\n\x1a\n" + run.encode() * 100)
+        st.write_json("manifest.json", {"run": run, "files_sha256": st.staged_sha256()})
+
+
+def run_of(target: Path) -> str:
+    """The run whose complete set the directory holds; fails on a mix or a missing file."""
+    assert {p.name for p in target.iterdir()} == set(NAMES) | {"notes.txt"}
+    man = json.loads((target / "manifest.json").read_text())
+    assert set(man["files_sha256"]) == {"load_chart.csv", "load_chart.png"}
+    for name, digest in man["files_sha256"].items():
+        assert hashlib.sha256((target / name).read_bytes()).hexdigest() == digest, name
+    assert (target / "notes.txt").read_text() == "the user's own file\n"  # carried over / kept
+    return man["run"]
+
+
+def hidden_leftovers(*dirs: Path) -> list[str]:
+    return sorted(p.name for d in dirs if d.exists() for p in d.iterdir() if p.name.startswith("."))
+
+
+def fresh(tmp_path: Path, kind: str, k: int) -> Path:
+    target = tmp_path / f"k{k}" / "coles930"
+    target.mkdir(parents=True)
+    (target / "notes.txt").write_text("the user's own file\n")
+    publish(kind, target, "old")
+    assert run_of(target) == "old"
+    return target
+
+
+def patch_moves(monkeypatch, k: int, action):
+    """Call ``action`` instead of the (k+1)-th os.rename/os.replace (0-based k)."""
+    real = {"rename": os.rename, "replace": os.replace}
+    calls = {"n": 0}
+
+    def make(name):
+        def move(src, dst, *a, **kw):
+            calls["n"] += 1
+            if calls["n"] == k + 1:
+                action()
+            return real[name](src, dst, *a, **kw)
+        return move
+
+    monkeypatch.setattr(os, "rename", make("rename"))
+    monkeypatch.setattr(os, "replace", make("replace"))
+    return calls
+
+
+def count_moves(tmp_path, monkeypatch, kind) -> int:
+    target = fresh(tmp_path / "count", kind, 0)
+    calls = patch_moves(monkeypatch, 10**9, lambda: None)
+    publish(kind, target, "new")
+    monkeypatch.undo()
+    return calls["n"]
+
+
+@pytest.mark.parametrize("kind", ["chart", "file-set"])
+def test_interrupt_at_every_step(tmp_path, monkeypatch, kind):
+    n = count_moves(tmp_path, monkeypatch, kind)
+    assert n >= 5  # 3 staged writes + journal + the moves
+    seen = []
+    for k in range(n + 1):
+        target = fresh(tmp_path, kind, k)
+
+        def interrupt():
+            raise KeyboardInterrupt
+
+        patch_moves(monkeypatch, k, interrupt)
+        try:
+            publish(kind, target, "new")
+        except KeyboardInterrupt:
+            pass
+        monkeypatch.undo()
+        seen.append(run_of(target))
+        assert hidden_leftovers(target, target.parent) == [], k
+    assert seen[-1] == "new" and seen[0] == "old"
+    assert seen == sorted(seen, key=lambda r: r == "new")  # old ... old new ... new
+
+
+@pytest.mark.parametrize("kind", ["chart", "file-set"])
+def test_death_at_every_step_then_recovery(tmp_path, monkeypatch, kind):
+    n = count_moves(tmp_path, monkeypatch, kind)
+    outcomes = []
+    for k in range(n + 1):
+        target = fresh(tmp_path, kind, k)
+        pid = os.fork()
+        if pid == 0:  # the dying run: no handler, no cleanup runs after the k-th move
+            try:
+                patch_moves(monkeypatch, k, lambda: os._exit(3))
+                publish(kind, target, "new")
+            finally:
+                os._exit(0)
+        _, status = os.waitpid(pid, 0)
+        died = os.waitstatus_to_exitcode(status) == 3
+        if kind == "chart":  # never a mix, even before any recovery
+            if target.exists():
+                run_of(target)
+            else:
+                assert any(p.name.startswith(".crane-chart-swap-") for p in target.parent.iterdir())
+        with OutputLock(target.parent if kind == "chart" else target):
+            pass  # the next run: takes the lock, recovers
+        outcomes.append((died, run_of(target)))
+        assert hidden_leftovers(target, target.parent) == [], k
+    assert outcomes[-1] == (False, "new")
+    assert any(died for died, _ in outcomes) and ("old" in {r for _, r in outcomes})
