@@ -68,8 +68,8 @@ def consistent(chart: Path) -> None:
 
 def test_two_sweeps_into_one_out_one_refuses(tmp_path):
     out = tmp_path / "charts"
-    a = start_sweep(out, "--jobs", "1", tasks=["--times", "30,10", "--directions", "up,down",
-                                               "--rigid", "--quiet"])
+    a = start_sweep(out, "--jobs", "1", tasks=["--times", "30,10", "--directions", "up",
+                                               "--radii", "9,12,15", "--rigid", "--quiet"])
     try:
         wait_for(lambda: (out / ".crane-chart.lock").exists() or a.poll() is not None, 60,
                  "the first sweep to lock --out")
