@@ -184,6 +184,9 @@ def run_task_safely(task: ChartTask) -> dict:
     except (ArithmeticError, ValueError, MemoryError, np.linalg.LinAlgError) as exc:
         return dict(error=f"numerical failure: {type(exc).__name__}: {' '.join(str(exc).split())[:200]}; "
                           f"check the crane's data or try another solver.method", label=task.label)
+    except Exception as exc:  # a bug: this curve fails, the other configs still finish
+        return dict(error=f"internal error: {type(exc).__name__}: {' '.join(str(exc).split())[:200]}",
+                    label=task.label)
 
 
 def compare_charts(fresh: pd.DataFrame, stored: pd.DataFrame, tolerance_kN: float,

@@ -646,6 +646,9 @@ class ChartDirectoryUpdate(_Writers):
         try:
             if self.target.is_dir():
                 _carry_over(self.target, self._new, set(self._names))
+                os.chmod(self._new, self.target.stat().st_mode & 0o7777)
+            else:  # mkdtemp made it 0o700; a new directory gets what mkdir would give
+                os.chmod(self._new, 0o777 & ~_current_umask())
             _fsync_dir(self._new)
             atomic_write_json(journal, {"target": name, "new": self._new.name, "old": old.name})
         except OSError as exc:
@@ -688,11 +691,24 @@ class ChartDirectoryUpdate(_Writers):
             self._lock = None
 
 
+def _is_our_staging(entry: Path) -> bool:
+    """A ``.staging-*`` directory of a StagedOutput (only files/, backup/, journal inside)."""
+    if not (entry.name.startswith(_STAGING_PREFIX) and entry.is_dir() and not entry.is_symlink()):
+        return False
+    try:
+        return all(p.name in ("files", "backup", _JOURNAL)
+                   or (p.name.startswith(f".{_JOURNAL}.") and p.name.endswith(".tmp"))
+                   for p in entry.iterdir())
+    except OSError:
+        return False
+
+
 def _carry_over(old: Path, new: Path, staged: set[str]) -> None:
     """Hard-link (or copy) the entries of ``old`` that are not staged into ``new``; leftovers
     of earlier runs (staging, probes, locks) are dropped."""
     for entry in old.iterdir():
-        if entry.name in staged or entry.name.startswith((_STAGING_PREFIX, ".write-probe-", LOCK_NAME)):
+        if entry.name in staged or entry.name == LOCK_NAME or _is_our_staging(entry) or (
+                entry.name.startswith(".write-probe-") and entry.name.endswith(".tmp")):
             continue
         dest = new / entry.name
         if entry.is_symlink():
@@ -751,7 +767,7 @@ def recover_leftovers(directory: str | os.PathLike[str]) -> list[str]:
         _unlink_quietly(journal)
         shutil.rmtree(old, ignore_errors=True)
     for entry in d.iterdir():
-        if entry.name.startswith(_STAGING_PREFIX) and entry.is_dir():
+        if _is_our_staging(entry):
             if (entry / _JOURNAL).exists():
                 _roll_back_file_set(d, entry)
                 done.append(f"rolled back an interrupted update in '{d}'")

@@ -136,3 +136,28 @@ def test_death_at_every_step_then_recovery(tmp_path, monkeypatch, kind):
         assert hidden_leftovers(target, target.parent) == [], k
     assert outcomes[-1] == (False, "new")
     assert any(died for died, _ in outcomes) and ("old" in {r for _, r in outcomes})
+
+
+def test_swap_keeps_mode_and_foreign_hidden_entries(tmp_path):
+    target = tmp_path / "charts" / "coles930"
+    publish("chart", target, "one")
+    umask = os.umask(0)
+    os.umask(umask)
+    assert target.stat().st_mode & 0o777 == 0o777 & ~umask  # not mkdtemp's 0o700
+    os.chmod(target, 0o750)
+    mine = target / ".staging-mine"  # not ours: it holds other things
+    mine.mkdir()
+    (mine / "draft.txt").write_text("keep me")
+    (target / "notes.txt").write_text("the user's own file\n")
+    publish("chart", target, "two")
+    assert run_of_with(target, {".staging-mine"}) == "two"
+    assert target.stat().st_mode & 0o777 == 0o750
+    assert (mine / "draft.txt").read_text() == "keep me"
+    with OutputLock(tmp_path / "charts"):
+        pass
+    assert (mine / "draft.txt").read_text() == "keep me"
+
+
+def run_of_with(target: Path, extra: set[str]) -> str:
+    assert {p.name for p in target.iterdir()} == set(NAMES) | {"notes.txt"} | extra
+    return json.loads((target / "manifest.json").read_text())["run"]

@@ -76,7 +76,7 @@ def test_slow_motion_reproduces_static_jack_reaction(cfg, model, rigid):
     m = model.as_rigid() if rigid else model
     r = simulate(m, settings_from_config(cfg, motion_time_s=300.0, direction="up", load_kN=32.4,
                                          output_step_s=1.0))
-    idx = np.arange(20, len(r.t) - 20, 20)  # off the ramps
+    idx = np.searchsorted(r.t, np.arange(20.0, 281.0, 20.0))  # off the 15 s ramps
     mL = W_TEST / m.gravity
     static = np.array([_static_jack_rear(m, r.theta[i], W_TEST, static_equilibrium(m, r.theta[i], mL)[0])
                        for i in idx])
