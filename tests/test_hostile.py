@@ -144,6 +144,23 @@ def test_1_grid_convergence_of_the_rigid_chart():
     np.testing.assert_allclose(w[1e308], w[0.005], rtol=5e-3)
 
 
+def test_1_grid_convergence_of_the_flexible_jack_reaction(cfg, model):
+    """Flexible boom, 10 s up: g_R (the lowest F_A beyond each chart radius) on the coarsest grid
+    the rule allows (10 steps per period of the 5.08 Hz mode) is within 300 N of a 4x finer grid
+    than the default (measured 135 N, about 0.08 kN of hook load: below the chart tolerance)."""
+    from flexcrane_cli.simulate import settings_from_config, simulate_batch
+    from flexcrane_cli.tipping import min_reaction_beyond
+
+    theta_R = model.geometry.theta_at_radius(np.array([6.0, 12.0, 17.0]))
+    g = {}
+    for dt in (1e308, 0.0025):
+        _, th, FA = simulate_batch(model, settings_from_config(cfg, motion_time_s=10.0,
+                                                               output_step_s=dt), [32.4, 60.0],
+                                   jack_only=True)
+        g[dt] = min_reaction_beyond(th, FA, theta_R)
+    assert np.abs(g[1e308] - g[0.0025]).max() < 300.0
+
+
 # ---------------------------------------------------------------------------------------------
 # 2. a crane that tips unloaded is refused before any work; no negative capacity in a chart
 # ---------------------------------------------------------------------------------------------
