@@ -397,8 +397,11 @@ def _acquire_lock_file(path: Path, directory: Path) -> int:
         except OSError:
             same = False
         if same:
-            os.ftruncate(fd, 0)
-            os.write(fd, f"{os.getpid()}\n".encode())
+            try:  # the owner's pid, for the message of a refused second run
+                os.ftruncate(fd, 0)
+                os.write(fd, f"{os.getpid()}\n".encode())
+            except OSError:  # a full disk: the lock still holds
+                pass
             return fd
         os.close(fd)  # unlinked by its previous owner in between: try the new file
     raise OutputError(f"output directory '{directory}' cannot be locked (lock file keeps changing)",

@@ -180,6 +180,8 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
         except (ConfigError, OutputError, SimulationError) as exc:
             _report(err, name, exc)
             ok = False
+        except BrokenPipeError:  # stdout closed (`| head`): not this config's failure
+            raise
         except Exception as exc:  # a bug for this config only: report it, go on
             err(f"{name}: internal error: {type(exc).__name__}: {exc}")
             ok = False
