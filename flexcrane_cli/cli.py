@@ -109,8 +109,8 @@ def _plausible(key: str, value: float, config_key: str) -> None:
 
     lo, hi = PLAUSIBLE[config_key]
     if not lo <= value <= hi:
-        _bad(key, value, f"outside the plausible range {lo:g} .. {hi:g} (as {config_key}; README, "
-                         f"plausibility bounds)")
+        _bad(key, value, f"outside the plausible range {lo:g} .. {hi:g} (as "
+                         f"{config_key.replace('[]', '')}; README, plausibility bounds)")
 
 
 def _preflight(cfg, model, time_key: Optional[str] = None, settings=None) -> None:
@@ -140,7 +140,7 @@ def simulate(
 ):
     """Simulate one luffing motion; write history.csv and the paper's plots."""
     from .model import build_model
-    from .output import StagedOutput, ensure_writable_dir
+    from .output import OutputLock, StagedOutput, ensure_writable_dir
     from .simulate import settings_from_config, simulate as run
 
     cfg = load_config(config)
@@ -163,18 +163,19 @@ def simulate(
     settings = settings_from_config(cfg, motion_time_s=time, load_kN=load_kN, direction=direction,
                                     ramp_s=ramp_s, **({"profile": profile} if profile else {}))
     _preflight(cfg, model, "--time", settings)
-    res = run(model, settings)
-    df = res.to_dataframe()
-    meta = dict(load_kN=load_kN, motion_time_s=time, direction=direction, crane_name=cfg.name,
-                rigid=model.rigid)
-    with StagedOutput(out) as stage:
-        stage.write_csv("history.csv", df)
-        if not no_plots:
-            from .plots import history_figures
+    with OutputLock(out):  # one writer per --out, taken before any work
+        res = run(model, settings)
+        df = res.to_dataframe()
+        meta = dict(load_kN=load_kN, motion_time_s=time, direction=direction, crane_name=cfg.name,
+                    rigid=model.rigid)
+        with StagedOutput(out) as stage:
+            stage.write_csv("history.csv", df)
+            if not no_plots:
+                from .plots import history_figures
 
-            figs = history_figures(df, meta)
-            for name, fig in figs.items():
-                stage.save_figure(name, fig)
+                figs = history_figures(df, meta)
+                for name, fig in figs.items():
+                    stage.save_figure(name, fig)
     _print_summary(res, out, cfg, plots=not no_plots)
 
 
