@@ -52,12 +52,21 @@ def unloaded_stability_problems(cfg, model) -> list[str]:
             f"weight above {_d(need)} N, or the front jack further out"]
 
 
-def preflight(cfg, model, times_key: str = "motion.times_s", directions=None) -> None:
-    """Raise ConfigError (before any simulation) for an unloaded crane that tips or a motion
-    whose output grid exceeds the resource bound."""
+def preflight_problems(cfg, model) -> list[str]:
+    """Every problem found before any simulation: an unloaded crane that tips, a motion time
+    whose output grid exceeds the resource bound (one line each, naming the key)."""
     problems = unloaded_stability_problems(cfg, model)
-    if problems:
-        raise ConfigError(problems)
     for i, T in enumerate(cfg.motion.times_s):
         st = settings_from_config(cfg, motion_time_s=float(T))
-        output_times_s(model, st, key=f"{times_key}[{i}]" if times_key == "motion.times_s" else times_key)
+        try:
+            output_times_s(model, st, key=f"motion.times_s[{i}]")
+        except ConfigError as exc:
+            problems.extend(exc.problems)
+    return problems
+
+
+def preflight(cfg, model) -> None:
+    """Raise ConfigError with :func:`preflight_problems`, if any."""
+    problems = preflight_problems(cfg, model)
+    if problems:
+        raise ConfigError(problems)

@@ -305,14 +305,14 @@ def _directions(text: Optional[str]) -> Optional[list[str]]:
 @guarded
 def validate(configs: List[Path] = typer.Argument(..., help="Crane YAML files to check.")):
     """Check crane descriptions without simulating (exit 2 if any is invalid)."""
-    from .checks import unloaded_stability_problems
+    from .checks import preflight_problems
     from .model import build_model
 
     bad = failed = 0
     for path in configs:
         try:
             cfg = load_config(path)
-            problems = unloaded_stability_problems(cfg, build_model(cfg))
+            problems = preflight_problems(cfg, build_model(cfg))
             if problems:
                 raise ConfigError(problems, str(path))
         except ConfigError as exc:

@@ -432,6 +432,18 @@ def test_10_implausible_values(tmp_path, out, section, key, value, needle):
     assert snapshot(out) == before
 
 
+def test_10_grid_beyond_the_bound_found_by_validate(tmp_path, out):
+    """9000 s is a plausible motion time, but its grid (10 steps per period of the 5.08 Hz boom
+    mode) would exceed 200 000 steps: validate says so, sweep refuses before any work."""
+    path = mutated(tmp_path, "slow", lambda d: d["motion"].update(times_s=[9000.0],
+                                                                  ramp_s_by_time={}))
+    before = snapshot(out)
+    assert_one_line(cli("validate", path), 2, "motion.times_s[0]", "at most 200000")
+    assert_one_line(cli("sweep", path, "--directions", "up", "--radii", "12", "--jobs", "1",
+                        "--out", out), 2, "motion.times_s[0]", "output steps")
+    assert snapshot(out) == before
+
+
 @pytest.mark.parametrize("args, needle", [
     (["simulate", "--time", "1e9"], "--time"),
     (["simulate", "--time", "5000"], "--time"),
