@@ -213,6 +213,19 @@ def test_2_chart_never_holds_negative_or_non_finite_capacity():
             verify_capacities(df)
 
 
+def test_2_negative_capacity_is_never_published(out, monkeypatch):
+    """Should a capacity come out negative anyway (here: the static curve, injected), the
+    config fails with exit 1 and its earlier chart stays as it was."""
+    import flexcrane_cli.chart as chart
+
+    real = chart.static_tipping_load_N
+    monkeypatch.setattr(chart, "static_tipping_load_N", lambda m, th: -real(m, th))
+    before = snapshot(out)
+    res = cli("sweep", CONFIG, *FAST, "--out", out)
+    assert_one_line(res, 1, "coles930: static curve at R = 12 m", "is not a capacity")
+    assert snapshot(out) == before
+
+
 # ---------------------------------------------------------------------------------------------
 # 3. non-finite intermediate results
 # ---------------------------------------------------------------------------------------------
@@ -222,6 +235,16 @@ def test_3_huge_chassis_weight_is_implausible(tmp_path, out):
     assert_one_line(cli("validate", path), 2, "chassis.weight_N", "1e+308", "plausible range")
     assert_one_line(cli("sweep", path, *FAST, "--out", out), 2, "chassis.weight_N")
     assert snapshot(out) == before
+
+
+def test_3_non_finite_result_names_the_key(cfg, model):
+    from dataclasses import replace
+
+    from flexcrane_cli.simulate import SimulationError, settings_from_config, simulate
+
+    bad = replace(model.as_rigid(), chassis_weight_N=np.inf)
+    with pytest.raises(SimulationError, match="non-finite jack reaction.*chassis.weight_N"):
+        simulate(bad, settings_from_config(cfg, motion_time_s=10.0))
 
 
 def test_3_non_finite_jack_reaction_is_a_numerical_failure(out, monkeypatch, tmp_path):
