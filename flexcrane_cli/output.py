@@ -681,9 +681,9 @@ class ChartDirectoryUpdate(_Writers):
                 raise
             self._new = None
             _unlink_quietly(journal)
-        _fsync_dir(self.parent)
-        shutil.rmtree(old, ignore_errors=True)
-        self.committed = [self.target / n for n in self._names]
+            _fsync_dir(self.parent)
+            shutil.rmtree(old, ignore_errors=True)
+            self.committed = [self.target / n for n in self._names]
 
     def _discard(self) -> None:
         if self._new is not None:
