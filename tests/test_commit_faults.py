@@ -161,3 +161,20 @@ def test_swap_keeps_mode_and_foreign_hidden_entries(tmp_path):
 def run_of_with(target: Path, extra: set[str]) -> str:
     assert {p.name for p in target.iterdir()} == set(NAMES) | {"notes.txt"} | extra
     return json.loads((target / "manifest.json").read_text())["run"]
+
+
+@pytest.mark.parametrize("kind", ["chart", "file-set"])
+def test_real_ctrl_c_during_the_moves_is_held_back(tmp_path, monkeypatch, kind):
+    """A real SIGINT arriving at the first move of the commit is delivered only after the set
+    is complete: the update finishes, then KeyboardInterrupt propagates."""
+    import signal
+
+    target = fresh(tmp_path, kind, 0)
+    n = count_moves(tmp_path, monkeypatch, kind)
+    first_commit_move = n - (2 if kind == "chart" else 3)  # the chart: 2 renames; files: 3
+    patch_moves(monkeypatch, first_commit_move, lambda: os.kill(os.getpid(), signal.SIGINT))
+    with pytest.raises(KeyboardInterrupt):
+        publish(kind, target, "new")
+    monkeypatch.undo()
+    assert run_of(target) == "new"
+    assert hidden_leftovers(target, target.parent) == []
