@@ -2,6 +2,10 @@
 from __future__ import annotations
 
 import functools
+import os
+
+# before numpy loads: the tests' dense solves are small (≤ 150²), BLAS threads only cost time
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import pytest
 

@@ -117,8 +117,12 @@ def corotational_forces(mesh: BeamMesh, d: np.ndarray, tangent: bool = True):
     beta = np.arctan2(s, c)  # initial chord along +x
     u_l = (l * l - L0 * L0) / (l + L0)
     th = np.stack([psi[:-1] - beta, psi[1:] - beta], 1)
-    N = mesh.k_axial * u_l
-    M = np.einsum("eij,ej->ei", mesh.k_bend, th)
+    # shallow-arch local strain: chord extension + the bow ½∫w'² of the local cubic
+    H = np.array([[4.0, -1.0], [-1.0, 4.0]]) / 30.0
+    dc = th @ H.T  # ∂c/∂θ, c = θᵀHθ/2 = (2θ1² − θ1θ2 + 2θ2²)/30
+    ext = u_l + L0 * 0.5 * (th * dc).sum(1)
+    N = mesh.k_axial * ext  # k_axial = ∫EA ds/L0²
+    M = np.einsum("eij,ej->ei", mesh.k_bend, th) + (N * L0)[:, None] * dc
     zero = np.zeros(ne)
     r = np.stack([-c, -s, zero, c, s, zero], 1)
     z = np.stack([s, -c, zero, -s, c, zero], 1)
@@ -136,8 +140,11 @@ def corotational_forces(mesh: BeamMesh, d: np.ndarray, tangent: bool = True):
     if not tangent:
         return f, None, N
     Kl = np.zeros((ne, 3, 3))
-    Kl[:, 0, 0] = mesh.k_axial
-    Kl[:, 1:, 1:] = mesh.k_bend
+    ka = mesh.k_axial
+    Kl[:, 0, 0] = ka
+    Kl[:, 0, 1:] = Kl[:, 1:, 0] = (ka * L0)[:, None] * dc
+    Kl[:, 1:, 1:] = (mesh.k_bend + (ka * L0**2)[:, None, None] * np.einsum("ei,ej->eij", dc, dc)
+                     + (N * L0)[:, None, None] * H)
     Ke = (np.einsum("eki,ekl,elj->eij", B, Kl, B)
           + (N / l)[:, None, None] * np.einsum("ei,ej->eij", z, z)
           + ((M[:, 0] + M[:, 1]) / l**2)[:, None, None]
