@@ -221,3 +221,121 @@ def test_discontinuous_acceleration_lowers_capacity(run):
     dip_cyc = cyc.F_A_N.min() - cyc_r.F_A_N.min()
     dip_trap = trap.F_A_N.min() - trap_r.F_A_N.min()
     assert dip_trap < dip_cyc - 1e3
+
+
+# --- verification that fails on injected errors (issue 7, "honest verification") ---------------
+def _energy_residuals(model, cfg, T=10.0, direction="up"):
+    """Energy balance of a run (no oil): max |residual| over the run and per 0.5 s window, both
+    relative to ∫|piston power|. Tight integration and Simpson quadrature: the converged residual
+    is ~4e-11 (whole run) and ~6e-12 (window); the trapezoid rule alone would leave ~2e-6."""
+    from scipy.integrate import cumulative_simpson
+
+    r = simulate(model, settings_from_config(cfg, motion_time_s=T, direction=direction,
+                                             load_kN=32.4, rtol=1e-9, atol=1e-12,
+                                             output_step_s=0.002))
+    E = r.energy
+    total = E["kinetic"] + E["potential"] + E["elastic"]
+    power = E["piston_power"] + E["winch_power"] - E["damping_power"]
+    res = total - total[0] - cumulative_simpson(power, x=r.t, initial=0.0)
+    scale = np.trapezoid(np.abs(E["piston_power"]), r.t)
+    edges = np.arange(0, len(r.t), int(round(0.5 / 0.002)))
+    return np.abs(res).max() / scale, np.abs(np.diff(res[edges])).max() / scale
+
+
+ENERGY_LIMIT = 1e-8  # ≥ 100× the converged residual; b → −b gives 1.6e-4 (whole), 1.4e-4 (window)
+
+
+def test_energy_balance_tight(cfg_no_oil):
+    whole, window = _energy_residuals(build_model(cfg_no_oil), cfg_no_oil)
+    assert whole < ENERGY_LIMIT and window < ENERGY_LIMIT
+
+
+def test_energy_balance_catches_a_sign_error(cfg_no_oil):
+    """Injected error b → −b in the equations of motion (the energies are summed over the mass
+    cloud, not from b): the balance fails by four orders of magnitude."""
+    from dataclasses import replace
+
+    m = build_model(cfg_no_oil)
+    wrong = replace(m, boom=replace(m.boom, b=-m.boom.b))
+    whole, window = _energy_residuals(wrong, cfg_no_oil)
+    assert whole > 1e3 * ENERGY_LIMIT and window > 1e3 * ENERGY_LIMIT
+
+
+def _generalised_force_residual(model, eom_model, cfg, t, q, qd, mL):
+    """Kane's equations evaluated on the mass cloud (boom) and the load directly: for each mode
+    Σ_g m_g Φ_gᵀ Rᵀ (a_g + g ŷ) + K η + D η̇ − Φ_Cᵀ Rᵀ F_rope, with the accelerations solved by
+    the reduced equations of ``eom_model``. Zero (round-off) iff the reduced equations' inertia
+    terms (b, c, G, M, P: precomputed invariants) are those of the mass cloud. The energy
+    balance cannot see an error in a skew-symmetric (gyroscopic) term: it does no work."""
+    from flexcrane_cli.forces import boom_points
+
+    st = settings_from_config(cfg, motion_time_s=10.0, load_kN=mL * model.gravity / 1e3)
+    mot, th0, _ = piston_motion(model, st)
+    drive = Drive(model, mot, th0)
+    eom = EquationsOfMotion(eom_model, Drive(eom_model, mot, th0), mL)
+    qdd, parts = eom.accelerations(t, q, qd, load_mass=mL)
+    n = model.boom.n_modes
+    b = model.boom
+    th, thd, thdd = drive.boom(t)
+    R = rot(th)
+    pts = boom_points(model, R, th, thd, thdd, q[:, :n], qd[:, :n], qdd[:, :n])
+    g = model.gravity
+    fa = pts.m[..., None] * (pts.a + np.array([0.0, g]))  # (nt, ng, 2) world
+    fa1 = np.einsum("tji,tgj->tgi", R, fa)  # in n¹
+    inertia = np.einsum("tgc,gck->tk", fa1, b.phi_cloud)
+    # load: p̈ from the tip's rotating-frame kinematics and the rope (independent of eom)
+    ell, elld, elldd = drive.rope(th, thd, thdd)
+    phi, phid, phidd = q[:, n], qd[:, n], qdd[:, n]
+    xC = np.array([model.geometry.tip_station, 0.0]) + q[:, :n] @ b.phi_tip.T
+    vC, aC = qd[:, :n] @ b.phi_tip.T, qdd[:, :n] @ b.phi_tip.T
+    J = np.array([[0.0, -1.0], [1.0, 0.0]])
+    aC1 = aC + 2 * thd[:, None] * vC @ J.T + thdd[:, None] * xC @ J.T - thd[:, None] ** 2 * xC
+    e = np.stack([np.sin(phi), -np.cos(phi)], -1)
+    et = np.stack([np.cos(phi), np.sin(phi)], -1)
+    p_dd = (np.einsum("tij,tj->ti", R, aC1) + elldd[:, None] * e + 2 * (elld * phid)[:, None] * et
+            + (ell * phidd)[:, None] * et - (ell * phid**2)[:, None] * e)
+    F_rope = -mL * (p_dd + np.array([0.0, g]))
+    F_rope1 = np.einsum("tji,tj->ti", R, F_rope)
+    res = (inertia + q[:, :n] @ b.stiffness_modal.T + qd[:, :n] @ b.damping_modal.T
+           - F_rope1 @ b.phi_tip)
+    load_res = (et * (p_dd + np.array([0.0, g]))).sum(-1)
+    scale = mL * g * np.abs(b.phi_tip).max()
+    return np.abs(res).max() / scale, np.abs(load_res).max() / g
+
+
+@pytest.mark.parametrize("error", [None, "b_sign", "gyro_half"])
+def test_reduced_equations_equal_mass_cloud_forces(cfg, model, error):
+    """Random states during the motion: the reduced equations satisfy Kane's equations summed
+    over the mass cloud to round-off; injected errors (b → −b; G halved, i.e. the Coriolis
+    term 2θ̇Gη̇ → θ̇Gη̇) fail it by many orders (a consistency check of the reduction, not of the
+    physics — the physics is checked against the augmented form and the nonlinear reference)."""
+    from dataclasses import replace
+
+    b = model.boom
+    eom_model = {None: model, "b_sign": replace(model, boom=replace(b, b=-b.b)),
+                 "gyro_half": replace(model, boom=replace(b, gyro=0.5 * b.gyro))}[error]
+    rng = np.random.default_rng(7)
+    n = b.n_modes
+    t = np.array([0.5, 2.0, 5.0, 8.7, 9.5])
+    q = rng.normal(scale=[0.3 * abs(x) + 1e-4 for x in static_equilibrium(model, 0.3, 3300.0)[0]]
+                   + [0.05], size=(len(t), n + 1))
+    qd = 20 * rng.normal(scale=np.abs(q).max(0), size=q.shape)
+    boom_res, load_res = _generalised_force_residual(model, eom_model, cfg, t, q, qd, 3300.0)
+    if error is None:
+        assert boom_res < 1e-9 and load_res < 1e-12
+    else:
+        assert boom_res > 1e-5
+
+
+def test_fast_jack_reaction_path_equals_eq21(cfg, model):
+    """The sweep's fast F_A (time-invariant mass integrals, ``simulate_batch(jack_only=True)``)
+    against eq. (21) from the joint reactions of ``simulate()`` on the same integration (one
+    load: the same states), so the difference is the two post-processing paths only."""
+    from flexcrane_cli.simulate import simulate_batch
+
+    for direction, w in (("up", 45.0), ("down", 20.0)):
+        st = settings_from_config(cfg, motion_time_s=10.0, direction=direction, load_kN=w)
+        _, _, FA = simulate_batch(model, st, [w], jack_only=True)
+        single = simulate(model, st)
+        assert np.ptp(single.F_A_N) > 0.2 * w * 1e3  # the motion matters
+        assert np.abs(FA[0] - single.F_A_N).max() < 1e-8 * w * 1e3
