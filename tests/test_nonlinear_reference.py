@@ -141,7 +141,7 @@ def test_pinned_pinned_frequency_under_axial_load(ratio):
     lam = eigh(K, M, eigvals_only=True, subset_by_index=(0, 0))[0]
     f0 = (math.pi / L_U) ** 2 * math.sqrt(E * I_U / (RHO * A_U)) / (2 * math.pi)
     f2 = lam / (2 * math.pi) ** 2
-    assert f2 / f0**2 == pytest.approx(1 - ratio, abs=2e-3)
+    assert f2 / f0**2 == pytest.approx(1 - ratio, abs=1e-5)  # measured ≤ 8.5e-7
 
 
 @pytest.mark.parametrize("ratio", [0.2, 0.5, 0.8])
@@ -156,7 +156,7 @@ def test_cantilever_beam_column_lateral_deflection(ratio):
     d, _ = _solve_free(mesh, {0, 1, 2}, f_ext, steps=1)
     k = math.sqrt(P / (E * I_U))
     delta = H * (math.tan(k * L_U) - k * L_U) / (k**3 * E * I_U)
-    assert d[-2] == pytest.approx(delta, rel=2e-3)
+    assert d[-2] == pytest.approx(delta, rel=1e-5)  # measured ≤ 5.6e-7
 
 
 # ----------------------------------------------------------------- (a) the linear switch
@@ -214,7 +214,7 @@ def test_linear_switch_reproduces_the_linear_product_in_motion():
 # ----------------------------------------------------------------- the reference's own checks
 def test_mesh_convergence(linear_product):
     """12 → 24 → 48 elements: first loaded boom frequency and static tip deflection at 190 kN,
-    60°, converge (24 → 48 changes < 0.05 %, and less than 12 → 24)."""
+    60°, are converged (measured: changes ≤ 3e-6 relative)."""
     cfg, model = linear_product
     th, mL = math.radians(60.0), 190e3 / G
     f, tip = [], []
@@ -225,7 +225,7 @@ def test_mesh_convergence(linear_product):
         tip.append(ref.tip_deflection_m(q))
     for x in (f, tip):
         d1, d2 = abs(x[1] / x[0] - 1), abs(x[2] / x[1] - 1)
-        assert d2 < 5e-4 and d2 < d1
+        assert d1 < 1e-4 and d2 < 1e-4
 
 
 # ----------------------------------------------------------------- (b) the issue's table
