@@ -60,7 +60,7 @@ def test_modes_table(tmp_path):
     assert res.exit_code == 0, res.output
     boom = pd.read_csv(tmp_path / "boom_modes.csv")
     tip = boom[boom.family == "bending_tip_span"].sort_values("mode")
-    assert tip.fe_frequency_Hz.iloc[0] == pytest.approx(5.1, abs=0.1)
+    assert tip.fe_frequency_Hz.iloc[0] == pytest.approx(5.1, abs=0.1)  # regression values
     loaded = pd.read_csv(tmp_path / "loaded_modes.csv")
     assert loaded.f2_Hz.iloc[0] == pytest.approx(1.3, abs=0.1)
 

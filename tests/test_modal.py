@@ -41,7 +41,9 @@ def rope_length(theta_rad):
 
 
 def test_reduced_boom_alone_frequencies(model):
-    """MODEL.md §3: the two lowest frequencies of the reduced boom alone are ≈ 5.1 and 25 Hz."""
+    """MODEL.md §3: the two lowest frequencies of the reduced boom alone are ≈ 5.1 and 25 Hz.
+    Regression values (from earlier runs, not independent); the independent checks of the FE
+    frequencies are the uniform-beam closed forms in test_beam.py."""
     b = model.boom
     lam = eigh(b.stiffness_modal, b.mass_modal, eigvals_only=True)
     f = np.sqrt(lam) / (2 * math.pi)

@@ -34,7 +34,7 @@ def test_static_tipping_load_zeroes_the_jack_reaction(model):
     W = static_tipping_load_N(model, thetas)
     for th, w in zip(thetas, W):
         assert abs(_static_jack_rear_rigid(model, th, w)) < 1e-6 * w
-    # MODEL.md: about 39 kN at R = 17.67 m (theta = 0)
+    # regression value (MODEL.md's figure from an earlier run, not independent): ~39 kN at R = 17.67 m
     assert W[0] / 1e3 == pytest.approx(39.6, abs=0.5)
 
 
