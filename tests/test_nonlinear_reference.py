@@ -18,7 +18,7 @@ from flexcrane_cli.config import ConfigError, parse_config, read_yaml
 from flexcrane_cli.dynamics import Drive
 from flexcrane_cli.model import build_model
 from flexcrane_cli.simulate import piston_motion, settings_from_config, simulate
-from tests.nonlinear_reference import build_reference, corotational_forces, make_mesh
+from tests.nonlinear_reference import build_reference, corotational_forces, fixed_angle, make_mesh
 
 G = 9.81
 HEAVY_KN = (100.0, 190.0)
@@ -212,6 +212,38 @@ def test_linear_switch_reproduces_the_linear_product_in_motion():
 
 
 # ----------------------------------------------------------------- the reference's own checks
+def test_loaded_frequency_equals_its_own_free_vibration(linear_product):
+    """190 kN at 60°: the first boom frequency of the linearised reference (tangent stiffness at
+    the sagged state, rope pendulum, its Rayleigh damping: state-space eigenvalue) equals the
+    frequency of its own nonlinear free vibration at fixed θ after a 2 mm perturbation along
+    the mode (zero crossings of the mode's M-projection over two periods). 12 elements (cost;
+    converged to 3e-6). Measured: 3e-5."""
+    cfg, model = linear_product
+    ref = build_reference(cfg, model, refine=1)
+    th, mL = math.radians(60.0), 190e3 / G
+    q_s = ref.static_equilibrium(th, mL)
+    f, vec, _ = ref.loaded_modes(th, mL, q_s, count=2)
+    n = ref.n
+    M, K = ref.linearised_matrices(th, mL, q_s)
+    C = np.zeros_like(M)
+    C[:n, :n] = ref.damping
+    inv = np.linalg.solve(M, np.hstack([K, C]))
+    lam = np.linalg.eigvals(np.block([[np.zeros((n + 1, n + 1)), np.eye(n + 1)],
+                                      [-inv[:, :n + 1], -inv[:, n + 1:]]]))
+    f_damped = lam.imag[np.argmin(np.abs(lam.imag - 2 * math.pi * f[1]))] / (2 * math.pi)
+    v = vec[:, 1]
+    amp = 2e-3 / abs(v[list(ref.free).index(ref.tip_dofs[1])])
+    t = np.linspace(0, 2.0 / f[1], 801)
+    Y = ref.simulate(fixed_angle(th, ref.rope_length_m(th)), t, mL, q_s + amp * v[:n],
+                     phi0=amp * v[n], rtol=1e-7, atol=1e-9)
+    s = np.concatenate([Y[:, :n] - q_s, Y[:, n:n + 1]], 1) @ (M @ v)
+    i = np.nonzero(np.sign(s[:-1]) != np.sign(s[1:]))[0]
+    tz = t[i] - s[i] * (t[i + 1] - t[i]) / (s[i + 1] - s[i])
+    f_free = (len(tz) - 1) / 2 / (tz[-1] - tz[0])
+    assert len(tz) >= 4
+    assert f_free == pytest.approx(f_damped, rel=1e-4)
+
+
 def test_mesh_convergence(linear_product):
     """12 → 24 → 48 elements: first loaded boom frequency and static tip deflection at 190 kN,
     60°, are converged (measured: changes ≤ 3e-6 relative)."""
