@@ -283,6 +283,28 @@ def test_reproduces_the_issue_table_for_the_linear_product(linear_product, refer
         assert 100 * (f_prod / f_ref - 1) == pytest.approx(excess, abs=0.3), deg
 
 
+def test_reproduces_the_issue_dynamics_for_the_linear_product(linear_product):
+    """The issue's dynamic measurement at 32.4 kN, up in 10 s (no oil): the linear product's F_A
+    agrees with the geometrically exact model within 0.5 kN during the first 1.5 s, then drifts
+    out of phase, 2 kN apart at 3 s. The reference (12 elements; its first 3 s) reproduces both
+    (measured: 0.49 kN and 2.00 kN)."""
+    cfg, model = linear_product
+    W = 32.4
+    st = settings_from_config(cfg, motion_time_s=10.0, load_kN=W, direction="up",
+                              output_step_s=0.02)
+    prod = simulate(model, st)
+    mot, th0, _ = piston_motion(model, st)
+    drive = Drive(model, mot, th0)
+    ref = build_reference(cfg, model, refine=1)
+    mL = W * 1e3 / G
+    t = prod.t[prod.t <= 3.0 + 1e-9]
+    Y = ref.simulate(drive.at, t, mL, ref.static_equilibrium(th0, mL),
+                     breakpoints=mot.breakpoints(), rtol=1e-6, atol=1e-9)
+    diff = np.abs(ref.jack_rear_N(t, Y, drive.at, mL) - prod.F_A_N[:len(t)])
+    assert diff[t <= 1.5].max() < 0.6e3
+    assert 1.5e3 < diff.max() < 2.5e3
+
+
 # ----------------------------------------------------------------- the second-order product
 @pytest.fixture(scope="module")
 def second_order_product():
