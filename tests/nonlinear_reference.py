@@ -233,7 +233,7 @@ class ReferenceCrane:
                 raise RuntimeError("static Newton did not converge")
         return q
 
-    def rope_length_m(self, theta, q=None):
+    def rope_length_m(self, theta):
         """ℓ = tip height − load height (the product's drive rule, on the undeformed tip)."""
         geo = self.model.geometry
         return geo.A0[1] + geo.tip_station * math.sin(theta) - self.model.rope_anchor_height_m
@@ -399,10 +399,6 @@ def build_reference(cfg, model, refine: int = 2, linear: bool = False) -> Refere
     return ref
 
 
-def drive_kinematics(drive):
-    """The product's prescribed drive θ(t), ℓ(t) as a plain function (shared kinematics)."""
-    return drive.at
-
-
 def fixed_angle(theta, ell):
+    """A drive holding the boom at θ with the rope length ℓ (free vibration at rest)."""
     return lambda t: (theta, 0.0, 0.0, ell, 0.0, 0.0)

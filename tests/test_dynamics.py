@@ -224,14 +224,15 @@ def test_discontinuous_acceleration_lowers_capacity(run):
 
 
 # --- verification that fails on injected errors (issue 7, "honest verification") ---------------
-def _energy_residuals(model, cfg, T=10.0, direction="up"):
+def _energy_residuals(model, cfg, T=10.0, direction="up", rtol=1e-9):
     """Energy balance of a run (no oil): max |residual| over the run and per 0.5 s window, both
-    relative to ∫|piston power|. Tight integration and Simpson quadrature: the converged residual
-    is ~4e-11 (whole run) and ~6e-12 (window); the trapezoid rule alone would leave ~2e-6."""
+    relative to ∫|piston power|. Simpson quadrature on 2 ms steps: the residual is ~4e-11 (whole
+    run) and ~6e-12 (window) at rtol 1e-9, 7e-11 / 6e-11 at rtol 1e-6; the trapezoid rule
+    alone leaves ~2e-6, which hid the injected errors."""
     from scipy.integrate import cumulative_simpson
 
     r = simulate(model, settings_from_config(cfg, motion_time_s=T, direction=direction,
-                                             load_kN=32.4, rtol=1e-9, atol=1e-12,
+                                             load_kN=32.4, rtol=rtol, atol=1e-3 * rtol,
                                              output_step_s=0.002))
     E = r.energy
     total = E["kinetic"] + E["potential"] + E["elastic"]
@@ -246,18 +247,19 @@ ENERGY_LIMIT = 1e-8  # ≥ 100× the converged residual; b → −b gives 1.6e-4
 
 
 def test_energy_balance_tight(cfg_no_oil):
-    whole, window = _energy_residuals(build_model(cfg_no_oil), cfg_no_oil)
+    whole, window = _energy_residuals(build_model(cfg_no_oil), cfg_no_oil, rtol=1e-7)
     assert whole < ENERGY_LIMIT and window < ENERGY_LIMIT
 
 
 def test_energy_balance_catches_a_sign_error(cfg_no_oil):
     """Injected error b → −b in the equations of motion (the energies are summed over the mass
-    cloud, not from b): the balance fails by four orders of magnitude."""
+    cloud, not from b): the balance fails by four orders of magnitude (default tolerances
+    suffice to show it)."""
     from dataclasses import replace
 
     m = build_model(cfg_no_oil)
     wrong = replace(m, boom=replace(m.boom, b=-m.boom.b))
-    whole, window = _energy_residuals(wrong, cfg_no_oil)
+    whole, window = _energy_residuals(wrong, cfg_no_oil, rtol=1e-6)
     assert whole > 1e3 * ENERGY_LIMIT and window > 1e3 * ENERGY_LIMIT
 
 
