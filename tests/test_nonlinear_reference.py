@@ -343,8 +343,9 @@ def test_second_order_dynamic_run_matches_the_reference(second_order_product):
     mot, th0, _ = piston_motion(model, st)
     drive = Drive(model, mot, th0)
     mL = W * 1e3 / G
-    ref12 = build_reference(cfg, model, refine=1)  # 12 elements, for cost (statics: 24)
+    # 12 elements and rtol 1e-5 for cost (measured: rtol 1e-5 vs 1e-6 moves F_A by 4e-7 of W)
+    ref12 = build_reference(cfg, model, refine=1)
     Y = ref12.simulate(drive.at, prod.t, mL, ref12.static_equilibrium(th0, mL),
-                       breakpoints=mot.breakpoints(), rtol=1e-6, atol=1e-9)
+                       breakpoints=mot.breakpoints(), rtol=1e-5, atol=1e-9)
     FA = ref12.jack_rear_N(prod.t, Y, drive.at, mL)
     assert np.abs(FA - prod.F_A_N).max() < 0.02 * W * 1e3
