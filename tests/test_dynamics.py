@@ -305,14 +305,24 @@ def _generalised_force_residual(model, eom_model, cfg, t, q, qd, mL):
     return np.abs(res).max() / scale, np.abs(load_res).max() / g
 
 
+def _linear_theory(cfg):
+    """The config with ``boom.theory: linear`` where that key exists (the sum below is the
+    linear boom's: K η and the linear tip kinematics)."""
+    if "theory" in type(cfg.boom).model_fields:
+        return cfg.model_copy(update={"boom": cfg.boom.model_copy(update={"theory": "linear"})})
+    return cfg
+
+
 @pytest.mark.parametrize("error", [None, "b_sign", "gyro_half"])
-def test_reduced_equations_equal_mass_cloud_forces(cfg, model, error):
+def test_reduced_equations_equal_mass_cloud_forces(cfg, error):
     """Random states during the motion: the reduced equations satisfy Kane's equations summed
     over the mass cloud to round-off; injected errors (b → −b; G halved, i.e. the Coriolis
     term 2θ̇Gη̇ → θ̇Gη̇) fail it by many orders (a consistency check of the reduction, not of the
     physics — the physics is checked against the augmented form and the nonlinear reference)."""
     from dataclasses import replace
 
+    cfg = _linear_theory(cfg)
+    model = build_model(cfg)
     b = model.boom
     eom_model = {None: model, "b_sign": replace(model, boom=replace(b, b=-b.b)),
                  "gyro_half": replace(model, boom=replace(b, gyro=0.5 * b.gyro))}[error]
