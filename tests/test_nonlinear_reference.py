@@ -343,7 +343,8 @@ def test_second_order_dynamic_run_matches_the_reference(second_order_product):
     mot, th0, _ = piston_motion(model, st)
     drive = Drive(model, mot, th0)
     mL = W * 1e3 / G
-    # 12 elements and rtol 1e-5 for cost (measured: rtol 1e-5 vs 1e-6 moves F_A by 4e-7 of W)
+    # 12 elements and rtol 1e-5 for cost (measured, 100 kN: vs 24 elements F_A moves by 3e-5
+    # of W, vs rtol 1e-6 by 4e-7 of W)
     ref12 = build_reference(cfg, model, refine=1)
     Y = ref12.simulate(drive.at, prod.t, mL, ref12.static_equilibrium(th0, mL),
                        breakpoints=mot.breakpoints(), rtol=1e-5, atol=1e-9)
