@@ -118,8 +118,10 @@ def test_large_deflection_cantilever_matches_the_elastica(load_param):
     f_ext[-2] = -P
     d, _ = _solve_free(mesh, {0, 1, 2}, f_ext)
     # y' = sin θ with θ < 0: downward deflection; the FE tip displacement against the elastica
-    assert d[-2] == pytest.approx(y_tip, rel=2e-4)
-    assert L_U + d[-3] == pytest.approx(x_tip, rel=2e-4)
+    assert d[-2] == pytest.approx(y_tip, rel=1e-6)  # measured ≤ 7e-8
+    assert L_U + d[-3] == pytest.approx(x_tip, rel=1e-6)
+    # the shooting solution itself: Mattiasson's (1981) tabulated elastica, v/L at P L²/EI = 1, 3
+    assert -y_tip / L_U == pytest.approx({1.0: 0.30172, 3.0: 0.60325}[load_param], abs=2e-5)
     assert abs(d[-3]) > 0.02 * L_U  # really nonlinear (foreshortening of several percent)
 
 
