@@ -146,6 +146,28 @@ def test_pinned_pinned_frequency_under_axial_load(ratio):
     assert f2 / f0**2 == pytest.approx(1 - ratio, abs=1e-5)  # measured ≤ 8.5e-7
 
 
+@pytest.mark.parametrize("support, factor", [("cantilever", 0.25), ("pinned_pinned", 1.0)])
+def test_euler_loads(support, factor):
+    """Euler loads of a uniform beam from the tangent at the straight prestressed state
+    (its lowest eigenvalue crosses zero): π²EI/(4L²) and π²EI/L² (closed forms)."""
+    from scipy.linalg import eigvalsh
+
+    mesh = _uniform_mesh(axial_factor=1e4)
+    fixed = {0, 1, 2} if support == "cantilever" else {0, 1, mesh.n_dof - 2}
+    free = np.array([k for k in range(mesh.n_dof) if k not in fixed])
+    P_euler = factor * math.pi**2 * E * I_U / L_U**2
+
+    def lowest(P):
+        f_ext = np.zeros(mesh.n_dof)
+        f_ext[-3] = -P
+        d, _ = _solve_free(mesh, fixed, f_ext, steps=1)
+        K = corotational_forces(mesh, d)[1][np.ix_(free, free)]
+        return eigvalsh(K, subset_by_index=(0, 0))[0]
+
+    P_cr = brentq(lowest, 0.5 * P_euler, 1.5 * P_euler, xtol=1e-9 * P_euler)
+    assert P_cr == pytest.approx(P_euler, rel=1e-5)
+
+
 @pytest.mark.parametrize("ratio", [0.2, 0.5, 0.8])
 def test_cantilever_beam_column_lateral_deflection(ratio):
     """Cantilever under axial compression P and a small lateral tip force H:
