@@ -109,6 +109,14 @@ def _weights_and_x(cfg, model, theta):
     return W, x, y, s, e, head
 
 
+def _steady_steps(r, count=15):
+    """About ``count`` output steps of a slow run, 20 s away from both ramps (whatever the
+    output grid is)."""
+    t = r.t
+    inside = np.nonzero((t > 20.0) & (t < t[-1] - 20.0))[0]
+    return inside[:: max(1, len(inside) // count)]
+
+
 @pytest.fixture(scope="module")
 def slow_rigid_run(demo_cfg, demo_model):
     m = demo_model.as_rigid()
@@ -125,7 +133,7 @@ def test_above_boom_piston_force_by_virtual_work(demo_cfg, slow_rigid_run):
     load_N = 40e3
     h = 1e-6
     assert np.all(r.piston_force_N[20:-20] < 0)
-    for i in np.arange(20, len(r.t) - 20, 40):
+    for i in _steady_steps(r):
         th = r.theta[i]
         Wp, _, yp, sp, ep, headp = _weights_and_x(demo_cfg, m, th + h)
         Wm, _, ym, sm, em, _ = _weights_and_x(demo_cfg, m, th - h)
@@ -149,7 +157,7 @@ def test_above_boom_static_moment_balance(demo_cfg, slow_rigid_run):
     xB = p.jack_front_m[0]
     span = xB - p.jack_rear_m[0]
     FC_C = demo_cfg.chassis.weight_N * (xB - p.chassis_cg_x_m)
-    for i in np.arange(20, len(r.t) - 20, 40):
+    for i in _steady_steps(r):
         th = r.theta[i]
         W, x, _, _, _, _ = _weights_and_x(demo_cfg, m, th)
         xC = p.boom_foot_A0_m[0] + demo_cfg.boom.length_m * math.cos(th)
@@ -168,7 +176,7 @@ def test_flexible_slow_motion_matches_deflected_static_balance(demo_cfg, demo_mo
     m = demo_model
     r = simulate(m, settings_from_config(demo_cfg, motion_time_s=300.0, direction="up",
                                          load_kN=40.0, output_step_s=1.0))
-    idx = np.arange(20, len(r.t) - 20, 40)
+    idx = _steady_steps(r)
     mL = 40e3 / m.gravity
     static = np.array([_static_jack_rear(m, r.theta[i], 40e3,
                                          static_equilibrium(m, r.theta[i], mL)[0]) for i in idx])
