@@ -95,3 +95,6 @@ chart:
   tolerance_kN: 0.1
   safety_factor: 1.5                  # manufacturer's note: allowable = tipping / 1.5
   structural_limit_kN: 98.1           # assumed: the rated capacity of the 10 t crane caps the rated load
+
+plots:                                # what `simulate` plots (README, "Plotted boom points")
+  stations: [G, 10.75, tip]           # the paper's nodes 3, 8, 13: G, middle of G-C, tip C

@@ -115,21 +115,30 @@ def simulate(
     settings = settings_from_config(cfg, motion_time_s=time, load_kN=load_kN, direction=direction,
                                     ramp_s=ramp_s, **({"profile": profile} if profile else {}))
     res = run(model, settings)
-    df = res.to_dataframe()
+    from .boom_points import boom_points
+    from .response import history_table
+
+    df = history_table(res, model)
+    points = boom_points(cfg.plots.stations, cfg.station_names_m(), model.boom.fe.s_nodes)
     meta = dict(load_kN=load_kN, motion_time_s=time, direction=direction, crane_name=cfg.name,
-                rigid=model.rigid)
+                rigid=model.rigid, node_stations={p.node: p.station for p in points})
     with StagedOutput(out) as stage:
         stage.write_csv("history.csv", df)
         if not no_plots:
+            import numpy as np
+
+            from .modal import loaded_frequency_table
             from .plots import history_figures
 
-            figs = history_figures(df, meta)
+            lo, hi = cfg.motion.working_range_deg
+            modes_table = loaded_frequency_table(model, load_kN, np.linspace(lo, hi, 31))
+            figs = history_figures(df, meta, nodes=[p.node for p in points], modes=modes_table)
             for name, fig in figs.items():
                 stage.save_figure(name, fig)
-    _print_summary(res, out, cfg, plots=not no_plots)
+    _print_summary(res, out, cfg, plots=not no_plots, points=points)
 
 
-def _print_summary(res, out: Path, cfg, plots: bool = True) -> None:
+def _print_summary(res, out: Path, cfg, plots: bool = True, points=()) -> None:
     import numpy as np
 
     s = res.settings
@@ -148,6 +157,9 @@ def _print_summary(res, out: Path, cfg, plots: bool = True) -> None:
     else:
         echo("  stable: F_A > 0 throughout the motion")
     echo(f"  tip deflection     {1e3 * np.abs(res.node_deflection_m[:, -1]).max():10.1f} mm (max)")
+    if points:
+        echo("  plotted boom points: " + ", ".join(f"node {p.node} (s = {p.node_m:.2f} m, {p.station})"
+                                                for p in points))
     echo(f"  load swing         {np.degrees(np.abs(res.swing_rad)).max():10.2f} deg (max)")
     echo(f"  {res.n_rhs} right-hand-side evaluations")
     for w in res.warnings:

@@ -15,13 +15,15 @@ import math
 import re
 from importlib import resources
 from pathlib import Path
-from typing import Annotated, Literal, Optional
+from typing import Annotated, Literal, Optional, Union
 
 import annotated_types as at
 import yaml
 from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, ValidationError,
                       model_validator)
 from pydantic_core import PydanticCustomError
+
+from .boom_points import DEFAULT_STATIONS, named_stations_m
 
 BUILTIN_NAME = "coles930"
 
@@ -327,6 +329,28 @@ class Chart(_Model):
         None, description="manufacturer's chart: radius (m) -> allowable load (kN)")
 
 
+def _to_station(v):
+    """A plotted station: a distance from A0 in m, or a station name (checked against the boom)."""
+    if isinstance(v, str) and v.strip():
+        return v.strip()
+    if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v):
+        return float(v)
+    raise PydanticCustomError("cfg_station", "expected a distance from A0 in m or a station name")
+
+
+PlotStation = Annotated[Union[float, str], BeforeValidator(_to_station), _Kind("station")]
+
+
+class Plots(_Model):
+    """What `simulate` plots (README, "Plotted boom points")."""
+
+    stations: list[PlotStation] = Field(
+        default_factory=lambda: list(DEFAULT_STATIONS), min_length=1,
+        description="boom points whose deflections are plotted: distances from A0 in m or names "
+                    "(boom.stations names, A, foot_span_mid, tip_span_mid, mid, tip); each is "
+                    "shown at the nearest mesh node")
+
+
 class CraneConfig(_Model):
     name: Text
     gravity_m_s2: Positive = 9.81
@@ -341,11 +365,23 @@ class CraneConfig(_Model):
     solver: Solver = Solver()
     validity: Validity = Validity()
     chart: Chart
+    plots: Plots = Plots()
 
     @model_validator(mode="after")
     def _consistent(self):
         _raise_problems(_check_crane, self, "config")
         return self
+
+    @model_validator(mode="after")
+    def _plots_consistent(self):
+        _raise_problems(_check_plots, self, "plots")
+        return self
+
+    def station_names_m(self) -> dict[str, float]:
+        """Every station name a plotted point may use -> s in m (:mod:`boom_points`)."""
+        b = self.boom
+        return named_stations_m(b.length_m, b.bracket_station_m,
+                                [(st.name, st.s_m) for st in b.stations])
 
     # derived quantities -------------------------------------------------------------------
     def breakpoints_m(self) -> list[float]:
@@ -568,6 +604,22 @@ def _check_crane(cfg: CraneConfig) -> list[str]:
     return out
 
 
+def _check_plots(cfg: CraneConfig) -> list[str]:
+    """plots.stations: known names, distances on the boom."""
+    out: list[str] = []
+    names = cfg.station_names_m()
+    L = cfg.boom.length_m
+    for i, spec in enumerate(cfg.plots.stations):
+        key = f"plots.stations[{i}]"
+        if isinstance(spec, str) and spec not in names:
+            out.append(f"{key}: {spec!r}: unknown station; use a distance from A0 in m or one of "
+                       f"{', '.join(names)}")
+        elif isinstance(spec, float) and not -STATION_TOL_M <= spec <= L + STATION_TOL_M:
+            out.append(f"{key}: {_g(spec)}: outside the boom; must be in [0, boom.length_m = "
+                       f"{_g(L)}] m")
+    return out
+
+
 def _check_linkage(cfg: CraneConfig) -> list[str]:
     """Stroke, dead point and radii over the working range, guarded against overflow."""
     import numpy as np
@@ -647,7 +699,7 @@ def check_consistency(cfg: CraneConfig) -> list[str]:
     out: list[str] = []
     for check, obj in ((_check_points, cfg.points), (_check_boom, cfg.boom),
                        (_check_piston, cfg.piston), (_check_cylinder, cfg.cylinder),
-                       (_check_motion, cfg.motion), (_check_crane, cfg)):
+                       (_check_motion, cfg.motion), (_check_crane, cfg), (_check_plots, cfg)):
         out.extend(check(obj))
     return out
 

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from typing import Any, Mapping, Sequence
 
+import re
+
 import matplotlib
 import matplotlib.ticker
 
@@ -22,6 +24,8 @@ from scipy import signal as sp_signal  # noqa: E402
 
 __all__ = [
     "amplitude_spectrum",
+    "deflection_columns",
+    "spectrogram_over_angle",
     "first_tipping_angle_deg",
     "piston_force_figure",
     "deflection_figure",
@@ -112,9 +116,43 @@ def _require_columns(df: pd.DataFrame, columns: Sequence[str], what: str) -> Non
         raise ValueError(f"{what} lacks column(s): {', '.join(missing)}")
 
 
-def _deflection_column(node: int) -> str:
-    """History column holding the transverse deflection of ``node`` [m]."""
-    return f"defl_node{node}_m"
+_DEFL_COLUMN_RE = re.compile(r"^defl_node(\d+)_s(-?[\d.]+)m_m$")
+_QUASI_STATIC_PREFIX = "quasi_static_"
+
+
+def deflection_columns(history: pd.DataFrame) -> dict[int, tuple[str, float]]:
+    """Node number -> (history column, station s in m) of every deflection column
+    (named ``defl_node<j>_s<s>m_m``, see :func:`boom_points.deflection_column`)."""
+    out = {}
+    for c in history.columns:
+        m = _DEFL_COLUMN_RE.match(str(c))
+        if m:
+            out[int(m.group(1))] = (str(c), float(m.group(2)))
+    return out
+
+
+def _deflection_column(history: pd.DataFrame, node: int) -> str:
+    """History column holding the transverse deflection of ``node`` [m]; ValueError if absent."""
+    cols = deflection_columns(history)
+    if node not in cols:
+        have = ", ".join(str(n) for n in sorted(cols)) or "none"
+        raise ValueError(f"history lacks the deflection column of node {node} "
+                         f"(defl_node{node}_s<station>m_m); nodes present: {have}")
+    return cols[node][0]
+
+
+def _node_label(history: pd.DataFrame, node: int, meta: Mapping[str, Any]) -> str:
+    """Legend text of a node, e.g. 'node 13, s = 19.50 m (tip)'."""
+    s_m = deflection_columns(history)[node][1]
+    name = (meta.get("node_stations") or {}).get(node)
+    if name is None:
+        named = ""
+    else:
+        try:
+            named = f" (nearest to {float(name):g} m)"
+        except ValueError:
+            named = f" ({name})"
+    return f"node {node}, s = {s_m:.2f} m{named}"
 
 
 def _run_label(meta: Mapping[str, Any]) -> str:
@@ -169,7 +207,7 @@ def piston_force_figure(history: pd.DataFrame, meta: Mapping[str, Any]) -> Figur
 
 def _split_small_nodes(history: pd.DataFrame, nodes: Sequence[int], small_ratio: float) -> tuple[list[int], list[int]]:
     """Split nodes into (large, small) by peak |deflection| relative to the largest."""
-    peak_m = {n: float(np.nanmax(np.abs(history[_deflection_column(n)]), initial=0.0)) for n in nodes}
+    peak_m = {n: float(np.nanmax(np.abs(history[_deflection_column(history, n)]), initial=0.0)) for n in nodes}
     largest_m = max(peak_m.values(), default=0.0)
     if largest_m <= 0.0:
         return list(nodes), []
@@ -181,18 +219,21 @@ def _split_small_nodes(history: pd.DataFrame, nodes: Sequence[int], small_ratio:
 def deflection_figure(
     history: pd.DataFrame,
     meta: Mapping[str, Any],
-    nodes: Sequence[int] = (3, 8, 13),
+    nodes: Sequence[int],
     small_ratio: float = 0.05,
 ) -> Figure:
-    """Transverse node deflections [mm] vs boom angle θ [deg].
+    """Transverse node deflections [mm] vs boom angle θ [deg] at the plotted ``nodes``
+    (chosen by boom station, :mod:`boom_points`; legend: node, station, name).
 
     Nodes whose peak deflection is below ``small_ratio`` of the largest one
-    (e.g. node 3 near the boom foot) get their own lower subplot with its own
+    (e.g. a node in the foot span near A0) get their own lower subplot with its own
     scale, so they stay visible.
     """
     if not nodes:
         raise ValueError("nodes must not be empty")
-    _require_columns(history, ["theta_deg", *(_deflection_column(n) for n in nodes)], "history")
+    _require_columns(history, ["theta_deg"], "history")
+    for n in nodes:
+        _deflection_column(history, n)
     large, small = _split_small_nodes(history, nodes, small_ratio)
     groups = [g for g in (large, small) if g]
     fig, axes = _new_figure(len(groups), (8.0, 5.0 if len(groups) == 1 else 7.0), sharex=True)
@@ -201,10 +242,11 @@ def deflection_figure(
     for ax, group in zip(axes, groups):
         for node in group:
             color = f"C{list(nodes).index(node) % 10}"  # same colour per node everywhere
-            ax.plot(theta_deg, history[_deflection_column(node)] * _MM_PER_M, color=color, lw=1.3, label=f"node {node}")
+            ax.plot(theta_deg, history[_deflection_column(history, node)] * _MM_PER_M, color=color,
+                    lw=1.3, label=_node_label(history, node, meta))
         ax.set_ylabel("deflection [mm]")
         if len(nodes) > 1:
-            ax.legend(loc="best")
+            ax.legend(loc="best", fontsize=9)
     if len(groups) == 2:
         axes[1].set_title("small deflections (own scale)", fontsize=10)
     axes[-1].set_xlabel("boom angle θ [deg]")
@@ -212,33 +254,133 @@ def deflection_figure(
     return fig
 
 
-def tip_response_figure(history: pd.DataFrame, meta: Mapping[str, Any], node: int = 13) -> Figure:
-    """(a) deflection of ``node`` [mm] vs time [s]; (b) its amplitude spectrum, 0–10 Hz."""
-    column = _deflection_column(node)
-    _require_columns(history, ("t_s", column), "history")
-    t_s = history["t_s"].to_numpy(dtype=float)
-    defl_mm = history[column].to_numpy(dtype=float) * _MM_PER_M
-    freq_Hz, amp_mm = amplitude_spectrum(t_s, defl_mm)
+def _frequency_columns(modes: pd.DataFrame | None) -> list[str]:
+    """The ``f<k>_Hz`` columns of a loaded-frequency table, in mode order."""
+    if modes is None:
+        return []
+    cols = [c for c in modes.columns if re.fullmatch(r"f\d+_Hz", str(c))]
+    return sorted(cols, key=lambda c: int(c[1:-3]))
 
-    fig, (ax_t, ax_f) = _new_figure(2, (8.0, 7.0))
-    ax_t.plot(t_s, defl_mm, color="C0", lw=1.2)
+
+def spectrogram_window_s(record_s: float) -> float:
+    """STFT window length: a fifth of the record, within 1–4 s (≥ 0.25–1 Hz resolution with a
+    blur of a fifth of the motion in boom angle); never longer than half the record."""
+    return float(min(max(record_s / 5.0, 1.0), 4.0, record_s / 2.0))
+
+
+def spectrogram_over_angle(t_s, theta_deg, signal, window_s: float):
+    """Short-time amplitude spectrum of a uniformly sampled signal, segments placed at the boom
+    angle of their centre time. Returns (theta_deg (n_seg,), freq_Hz (n_f,), amplitude
+    (n_f, n_seg)), amplitude scaled like :func:`amplitude_spectrum` (Hann window, 90 % overlap,
+    zero-padded 4x)."""
+    t = np.asarray(t_s, float)
+    x = np.asarray(signal, float)
+    dt_s = (t[-1] - t[0]) / (len(t) - 1)
+    nper = max(8, min(len(t), int(round(window_s / dt_s))))
+    win = sp_signal.get_window("hann", nper)
+    freq_Hz, t_seg, Z = sp_signal.stft(x, fs=1.0 / dt_s, window=win, nperseg=nper,
+                                       noverlap=int(0.9 * nper), nfft=4 * nper, boundary=None,
+                                       padded=False, detrend="linear", scaling="spectrum")
+    amp = 2.0 * np.abs(Z)  # 'spectrum' scaling: |Z| = half the amplitude of a sinusoid
+    th = np.interp(t[0] + t_seg, t, np.asarray(theta_deg, float))
+    order = np.argsort(th)
+    return th[order], freq_Hz, amp[:, order]
+
+
+def tip_response_figure(history: pd.DataFrame, meta: Mapping[str, Any], node: int | None = None,
+                        modes: pd.DataFrame | None = None) -> Figure:
+    """Response of a boom node (default: the tip, the last node), README "simulate plots".
+
+    (a) deflection [mm] vs time and its quasi-static part (the boom at rest at the same θ,
+    column ``quasi_static_defl_…``); (b) amplitude spectrum of the dynamic part (deflection
+    minus quasi-static; a linear trend is removed when the quasi-static column is absent) with
+    the loaded-crane frequencies of ``modes`` (``modal.loaded_frequency_table`` over the run's
+    angles) marked as bands; (c) spectrogram of the dynamic part over the boom angle with those
+    frequencies overlaid (the paper's chirp, Fig. 9).
+    """
+    cols = deflection_columns(history)
+    if node is None:
+        if not cols:
+            raise ValueError("history lacks deflection columns (defl_node<j>_s<station>m_m)")
+        node = max(cols)
+    column = _deflection_column(history, node)
+    _require_columns(history, ("t_s", "theta_deg"), "history")
+    t_s = history["t_s"].to_numpy(dtype=float)
+    theta_deg = history["theta_deg"].to_numpy(dtype=float)
+    defl_mm = history[column].to_numpy(dtype=float) * _MM_PER_M
+    qs_column = _QUASI_STATIC_PREFIX + column
+    has_qs = qs_column in history.columns
+    if has_qs:
+        qs_mm = history[qs_column].to_numpy(dtype=float) * _MM_PER_M
+        dynamic_mm = defl_mm - qs_mm
+        what = "deflection − quasi-static"
+    else:
+        qs_mm = None
+        dynamic_mm = defl_mm
+        what = "deflection, linear trend removed"
+    freq_Hz, amp_mm = amplitude_spectrum(t_s, dynamic_mm)
+    record_s = float(t_s[-1] - t_s[0])
+    f_cols = _frequency_columns(modes)
+    if f_cols:
+        in_run = modes[(modes["theta_deg"] >= theta_deg.min() - 1e-9)
+                       & (modes["theta_deg"] <= theta_deg.max() + 1e-9)]
+        modes = in_run if len(in_run) else modes
+    f_max = _FFT_MAX_HZ
+
+    fig, (ax_t, ax_f, ax_s) = _new_figure(3, (8.0, 10.5))
+    ax_t.plot(t_s, defl_mm, color="C0", lw=1.2, label="deflection", gid="deflection")
+    if qs_mm is not None:
+        ax_t.plot(t_s, qs_mm, color="0.3", lw=1.0, ls="--", label="quasi-static (boom at rest at θ)",
+                  gid="quasi_static")
+        ax_t.legend(loc="best", fontsize=9)
     ax_t.set_xlabel("time t [s]")
     ax_t.set_ylabel("deflection [mm]")
-    ax_t.set_title(f"(a) deflection of node {node}", fontsize=10)
+    ax_t.set_title(f"(a) {_node_label(history, node, meta)}", fontsize=10)
 
-    ax_f.plot(freq_Hz, amp_mm, color="C1", lw=1.2, gid="spectrum")
-    ax_f.set_xlim(0.0, min(_FFT_MAX_HZ, float(freq_Hz[-1])))
+    ax_f.plot(freq_Hz, amp_mm, color="C1", lw=1.2, gid="spectrum", label=f"spectrum of {what}")
+    for k, c in enumerate(f_cols):
+        lo, hi = float(modes[c].min()), float(modes[c].max())
+        if lo > f_max:
+            continue
+        name = "load swing" if k == 0 else f"boom mode {k}"
+        ax_f.axvspan(lo, max(hi, lo + 0.02), color=f"C{k + 2}", alpha=0.25, gid=f"modes_{c}",
+                     label=f"modes {c[:-3]} ({name}): {lo:.2f}–{hi:.2f} Hz")
+    ax_f.set_xlim(0.0, min(f_max, float(freq_Hz[-1])))
     ax_f.set_xlabel("frequency [Hz]")
     ax_f.set_ylabel("amplitude [mm]")
-    ax_f.set_title("(b) amplitude spectrum (linear trend removed)", fontsize=10)
-    _mark_spectrum_peak(ax_f, freq_Hz, amp_mm)
+    ax_f.set_title(f"(b) amplitude spectrum of the dynamic part ({what})", fontsize=10)
+    ax_f.legend(loc="upper right", fontsize=8)
+    _mark_spectrum_peak(ax_f, freq_Hz, amp_mm, 2.0 / record_s if record_s > 0 else 0.0)
+
+    window_s = spectrogram_window_s(record_s)
+    th_seg, f_seg, amp_seg = spectrogram_over_angle(t_s, theta_deg, dynamic_mm, window_s)
+    shown = f_seg <= f_max
+    level_dB = 20 * np.log10(np.maximum(amp_seg[shown], 1e-12) / max(amp_seg[shown].max(), 1e-12))
+    mesh = ax_s.pcolormesh(th_seg, f_seg[shown], level_dB, shading="nearest", cmap="magma",
+                           vmin=-40.0, vmax=0.0, gid="spectrogram")
+    fig.colorbar(mesh, ax=ax_s, label="amplitude [dB re max]")
+    for k, c in enumerate(f_cols):
+        if float(modes[c].min()) > f_max:
+            continue
+        name = "load swing" if k == 0 else f"boom mode {k}"
+        ax_s.plot(modes["theta_deg"], modes[c], color="white" if k == 0 else ("cyan", "lime", "yellow")[(k - 1) % 3],
+                  lw=1.2, ls="--", marker=".", ms=4, gid=f"modes_{c}", label=f"modes {c[:-3]} ({name})")
+    ax_s.set_ylim(0.0, f_max)
+    ax_s.set_xlim(float(theta_deg.min()), float(theta_deg.max()))
+    ax_s.set_xlabel("boom angle θ [deg]")
+    ax_s.set_ylabel("frequency [Hz]")
+    ax_s.set_title(f"(c) spectrogram of the dynamic part ({window_s:g} s Hann windows) "
+                   "and the loaded-crane frequencies (modes)", fontsize=10)
+    if f_cols:
+        ax_s.legend(loc="upper left", fontsize=8, framealpha=0.6)
     _set_titles(fig, f"Response of node {node}", meta)
     return fig
 
 
-def _mark_spectrum_peak(ax: Axes, freq_Hz: np.ndarray, amp: np.ndarray) -> None:
-    """Annotate the highest non-DC peak inside the plotted frequency range."""
-    in_range = (freq_Hz > 0.0) & (freq_Hz <= _FFT_MAX_HZ)
+def _mark_spectrum_peak(ax: Axes, freq_Hz: np.ndarray, amp: np.ndarray, min_Hz: float = 0.0) -> None:
+    """Annotate the highest peak inside the plotted range above ``min_Hz`` (below two periods
+    per record a 'frequency' is the record length, not the signal)."""
+    in_range = (freq_Hz > max(min_Hz, 0.0)) & (freq_Hz <= _FFT_MAX_HZ)
     if not np.any(in_range) or not np.any(amp[in_range] > 0.0):
         return
     i = np.flatnonzero(in_range)[np.argmax(amp[in_range])]
@@ -279,12 +421,16 @@ def tipping_figure(history: pd.DataFrame, meta: Mapping[str, Any]) -> Figure:
     return fig
 
 
-def history_figures(history: pd.DataFrame, meta: Mapping[str, Any]) -> dict[str, Figure]:
-    """All figures of one simulation, keyed by PNG file name."""
+def history_figures(history: pd.DataFrame, meta: Mapping[str, Any], nodes: Sequence[int] | None = None,
+                    modes: pd.DataFrame | None = None) -> dict[str, Figure]:
+    """All figures of one simulation, keyed by PNG file name: deflections at the plotted
+    ``nodes`` (default: every node in the history), the tip response with the loaded-crane
+    frequencies ``modes``."""
+    nodes = list(nodes) if nodes is not None else sorted(deflection_columns(history))
     return {
         "piston_force.png": piston_force_figure(history, meta),
-        "deflections.png": deflection_figure(history, meta),
-        "tip_response.png": tip_response_figure(history, meta),
+        "deflections.png": deflection_figure(history, meta, nodes),
+        "tip_response.png": tip_response_figure(history, meta, modes=modes),
         "tipping.png": tipping_figure(history, meta),
     }
 

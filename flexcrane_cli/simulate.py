@@ -110,8 +110,13 @@ class SimulationResult:
             large_deflection=np.abs(self.node_deflection_m[:, -1])
             > s.max_tip_deflection_fraction * boom_length_m)
 
-    def to_dataframe(self):
+    def to_dataframe(self, node_stations_m):
+        """The history table; deflection columns are named by node and station
+        (``defl_node13_s19.50m_m``, :func:`boom_points.deflection_column`), ``node_stations_m``
+        being the mesh nodes' s (``model.boom.fe.s_nodes``)."""
         import pandas as pd
+
+        from .boom_points import deflection_column
 
         cols = {
             "t_s": self.t, "theta_deg": self.theta_deg, "radius_m": self.radius_m,
@@ -120,8 +125,11 @@ class SimulationResult:
             "F_A0x_N": self.F_A0_N[:, 0], "F_A0y_N": self.F_A0_N[:, 1],
             "F_B0x_N": self.F_B0_N[:, 0], "F_B0y_N": self.F_B0_N[:, 1],
         }
-        for j in range(self.node_deflection_m.shape[1]):
-            cols[f"defl_node{j + 1}_m"] = self.node_deflection_m[:, j]
+        if len(node_stations_m) != self.node_deflection_m.shape[1]:
+            raise ValueError(f"{len(node_stations_m)} node stations for "
+                             f"{self.node_deflection_m.shape[1]} nodes")
+        for j, s in enumerate(node_stations_m):
+            cols[deflection_column(j + 1, float(s))] = self.node_deflection_m[:, j]
         cols["swing_deg"] = np.degrees(self.swing_rad)
         cols["rope_tension_N"] = self.rope_tension_N
         cols["rope_length_m"] = self.rope_length_m

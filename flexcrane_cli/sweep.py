@@ -21,6 +21,10 @@ from .executor import make_executor
 from .output import OutputError, StagedOutput, ensure_writable_dir
 
 
+#: Wall times of a sweep: written next to the manifest, ignored by git (.gitignore).
+RUN_LOG_NAME = "run_log.json"
+
+
 def _config_hash(path) -> str:
     if path is None:
         from importlib import resources
@@ -122,10 +126,12 @@ def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None,
                           stability_percent=cfg.chart.stability_percent,
                           structural_limit_kN=cfg.chart.structural_limit_kN,
                           solver=cfg.solver.model_dump()),
-            n_simulations=n_sims, wall_time_s=round(time.perf_counter() - t_start, 2),
+            n_simulations=n_sims,
             largest_bracket_kN=float(brackets.max()) if len(brackets) else 0.0,
-            tasks=[{k: r[k] for k in ("label", "n_simulations", "n_batches")} | {"wall_s": round(r["wall_s"], 2)}
-                   for r in mine])
+            tasks=[{k: r[k] for k in ("label", "n_simulations", "n_batches")} for r in mine])
+        # wall times change on every run: kept out of the tracked manifest (README, "Load charts")
+        run_log = dict(crane=cfg.name, wall_time_s=round(time.perf_counter() - t_start, 2),
+                       tasks=[dict(label=r["label"], wall_s=round(r["wall_s"], 2)) for r in mine])
         if check is not None:
             stored_path = Path(check) / name / "load_chart.csv"
             if not stored_path.exists():
@@ -142,12 +148,12 @@ def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None,
                     ok = False
                 else:
                     echo(f"{name}: matches {stored_path}")
-        _write(target, chart, manifest, cfg)
-        _print_chart(echo, name, chart, manifest, target, quiet)
+        _write(target, chart, manifest, cfg, run_log)
+        _print_chart(echo, name, chart, manifest, target, quiet, run_log)
     return 0 if ok else 1
 
 
-def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg) -> None:
+def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg, run_log: dict) -> None:
     from .plots import load_chart_figure
 
     ch = cfg.chart
@@ -160,10 +166,11 @@ def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg) -> None:
     with StagedOutput(target) as stage:
         stage.write_csv("load_chart.csv", chart, float_format="%.6g")
         stage.save_figure("load_chart.png", fig)
+        stage.write_json(RUN_LOG_NAME, run_log)
         stage.write_json("manifest.json", manifest)
 
 
-def _print_chart(echo, name, chart, manifest, target, quiet):
+def _print_chart(echo, name, chart, manifest, target, quiet, run_log):
     if quiet:
         return
     env = chart[chart.curve == "envelope"]
@@ -171,5 +178,6 @@ def _print_chart(echo, name, chart, manifest, target, quiet):
     echo("  radius_m  tipping_kN  rated_kN  governing")
     for _, r in env.iterrows():
         echo(f"  {r.radius_m:8.2f}  {r.tipping_load_kN:10.2f}  {r.rated_load_kN:8.2f}  {r.governing_curve}")
-    echo(f"  {manifest['n_simulations']} simulations, {manifest['wall_time_s']:.1f} s; "
-         f"wrote {target}/load_chart.csv, load_chart.png, manifest.json")
+    echo(f"  {manifest['n_simulations']} simulations, {run_log['wall_time_s']:.1f} s; "
+         f"wrote {target}/load_chart.csv, load_chart.png, manifest.json ({RUN_LOG_NAME}: "
+         f"timings, untracked)")

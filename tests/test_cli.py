@@ -11,8 +11,9 @@ from typer.testing import CliRunner
 from flexcrane_cli.cli import app
 
 runner = CliRunner()
-HISTORY_COLUMNS = ["t_s", "theta_deg", "radius_m", "piston_force_N", "F_A_N", "defl_node3_m",
-                   "defl_node8_m", "defl_node13_m", "swing_deg", "rope_tension_N"]
+HISTORY_COLUMNS = ["t_s", "theta_deg", "radius_m", "piston_force_N", "F_A_N", "defl_node3_s2.00m_m",
+                   "defl_node8_s10.95m_m", "defl_node13_s19.50m_m", "swing_deg", "rope_tension_N",
+                   "quasi_static_defl_node13_s19.50m_m"]
 
 
 def test_simulate_builtin_writes_history_and_plots(tmp_path):
@@ -36,7 +37,7 @@ def test_simulate_rigid_down_config_path(tmp_path):
                               "down", "--rigid", "--no-plots", "--out", str(out)])
     assert res.exit_code == 0, res.output
     df = pd.read_csv(out / "history.csv")
-    assert (df["defl_node13_m"] == 0).all()
+    assert (df["defl_node13_s19.50m_m"] == 0).all()
     assert df["theta_deg"].iloc[-1] == pytest.approx(0.0, abs=1e-6)
     assert "rigid boom" in res.output
 

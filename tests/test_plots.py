@@ -34,9 +34,15 @@ def synthetic_history(n: int = N_STEPS, duration_s: float = DURATION_S) -> pd.Da
     }
     for node in range(1, 14):
         scale = (node / 13.0) ** 2
-        columns[f"defl_node{node}_m"] = scale * (trend_m + 0.004 * np.sin(2 * np.pi * TIP_FREQ_HZ * t_s))
-    columns["defl_node3_m"] = 1e-5 * np.sin(2 * np.pi * TIP_FREQ_HZ * t_s) + 2e-6 * t_s
+        columns[col(node)] = scale * (trend_m + 0.004 * np.sin(2 * np.pi * TIP_FREQ_HZ * t_s))
+        columns["quasi_static_" + col(node)] = scale * trend_m
+    columns[col(3)] = 1e-5 * np.sin(2 * np.pi * TIP_FREQ_HZ * t_s) + 2e-6 * t_s
     return pd.DataFrame(columns)
+
+
+def col(node: int) -> str:
+    """Deflection column of a node of the synthetic 13-node boom (1.625 m apart)."""
+    return f"defl_node{node}_s{(node - 1) * 1.625:.2f}m_m"
 
 
 META = {"load_kN": 100.0, "motion_time_s": 10.0, "direction": "up", "crane_name": "Test crane", "rigid": False}
@@ -81,10 +87,13 @@ def assert_readable(fig: Figure) -> None:
     assert isinstance(fig, Figure)
     assert fig.get_suptitle()
     for ax in fig.axes:
+        if ax.get_label() == "<colorbar>":
+            assert "[" in ax.get_ylabel(), ax.get_ylabel()
+            continue
         assert "[" in ax.get_xlabel() or ax.get_xlabel() == "", ax.get_xlabel()
         assert "[" in ax.get_ylabel(), ax.get_ylabel()
         assert any(line.get_visible() for line in ax.get_xgridlines())
-    assert "[" in fig.axes[-1].get_xlabel()
+    assert "[" in [ax for ax in fig.axes if ax.get_label() != "<colorbar>"][-1].get_xlabel()
 
 
 # ---------------------------------------------------------------------------
@@ -168,42 +177,50 @@ def test_piston_force_figure(history):
 
 
 def test_deflection_figure_gives_small_node_its_own_axes(history):
-    fig = plots.deflection_figure(history, META)
+    fig = plots.deflection_figure(history, {**META, "node_stations": {3: "G", 8: "mid", 13: "tip"}}, nodes=(3, 8, 13))
     assert_readable(fig)
     big_ax, small_ax = fig.axes
-    assert labels(big_ax) == ["node 8", "node 13"]
-    assert labels(small_ax) == ["node 3"]
+    assert labels(big_ax) == ["node 8, s = 11.38 m (mid)", "node 13, s = 19.50 m (tip)"]
+    assert labels(small_ax) == ["node 3, s = 3.25 m (G)"]
     assert big_ax.get_legend() is not None
     # node 3 (~1e-5 m = 0.01 mm) fills its own axes
     lo, hi = small_ax.get_ylim()
     assert hi - lo < 0.1
-    np.testing.assert_allclose(small_ax.lines[0].get_ydata(), history["defl_node3_m"] * 1e3)
+    np.testing.assert_allclose(small_ax.lines[0].get_ydata(), history[col(3)] * 1e3)
 
 
 def test_deflection_figure_single_axes_when_comparable(history):
-    fig = plots.deflection_figure(history, META, nodes=(8, 13))
+    fig = plots.deflection_figure(history, {**META, "node_stations": {8: "10.75"}}, nodes=(8, 13))
     assert len(fig.axes) == 1
-    assert labels(fig.axes[0]) == ["node 8", "node 13"]
+    assert labels(fig.axes[0]) == ["node 8, s = 11.38 m (nearest to 10.75 m)", "node 13, s = 19.50 m"]
 
 
 def test_deflection_figure_rigid_zero_deflections(history):
-    rigid = history.assign(**{f"defl_node{n}_m": 0.0 for n in range(1, 14)})
-    fig = plots.deflection_figure(rigid, {**META, "rigid": True})
+    rigid = history.assign(**{col(n): 0.0 for n in range(1, 14)})
+    fig = plots.deflection_figure(rigid, {**META, "rigid": True}, nodes=(3, 8, 13))
     assert len(fig.axes) == 1 and len(fig.axes[0].lines) == 3
     assert "rigid boom" in fig.get_suptitle()
 
 
 def test_deflection_figure_missing_column(history):
-    with pytest.raises(ValueError, match="defl_node99_m"):
+    with pytest.raises(ValueError, match="node 99"):
         plots.deflection_figure(history, META, nodes=(3, 99))
+
+
+def test_deflection_columns_parse_node_and_station(history):
+    cols = plots.deflection_columns(history)
+    assert sorted(cols) == list(range(1, 14))
+    assert cols[13] == ("defl_node13_s19.50m_m", 19.5)
+    assert "quasi_static_defl_node13_s19.50m_m" not in [c for c, _ in cols.values()]
 
 
 def test_tip_response_figure_peak_at_tip_frequency(history):
     fig = plots.tip_response_figure(history, META)
     assert_readable(fig)
-    ax_t, ax_f = fig.axes
-    assert len(ax_t.lines) == 1 and len(ax_f.lines) == 1
+    ax_t, ax_f, ax_s = fig.axes[:3]
+    assert [line.get_gid() for line in ax_t.lines] == ["deflection", "quasi_static"]
     assert "s" in ax_t.get_xlabel() and "Hz" in ax_f.get_xlabel()
+    assert "13" in fig.get_suptitle()  # default node: the tip (last node)
     assert ax_f.get_xlim() == (0.0, 10.0)
 
     line = ax_f.lines[0]
@@ -214,6 +231,72 @@ def test_tip_response_figure_peak_at_tip_frequency(history):
     assert abs(peak_Hz - TIP_FREQ_HZ) <= bin_Hz
     # node 13 oscillates with 4 mm (off-bin: allow window scalloping)
     assert amp_mm.max() == pytest.approx(4.0, rel=0.2)
+
+
+def _trend_history(with_quasi_static: bool) -> pd.DataFrame:
+    """A tip deflection with a large, curved quasi-static trend (120 mm) and a 3 mm, 2.5 Hz
+    vibration; the trend is known exactly, as simulate's quasi-static column."""
+    t_s = np.arange(0.0, 10.0, 0.01)
+    trend_m = -0.16 + 0.12 * (t_s / 10.0) ** 3
+    vib_m = 0.003 * np.sin(2 * np.pi * TIP_FREQ_HZ * t_s)
+    df = pd.DataFrame({"t_s": t_s, "theta_deg": 7.5 * t_s, "defl_node7_s19.50m_m": trend_m + vib_m})
+    if with_quasi_static:
+        df["quasi_static_defl_node7_s19.50m_m"] = trend_m
+    return df
+
+
+def test_tip_response_removes_the_quasi_static_trend():
+    """Subtracting the quasi-static deflection leaves the vibration alone: no low-frequency
+    leakage; a linear detrend (the fallback without the column) leaves most of the curved
+    trend below 1 Hz, the '1/record length' peak of the old figure."""
+    spectra = {}
+    for with_qs in (True, False):
+        (ax_f,) = [ax for ax in plots.tip_response_figure(_trend_history(with_qs), META).axes
+                   if any(line.get_gid() == "spectrum" for line in ax.lines)]
+        line = next(line for line in ax_f.lines if line.get_gid() == "spectrum")
+        spectra[with_qs] = (np.asarray(line.get_xdata()), np.asarray(line.get_ydata()) )
+    f, a = spectra[True]
+    assert a[(f > 0) & (f < 1.0)].max() < 0.1  # mm (the window of a 3 mm sinusoid)
+    assert a[np.argmax(a)] == pytest.approx(3.0, rel=0.03)
+    assert f[np.argmax(a)] == pytest.approx(TIP_FREQ_HZ, abs=f[1])
+    f, a = spectra[False]
+    assert a[(f > 0) & (f < 1.0)].max() > 1.0
+
+
+def test_tip_response_marks_predicted_frequencies():
+    """The loaded-crane frequencies are drawn as bands over the run's angles (spectrum) and as
+    lines over the boom angle (spectrogram), from the table's own numbers."""
+    history = _trend_history(True)
+    modes = pd.DataFrame({"theta_deg": [0.0, 37.5, 75.0, 90.0], "radius_m": [17.0, 14.0, 3.0, 0.0],
+                          "f1_Hz": [0.35, 0.25, 0.12, 0.1], "f2_Hz": [1.3, 1.8, 3.5, 9.0],
+                          "f3_Hz": [25.0, 26.0, 27.0, 28.0]})
+    fig = plots.tip_response_figure(history, META, modes=modes)
+    ax_f, ax_s = fig.axes[1], fig.axes[2]
+    bands = {p.get_gid(): p for p in ax_f.patches}
+    assert set(bands) == {"modes_f1_Hz", "modes_f2_Hz"}  # f3 is off the plotted range
+    band = bands["modes_f2_Hz"]
+    # only the angles of the run (0..74.9 deg): the 75 and 90 deg rows are left out
+    assert (band.get_x(), band.get_x() + band.get_width()) == pytest.approx((1.3, 1.8))
+    lines = {line.get_gid(): line for line in ax_s.lines}
+    np.testing.assert_allclose(lines["modes_f2_Hz"].get_ydata(), [1.3, 1.8])
+    assert any("boom mode 1" in t.get_text() for t in ax_f.get_legend().get_texts())
+
+
+def test_spectrogram_follows_a_chirp_over_the_angle():
+    """A chirp whose frequency is a known function of the boom angle: the spectrogram's ridge
+    follows it within the window's resolution, and its amplitude is the chirp's."""
+    t_s = np.arange(0.0, 30.0, 0.01)
+    theta_deg = 75.0 * t_s / 30.0
+    f0, f1 = 1.5, 3.0  # Hz, linear in θ (and t)
+    phase = 2 * np.pi * (f0 * t_s + 0.5 * (f1 - f0) / 30.0 * t_s**2)
+    signal = 2.0 * np.sin(phase)
+    window_s = plots.spectrogram_window_s(30.0)
+    th, f, amp = plots.spectrogram_over_angle(t_s, theta_deg, signal, window_s)
+    ridge = f[np.argmax(amp, axis=0)]
+    expected = f0 + (f1 - f0) * th / 75.0
+    assert np.abs(ridge - expected).max() < 1.0 / window_s / 4 + 0.02
+    assert np.median(amp.max(axis=0)) == pytest.approx(2.0, rel=0.05)
+    assert th.min() > 0 and th.max() < 75.0  # segment centres, inside the motion
 
 
 def test_tipping_figure_marks_tipping(history):
@@ -237,9 +320,9 @@ def test_tipping_figure_no_tipping(history):
 
 
 def test_history_figures_and_png(history, tmp_path):
-    figures = plots.history_figures(history, META)
+    figures = plots.history_figures(history, META, nodes=(3, 8, 13))
     assert list(figures) == list(plots.HISTORY_FIGURE_NAMES)
-    assert [len(f.axes) for f in figures.values()] == [1, 2, 2, 1]
+    assert [len(f.axes) for f in figures.values()] == [1, 2, 4, 1]  # spectrogram + colour bar
     for name, fig in figures.items():
         target = tmp_path / name
         atomic_save_figure(target, fig, dpi=120)
