@@ -20,7 +20,8 @@ from .tipping import (SearchLog, dynamic_tipping_loads, rated_load_kN, rigid_tip
 
 COLUMNS = ["curve", "direction", "motion_time_s", "radius_m", "theta_deg", "tipping_load_kN",
            "rated_load_kN", "governing_curve", "bracket_kN", "fragile_plus2kN_kN",
-           "fragile_minus2kN_kN", "validity", "manufacturer_kN", "ratio_to_manufacturer"]
+           "fragile_minus2kN_kN", "validity", "manufacturer_kN", "ratio_to_manufacturer",
+           "rating_basis"]
 
 
 @dataclass(frozen=True)
@@ -153,6 +154,7 @@ def assemble_chart(cfg, dynamic_rows: list[dict]) -> pd.DataFrame:
     df = pd.concat([df, pd.DataFrame(env)], ignore_index=True)
     df["rated_load_kN"] = rated_load_kN(df.tipping_load_kN, ch.safety_factor, ch.stability_percent,
                                         ch.structural_limit_kN)
+    df["rating_basis"] = rating_basis(ch)["text"]
     if ch.manufacturer_kN:
         man_r = np.array(sorted(ch.manufacturer_kN), float)
         man_w = np.array([ch.manufacturer_kN[k] for k in sorted(ch.manufacturer_kN)], float)
@@ -165,12 +167,131 @@ def assemble_chart(cfg, dynamic_rows: list[dict]) -> pd.DataFrame:
         df = pd.concat([df, man], ignore_index=True)
     for c in COLUMNS:
         if c not in df:
-            df[c] = np.nan if c not in ("governing_curve", "validity") else ""
+            df[c] = np.nan if c not in ("governing_curve", "validity", "rating_basis") else ""
     order = {"static": 0, "dynamic": 1, "envelope": 2, "manufacturer": 3}
     df["_o"] = df.curve.map(order)
     df = df.sort_values(["_o", "motion_time_s", "direction", "radius_m"],
                         ascending=[True, False, False, True], na_position="first")
     return df[COLUMNS].reset_index(drop=True)
+
+
+def rating_basis(chart_cfg) -> dict:
+    """The config's single rating basis (README, "Rated chart"): the rule, its value, the
+    structural cap and one line of text for plots, CSV and manifest."""
+    ch = chart_cfg
+    if ch.stability_percent is not None:
+        rule, value = "stability_percent", float(ch.stability_percent)
+        text = f"rated load = {value:g} % of the tipping load"
+    else:
+        rule, value = "safety_factor", float(ch.safety_factor)
+        text = f"rated load = tipping load / {value:g}"
+    label = (f"rated = envelope / {value:g}" if rule == "safety_factor"
+             else f"rated = {value:g} % of the envelope")
+    cap = ch.structural_limit_kN
+    if cap is not None:
+        text += f", at most {cap:g} kN (structural limit)"
+        label += f", ≤ {cap:g} kN"
+    return dict(rule=rule, value=value, structural_limit_kN=cap, text=text, envelope_label=label)
+
+
+#: How to read the rated chart (printed on rated_chart.csv/.png; README, "Rated chart").
+STEP_RULE = ("step rule: a value holds for radii above the next smaller radius of the table up "
+             "to its own radius (between two rows read the row of the larger radius, never "
+             "interpolate); values never rise with the radius; radii outside the table are "
+             "not rated")
+
+
+def _floor(x, step):
+    """Round down to a multiple of ``step`` (a printed rating never exceeds the computed one)."""
+    x = np.asarray(x, float)
+    return np.floor(x / step + 1e-9) * step
+
+
+def rated_configurations(chart: pd.DataFrame) -> list[tuple[str, str, pd.DataFrame]]:
+    """(column stem, description, chart rows) per configuration of the rated chart: static,
+    each motion (up before down, longer motion time first) and all motions (the envelope)."""
+    out = []
+    static = chart[chart.curve == "static"]
+    if len(static):
+        out.append(("static", "static (crane at rest)", static))
+    dyn = chart[chart.curve == "dynamic"]
+    keys = sorted({(d, float(T)) for d, T in zip(dyn.direction, dyn.motion_time_s)},
+                  key=lambda k: (k[0] != "up", -k[1]))
+    for d, T in keys:
+        rows = dyn[(dyn.direction == d) & np.isclose(dyn.motion_time_s.astype(float), T)]
+        out.append((f"{d}_{T:g}s", f"luffing {d} in {T:g} s", rows))
+    env = chart[chart.curve == "envelope"]
+    if len(env):
+        out.append(("all_motions", "all motions (envelope)", env))
+    return out
+
+
+def rated_chart(chart: pd.DataFrame, gravity_m_s2: float,
+                structural_limit_kN: float | None = None) -> pd.DataFrame:
+    """The rated loads in the manufacturers' form: one row per chart radius, per configuration
+    the rated load in t (mass, g = ``gravity_m_s2``) and in kN, with the step rule applied.
+
+    Step rule (:data:`STEP_RULE`): the printed value at radius R_i is the lowest rated load at
+    the chart radii up to R_i (a running minimum, so values never rise with the radius), rounded
+    down to 0.01 t / 0.1 kN; it holds on (R_{i-1}, R_i]. Between two rows the row of the larger
+    radius applies, which is below the computed rating at both ends of the interval.
+    ``all_motions_limit`` says what limits the envelope's value; ``validity_flags`` lists the
+    model-validity flags of the chart points behind the values."""
+    confs = rated_configurations(chart)
+    radii = np.array(sorted({round(float(r), 9) for r in chart.loc[chart.curve != "manufacturer", "radius_m"]}))
+    table = pd.DataFrame({"radius_m": radii,
+                          "from_radius_m": np.r_[np.nan, radii[:-1]] if len(radii) else radii})
+    flags = [[] for _ in radii]
+    for stem, _, rows in confs:
+        at = rows.assign(_r=rows.radius_m.astype(float).round(9)).set_index("_r")
+        rated = at["rated_load_kN"].astype(float).reindex(radii).to_numpy()
+        rated = np.where(np.isfinite(rated), rated, np.nan)
+        stepped = np.fmin.accumulate(np.where(np.isnan(rated), np.inf, rated))
+        stepped = np.where(np.isfinite(stepped) & ~np.isnan(rated), stepped, np.nan)
+        kN = _floor(stepped, 0.1)
+        table[f"{stem}_t"] = _floor(stepped / gravity_m_s2, 0.01)
+        table[f"{stem}_kN"] = kN
+        if stem == "all_motions":
+            table["all_motions_limit"] = _limits(at, radii, rated, stepped, structural_limit_kN)
+        if "validity" in at:
+            for i, r in enumerate(radii):
+                v = str(at["validity"].get(r, "ok"))
+                if v not in ("ok", "", "nan"):
+                    flags[i].append(f"{stem}: {v}")
+    table["validity_flags"] = ["; ".join(f) for f in flags]
+    t_cols = [c for c in table.columns if c.endswith("_t")]
+    kn_cols = [c for c in table.columns if c.endswith("_kN")]
+    rest = [c for c in table.columns if c not in t_cols + kn_cols + ["radius_m", "from_radius_m"]]
+    return table[["radius_m", "from_radius_m", *t_cols, *kn_cols, *rest]]
+
+
+def _limits(rows: pd.DataFrame, radii, rated, stepped, structural_limit_kN) -> list[str]:
+    """What sets the envelope's printed value at each radius."""
+    out = []
+    governing = (rows["governing_curve"].reindex(radii).astype(str).to_numpy()
+                 if "governing_curve" in rows else [""] * len(radii))
+    for i in range(len(radii)):
+        if np.isnan(rated[i]):
+            out.append("not rated")
+        elif stepped[i] < rated[i] - 1e-9:
+            j = int(np.flatnonzero(np.isclose(rated[:i + 1], stepped[i]))[0])
+            out.append(f"rating at {radii[j]:g} m (smaller radius)")
+        elif structural_limit_kN is not None and math.isclose(rated[i], structural_limit_kN,
+                                                              rel_tol=1e-9):
+            out.append("structural limit")
+        else:
+            out.append(f"tipping ({governing[i]})" if governing[i] not in ("", "nan") else "tipping")
+    return out
+
+
+def rated_load_at(table: pd.DataFrame, radius_m: float, column: str = "all_motions_t") -> float:
+    """Read the rated chart at any radius by its step rule: the row of the smallest table radius
+    ≥ ``radius_m``; NaN outside the table's radii (never interpolated, never extrapolated)."""
+    r = table["radius_m"].to_numpy(float)
+    if not len(r) or radius_m < r[0] - 1e-9 or radius_m > r[-1] + 1e-9:
+        return float("nan")
+    i = int(np.searchsorted(r, radius_m - 1e-9))
+    return float(table[column].iloc[i])
 
 
 def run_task_safely(task: ChartTask) -> dict:

@@ -229,6 +229,7 @@ def sweep(
     out: Path = typer.Option(Path("charts"), "--out", help="Output directory; one folder per config."),
     check: Optional[Path] = typer.Option(None, "--check", help="Compare with stored artifacts in DIR; exit 1 beyond tolerance."),
     quiet: bool = typer.Option(False, "--quiet", help="No progress output."),
+    chart_scale: str = typer.Option("auto", "--chart-scale", help="Capacity axis of load_chart.png: auto, linear or log."),
 ):
     """Tipping-load charts (static, dynamic per motion time and direction, envelope, rated)."""
     from .sweep import run_sweep
@@ -237,10 +238,12 @@ def sweep(
         _bad("--tolerance-kN", tolerance_kN, "must be a positive number of kN")
     if jobs is not None and jobs < 1:
         _bad("--jobs", jobs, "must be at least 1")
+    if chart_scale not in ("auto", "linear", "log"):
+        _bad("--chart-scale", chart_scale, "allowed: auto, linear, log")
     code = run_sweep(configs or [None], times=_csv_floats(times, "--times"),
                      directions=_directions(directions), radii=_csv_floats(radii, "--radii"),
                      tolerance_kN=tolerance_kN, jobs=jobs, rigid=rigid, out=out, check=check,
-                     quiet=quiet, echo=typer.echo, err=_err)
+                     quiet=quiet, echo=typer.echo, err=_err, chart_scale=chart_scale)
     raise typer.Exit(code)
 
 

@@ -322,11 +322,22 @@ class Validity(_Model):
 class Chart(_Model):
     radii_m: list[Positive] = Field(min_length=1)
     tolerance_kN: Positive = 0.1
-    safety_factor: Optional[Number] = Field(1.5, gt=1.0)
-    stability_percent: Optional[Number] = Field(None, gt=0, le=100)
-    structural_limit_kN: Optional[Positive] = None
+    safety_factor: Optional[Number] = Field(
+        None, gt=1.0, description="rating basis (give this or stability_percent): rated load = "
+                                  "tipping load / safety_factor")
+    stability_percent: Optional[Number] = Field(
+        None, gt=0, le=100, description="rating basis (give this or safety_factor): rated load = "
+                                        "tipping load x stability_percent / 100")
+    structural_limit_kN: Optional[Positive] = Field(
+        None, description="cap of every rated load (the crane's structural rating), kN")
     manufacturer_kN: Optional[dict[Positive, Positive]] = Field(
-        None, description="manufacturer's chart: radius (m) -> allowable load (kN)")
+        None, description="manufacturer's chart: radius (m) -> allowable load (kN), drawn beside "
+                          "the results and compared in load_chart.csv")
+
+    @model_validator(mode="after")
+    def _single_rating_basis(self):
+        _raise_problems(_check_rating_basis, self, "chart")
+        return self
 
 
 def _to_station(v):
@@ -602,6 +613,19 @@ def _check_crane(cfg: CraneConfig) -> list[str]:
                    f"inside the cylinder)")
     out.extend(_check_linkage(cfg))
     return out
+
+
+def _check_rating_basis(ch: Chart) -> list[str]:
+    """Exactly one rating basis: chart.safety_factor XOR chart.stability_percent."""
+    f, p = ch.safety_factor, ch.stability_percent
+    if f is not None and p is not None:
+        return [f"chart.safety_factor: {_g(f)}: give either chart.safety_factor or "
+                f"chart.stability_percent (= {_g(p)}), not both: the rating basis must be single"]
+    if f is None and p is None:
+        return ["chart.safety_factor: missing required key; the rating basis is either "
+                "chart.safety_factor (rated = tipping load / factor, > 1) or "
+                "chart.stability_percent (rated = tipping load x percent / 100, in (0, 100])"]
+    return []
 
 
 def _check_plots(cfg: CraneConfig) -> list[str]:

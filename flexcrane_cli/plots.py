@@ -9,6 +9,7 @@ from __future__ import annotations
 from typing import Any, Mapping, Sequence
 
 import re
+import textwrap
 
 import matplotlib
 import matplotlib.ticker
@@ -32,6 +33,8 @@ __all__ = [
     "tip_response_figure",
     "tipping_figure",
     "load_chart_figure",
+    "rated_chart_figure",
+    "flagged_points",
     "history_figures",
     "HISTORY_FIGURE_NAMES",
 ]
@@ -445,8 +448,71 @@ def _dynamic_label(direction: str, motion_time_s: float) -> str:
     return f"dynamic {motion_time_s:g} s {direction}".rstrip()
 
 
-def load_chart_figure(chart: pd.DataFrame, meta: Mapping[str, Any]) -> Figure:
-    """Capacity [kN] vs radius [m]: static, dynamic, envelope, rated and manufacturer curves."""
+#: Marker style of each model-validity flag on the load chart (README, "Load charts").
+_FLAG_STYLE = {
+    "large_deflection": dict(marker="^", color="red", ms=10),
+    "large_swing": dict(marker="o", color="magenta", ms=12),
+    "slack_rope": dict(marker="v", color="darkorange", ms=10),
+}
+_OTHER_FLAG_STYLE = dict(marker="P", color="gray", ms=10)
+CHART_SCALES = ("auto", "linear", "log")
+
+
+def flagged_points(chart: pd.DataFrame) -> dict[str, pd.DataFrame]:
+    """Flag name -> the chart rows (dynamic and envelope curves) whose run at the tipping load
+    had that model-validity flag over the deciding part of the motion."""
+    rows = chart[chart["curve"].isin(["dynamic", "envelope"])]
+    if "validity" not in rows:
+        return {}
+    out: dict[str, list] = {}
+    for idx, v in rows["validity"].items():
+        v = str(v)
+        if v in ("ok", "", "nan", "no tipping found"):
+            continue
+        for flag in v.split("+"):
+            out.setdefault(flag, []).append(idx)
+    return {flag: rows.loc[idx] for flag, idx in sorted(out.items())}
+
+
+def _curve_style(chart: pd.DataFrame):
+    """(rows, plot kwargs) of every curve of a load chart, in legend order."""
+    out = []
+    static = chart[chart["curve"] == "static"]
+    if not static.empty:
+        out.append((static, dict(color="black", lw=3.0, marker="s", ms=4, label="static", zorder=2)))
+    dynamic = chart[chart["curve"] == "dynamic"]
+    times_s = sorted(dynamic["motion_time_s"].dropna().unique())
+    cmap = matplotlib.colormaps["viridis"]
+    for (direction, time_s), group in dynamic.groupby(["direction", "motion_time_s"], sort=True):
+        shade = times_s.index(time_s) / max(len(times_s) - 1, 1)
+        out.append((group, dict(color=cmap(0.85 * shade), ls="-" if direction != "down" else "-.", lw=1.5,
+                                marker="o", ms=4, label=_dynamic_label(str(direction), float(time_s)),
+                                zorder=3)))
+    envelope = chart[chart["curve"] == "envelope"]
+    if not envelope.empty:
+        out.append((envelope, dict(color="darkred", ls="--", lw=2.0, marker="D", ms=4, label="envelope", zorder=4)))
+    return out
+
+
+def _log_ticks(axis, lo: float, hi: float) -> None:
+    """Ticks 1, 2, 3, 5 x 10^k between lo and hi, written as plain numbers."""
+    ticks = [v * 10.0**k for k in range(-2, 6) for v in (1, 2, 3, 5) if lo <= v * 10.0**k <= hi]
+    axis.set_major_locator(matplotlib.ticker.FixedLocator(ticks))
+    axis.set_major_formatter(matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}"))
+    axis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+
+
+def load_chart_figure(chart: pd.DataFrame, meta: Mapping[str, Any], scale: str = "auto") -> Figure:
+    """Capacity [kN, and t on the right axis] vs radius [m]: static, dynamic, envelope, rated and
+    manufacturer curves, a marker at every computed radius, flagged chart points marked.
+
+    ``meta``: ``crane_name``; ``rating_note`` (the rating basis, in the title);
+    ``rated_label`` (legend text of the rated curve); ``gravity_m_s2`` (for the t axis);
+    ``flag_notes`` (flag name -> what it means, for the legend). ``scale``: 'linear', 'log' or
+    'auto' (log when the capacities span more than a factor 8).
+    """
+    if scale not in CHART_SCALES:
+        raise ValueError(f"scale must be one of {', '.join(CHART_SCALES)}, got {scale!r}")
     _require_columns(
         chart, ("curve", "direction", "motion_time_s", "radius_m", "tipping_load_kN", "rated_load_kN"), "chart"
     )
@@ -455,33 +521,19 @@ def load_chart_figure(chart: pd.DataFrame, meta: Mapping[str, Any]) -> Figure:
         raise ValueError(f"chart has unknown curve(s): {', '.join(map(str, unknown))}")
 
     chart = chart.sort_values("radius_m", kind="stable")
-    fig, (ax,) = _new_figure(figsize_in=(8.0, 5.5))
+    fig, (ax,) = _new_figure(figsize_in=(9.0, 6.5))
 
-    static = chart[chart["curve"] == "static"]
-    if not static.empty:
-        ax.plot(static["radius_m"], static["tipping_load_kN"], color="black", lw=3.0, label="static", zorder=2)
-
-    dynamic = chart[chart["curve"] == "dynamic"]
-    times_s = sorted(dynamic["motion_time_s"].dropna().unique())
-    cmap = matplotlib.colormaps["viridis"]
-    for (direction, time_s), group in dynamic.groupby(["direction", "motion_time_s"], sort=True):
-        shade = times_s.index(time_s) / max(len(times_s) - 1, 1)
-        ax.plot(
-            group["radius_m"],
-            group["tipping_load_kN"],
-            color=cmap(0.85 * shade),
-            ls="-" if direction != "down" else "-.",
-            lw=1.5,
-            label=_dynamic_label(str(direction), float(time_s)),
-            zorder=3,
-        )
+    for rows, style in _curve_style(chart):
+        ax.plot(rows["radius_m"], rows["tipping_load_kN"], **style)
 
     envelope = chart[chart["curve"] == "envelope"]
-    if not envelope.empty:
-        ax.plot(envelope["radius_m"], envelope["tipping_load_kN"], color="darkred", ls="--", lw=2.0, label="envelope", zorder=4)
-        rated = envelope.dropna(subset=["rated_load_kN"])
-        if not rated.empty:
-            ax.plot(rated["radius_m"], rated["rated_load_kN"], color="tab:blue", lw=2.0, label="rated (envelope / factor)", zorder=4)
+    rated = envelope.dropna(subset=["rated_load_kN"])
+    if not rated.empty:
+        # the step rule of the rated chart: the value at R_i holds on (R_(i-1), R_i] and values
+        # never rise with the radius (chart.rated_chart)
+        stepped = np.fmin.accumulate(rated["rated_load_kN"].to_numpy(dtype=float))
+        ax.plot(rated["radius_m"], stepped, color="tab:blue", lw=2.0, marker="o", ms=4, drawstyle="steps-pre",
+                label=(meta.get("rated_label") or "rated (envelope)") + " (step rule)", zorder=4, gid="rated")
 
     maker = chart[chart["curve"] == "manufacturer"]
     if not maker.empty:
@@ -490,26 +542,94 @@ def load_chart_figure(chart: pd.DataFrame, meta: Mapping[str, Any]) -> Figure:
             column, label = "rated_load_kN", "manufacturer (rated)"
         ax.plot(maker["radius_m"], maker[column], "s", color="tab:orange", ms=6, mfc="none", mew=1.5, label=label, zorder=5)
 
+    notes = meta.get("flag_notes") or {}
+    for flag, rows in flagged_points(chart).items():
+        style = _FLAG_STYLE.get(flag, _OTHER_FLAG_STYLE)
+        ax.plot(rows["radius_m"], rows["tipping_load_kN"], ls="none", mfc="none", mew=1.6, zorder=6,
+                gid=f"flag_{flag}", label=f"flagged: {flag}" + (f" ({notes[flag]})" if flag in notes else ""),
+                **style)
+
     ax.set_xlabel("radius [m]")
     ax.set_ylabel("capacity [kN]")
     values = pd.concat([chart["tipping_load_kN"], chart["rated_load_kN"]]).astype(float)
     values = values[np.isfinite(values) & (values > 0)]
-    if not values.empty and values.max() / values.min() > 8:
+    use_log = scale == "log" or (scale == "auto" and not values.empty and values.max() / values.min() > 8)
+    if use_log and not values.empty:
         # small-radius capacities are an order of magnitude above the long-radius ones:
         # a log axis keeps the working range readable
         ax.set_yscale("log")
         ax.set_ylim(values.min() / 1.3, values.max() * 1.3)
-        lo, hi = ax.get_ylim()
-        ticks = [v * 10**k for k in range(-1, 5) for v in (1, 2, 3, 5) if lo <= v * 10**k <= hi]
-        ax.yaxis.set_major_locator(matplotlib.ticker.FixedLocator(ticks))
-        ax.yaxis.set_major_formatter(matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}"))
-        ax.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        _log_ticks(ax.yaxis, *ax.get_ylim())
         ax.grid(True, which="minor", alpha=0.2)
-    else:
-        ax.set_ylim(bottom=0.0)
+    elif not values.empty:
+        ax.set_ylim(0.0, values.max() * 1.08)
+    g = meta.get("gravity_m_s2")
+    if g:
+        sec = ax.secondary_yaxis("right", functions=(lambda kN: kN / g, lambda t: t * g))
+        sec.set_ylabel("capacity [t]")
+        if use_log:
+            lo, hi = ax.get_ylim()
+            _log_ticks(sec.yaxis, lo / g, hi / g)
     if len(ax.lines) > 1:
-        ax.legend(loc="best", fontsize=9)
+        ax.legend(loc="upper right", fontsize=8)
     title = f"{meta['crane_name']}: tipping-load chart" if meta.get("crane_name") else "Tipping-load chart"
     note = meta.get("rating_note")
-    fig.suptitle(f"{title}\nrated load = {note}" if note else title, fontsize=12)
+    fig.suptitle(f"{title}\n{note}" if note else title, fontsize=12)
+    return fig
+
+
+def rated_chart_figure(table: pd.DataFrame, meta: Mapping[str, Any]) -> Figure:
+    """The rated chart as a table: radius rows x configuration columns, t with kN below, the
+    rating basis and the step rule printed under it; cells whose chart point is flagged are
+    shaded and marked '*' (explained in the note).
+
+    ``table``: :func:`chart.rated_chart`; ``meta``: ``crane_name``, ``rating_note``,
+    ``step_rule``, ``configurations`` (column stem -> heading), ``flag_notes``.
+    """
+    _require_columns(table, ("radius_m", "validity_flags"), "rated chart")
+    stems = [c[:-2] for c in table.columns if c.endswith("_t")]
+    heads = meta.get("configurations") or {}
+    cells, colours = [], []
+    for _, row in table.iterrows():
+        flagged = {f.split(":")[0] for f in str(row["validity_flags"]).split("; ") if f and f != "nan"}
+        line, shade = [], []
+        for stem in stems:
+            t, kN = row[f"{stem}_t"], row[f"{stem}_kN"]
+            mark = " *" if stem in flagged else ""
+            line.append("–" if not np.isfinite(t) else f"{t:.2f} t{mark}\n{kN:.1f} kN")
+            shade.append("#f6d3d3" if mark else "white")
+        cells.append(line)
+        colours.append(shade)
+    n_rows = len(cells)
+    notes = meta.get("flag_notes") or {}
+    lines = [meta.get("rating_note") or "", meta.get("step_rule") or ""]
+    if any(str(f) not in ("", "nan") for f in table["validity_flags"]):
+        lines.append("* shaded: the chart point behind the value is outside the model's validity: "
+                     + "; ".join(f"{k} = {v}" for k, v in notes.items()))
+    width_in = 1.4 + 1.55 * len(stems)
+    wrap = int(width_in * 15)
+    text = "\n".join(textwrap.fill(x, wrap) for x in lines if x)
+    note_in = 0.16 * (text.count("\n") + 1) + 0.15
+    title_in, table_in = 0.5, 0.45 * (n_rows + 1.4)
+    height_in = title_in + table_in + note_in
+    fig = Figure(figsize=(width_in, height_in))
+    FigureCanvasAgg(fig)
+    ax = fig.add_axes((0.7 / width_in, note_in / height_in, 1 - 0.8 / width_in, table_in / height_in))
+    ax.set_axis_off()
+    tab = ax.table(cellText=cells, cellColours=colours,
+                   rowLabels=[f"{r:g} m" for r in table["radius_m"]],
+                   colLabels=[heads.get(s, s).replace(" (", "\n(").replace(" in ", "\nin ") for s in stems],
+                   bbox=(0.0, 0.0, 1.0, 1.0), cellLoc="center")
+    tab.auto_set_font_size(False)
+    tab.set_fontsize(8)
+    for (r, c), cell in tab.get_celld().items():
+        if r == 0:
+            cell.set_text_props(weight="bold")
+        if c >= 0 and r > 0 and stems[c] == "all_motions":
+            cell.set_text_props(weight="bold")
+    tab.set_gid("rated_table")
+    fig.text(0.1 / width_in, 0.08 / height_in, text, fontsize=7.5, va="bottom", ha="left", gid="rated_notes")
+    title = f"{meta['crane_name']}: rated loads" if meta.get("crane_name") else "Rated loads"
+    fig.suptitle(f"{title} (radius from the slewing axis; 1 t = weight of 1000 kg)", fontsize=11,
+                 y=1 - 0.12 / height_in, va="top")
     return fig

@@ -15,7 +15,8 @@ import numpy as np
 import pandas as pd
 
 from . import __version__
-from .chart import assemble_chart, chart_tasks, compare_charts, run_task_safely, with_overrides
+from .chart import (assemble_chart, chart_tasks, compare_charts, rating_basis, run_task_safely,
+                    with_overrides)
 from .config import BUILTIN_NAME, ConfigError, config_name, load_config
 from .executor import make_executor
 from .output import OutputError, StagedOutput, ensure_writable_dir
@@ -63,7 +64,8 @@ class _Progress:
 
 
 def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None, jobs=None,
-              rigid=False, out=Path("charts"), check=None, quiet=False, echo=print, err=print) -> int:
+              rigid=False, out=Path("charts"), check=None, quiet=False, echo=print, err=print,
+              chart_scale="auto") -> int:
     t_start = time.perf_counter()
     ok = True
     crane = []  # (name, path, cfg, tasks)
@@ -126,6 +128,7 @@ def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None,
                           stability_percent=cfg.chart.stability_percent,
                           structural_limit_kN=cfg.chart.structural_limit_kN,
                           solver=cfg.solver.model_dump()),
+            rating_basis={k: v for k, v in rating_basis(cfg.chart).items() if k != "envelope_label"},
             n_simulations=n_sims,
             largest_bracket_kN=float(brackets.max()) if len(brackets) else 0.0,
             tasks=[{k: r[k] for k in ("label", "n_simulations", "n_batches")} for r in mine])
@@ -148,24 +151,49 @@ def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None,
                     ok = False
                 else:
                     echo(f"{name}: matches {stored_path}")
-        _write(target, chart, manifest, cfg, run_log)
+        _write(target, chart, manifest, cfg, run_log, chart_scale)
         _print_chart(echo, name, chart, manifest, target, quiet, run_log)
     return 0 if ok else 1
 
 
-def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg, run_log: dict) -> None:
-    from .plots import load_chart_figure
+def flag_notes(cfg) -> dict[str, str]:
+    """What each model-validity flag of the chart means, with the config's limits."""
+    v = cfg.validity
+    return {"large_deflection": f"tip deflection > {v.max_tip_deflection_fraction:.0%} of the boom",
+            "large_swing": f"load swing > {v.max_swing_deg:g}°",
+            "slack_rope": "rope tension ≤ 0"}
 
-    ch = cfg.chart
-    note = (f"tipping load x {ch.stability_percent:g} %" if ch.stability_percent is not None
-            else f"tipping load / {ch.safety_factor:g}")
-    if ch.structural_limit_kN is not None:
-        note += f", max {ch.structural_limit_kN:g} kN"
-    fig = load_chart_figure(chart.replace([np.inf, -np.inf], np.nan),
-                            dict(crane_name=cfg.name, rating_note=note))
+
+def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg, run_log: dict,
+           chart_scale: str = "auto") -> None:
+    from .chart import STEP_RULE, rated_chart, rated_configurations, rating_basis
+    from .plots import load_chart_figure, rated_chart_figure
+
+    basis = rating_basis(cfg.chart)
+    notes = flag_notes(cfg)
+    plotted = chart.replace([np.inf, -np.inf], np.nan)
+    fig = load_chart_figure(plotted, dict(crane_name=cfg.name, rating_note=basis["text"],
+                                          rated_label=basis["envelope_label"],
+                                          gravity_m_s2=cfg.gravity_m_s2, flag_notes=notes),
+                            scale=chart_scale)
+    table = rated_chart(plotted, cfg.gravity_m_s2, cfg.chart.structural_limit_kN)
+    heads = {stem: text for stem, text, _ in rated_configurations(plotted)}
+    rated_fig = rated_chart_figure(table, dict(crane_name=cfg.name, rating_note=basis["text"],
+                                               step_rule=STEP_RULE, configurations=heads,
+                                               flag_notes=notes))
+    header = [f"{cfg.name}: rated loads per radius (m) and configuration, in t (the mass whose "
+              f"weight is the rated load, g = {cfg.gravity_m_s2:g} m/s^2) and kN",
+              f"rating basis: {basis['text']}", STEP_RULE,
+              "configurations: " + "; ".join(f"{k} = {v}" for k, v in heads.items()),
+              "flags: model-validity flags of the chart points behind the values: "
+              + "; ".join(f"{k} = {v}" for k, v in notes.items())]
+    text = "".join(f"# {line}\n" for line in header)
+    text += table.to_csv(index=False, float_format="%.6g", lineterminator="\n")
     with StagedOutput(target) as stage:
         stage.write_csv("load_chart.csv", chart, float_format="%.6g")
         stage.save_figure("load_chart.png", fig)
+        stage.write_text("rated_chart.csv", text)
+        stage.save_figure("rated_chart.png", rated_fig)
         stage.write_json(RUN_LOG_NAME, run_log)
         stage.write_json("manifest.json", manifest)
 
@@ -179,5 +207,6 @@ def _print_chart(echo, name, chart, manifest, target, quiet, run_log):
     for _, r in env.iterrows():
         echo(f"  {r.radius_m:8.2f}  {r.tipping_load_kN:10.2f}  {r.rated_load_kN:8.2f}  {r.governing_curve}")
     echo(f"  {manifest['n_simulations']} simulations, {run_log['wall_time_s']:.1f} s; "
-         f"wrote {target}/load_chart.csv, load_chart.png, manifest.json ({RUN_LOG_NAME}: "
+         f"wrote {target}/load_chart.csv, load_chart.png, rated_chart.csv, rated_chart.png, "
+         f"manifest.json ({RUN_LOG_NAME}: "
          f"timings, untracked)")

@@ -348,28 +348,76 @@ def test_load_chart_figure_lines_and_styles():
         "dynamic 5 s up",
         "dynamic 10 s up",
         "envelope",
-        "rated (envelope / factor)",
+        "rated (envelope) (step rule)",
         "manufacturer",
     ]
     by_label = dict(zip(names, ax.lines))
     assert by_label["static"].get_color() == "black" and by_label["static"].get_linewidth() >= 2.5
     assert by_label["envelope"].get_linestyle() == "--"
     assert by_label["manufacturer"].get_linestyle() == "None" and by_label["manufacturer"].get_marker() == "s"
-    # sorted by radius, rated = envelope / 1.5
+    # a marker at every computed radius
+    for name in names[:-1]:
+        assert by_label[name].get_marker() not in (None, "None", ""), name
+    # sorted by radius, rated = envelope / 1.5 (decreasing here: the step rule changes nothing)
     env_x = np.asarray(by_label["envelope"].get_xdata())
     assert np.all(np.diff(env_x) > 0)
-    np.testing.assert_allclose(by_label["rated (envelope / factor)"].get_ydata(),
-                               np.asarray(by_label["envelope"].get_ydata()) / 1.5)
+    rated = by_label["rated (envelope) (step rule)"]
+    assert rated.get_drawstyle() == "steps-pre"
+    np.testing.assert_allclose(rated.get_ydata(), np.asarray(by_label["envelope"].get_ydata()) / 1.5)
     assert "tipping load / 1.5" in fig.get_suptitle()
     assert ax.get_legend() is not None
     assert "kN" in ax.get_ylabel() and "m" in ax.get_xlabel()
+
+
+def test_load_chart_figure_draws_flagged_points_and_explains_them():
+    """Flagged chart points are drawn at their radius and load, one legend entry per flag with
+    what it means (read back from the plotted artists)."""
+    chart = synthetic_chart(with_manufacturer=False).sort_values(["curve", "radius_m"]).reset_index(drop=True)
+    chart["validity"] = "ok"
+    dyn10 = (chart.curve == "dynamic") & (chart.motion_time_s == 10.0) & (chart.direction == "down")
+    env = chart.curve == "envelope"
+    swing = dyn10 & (chart.radius_m >= 16.0)
+    both = env & (chart.radius_m == 4.0)
+    chart.loc[swing, "validity"] = "large_swing"
+    chart.loc[both, "validity"] = "large_deflection+large_swing"
+    chart.loc[dyn10 & (chart.radius_m == 6.0), "validity"] = "large_deflection"
+    notes = {"large_swing": "load swing > 10°", "large_deflection": "tip deflection > 2% of the boom"}
+    fig = plots.load_chart_figure(chart, {**CHART_META, "flag_notes": notes})
+    (ax,) = fig.axes
+    drawn = {line.get_gid(): line for line in ax.lines if str(line.get_gid()).startswith("flag_")}
+    assert set(drawn) == {"flag_large_swing", "flag_large_deflection"}
+    pts = lambda line: sorted(zip(np.asarray(line.get_xdata(), float), np.asarray(line.get_ydata(), float)))
+    want_swing = chart[swing | both]
+    assert pts(drawn["flag_large_swing"]) == pytest.approx(sorted(zip(want_swing.radius_m, want_swing.tipping_load_kN)))
+    want_defl = chart[both | (dyn10 & (chart.radius_m == 6.0))]
+    assert pts(drawn["flag_large_deflection"]) == pytest.approx(sorted(zip(want_defl.radius_m, want_defl.tipping_load_kN)))
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert "flagged: large_swing (load swing > 10°)" in legend
+    assert "flagged: large_deflection (tip deflection > 2% of the boom)" in legend
+    # unflagged chart: no flag artists
+    clean = plots.load_chart_figure(chart.assign(validity="ok"), CHART_META)
+    assert not [ln for ln in clean.axes[0].lines if str(ln.get_gid()).startswith("flag_")]
+
+
+@pytest.mark.parametrize("scale, want", [("linear", "linear"), ("log", "log"), ("auto", "log")])
+def test_load_chart_scale_option(scale, want):
+    fig = plots.load_chart_figure(synthetic_chart(), {**CHART_META, "gravity_m_s2": 9.81}, scale=scale)
+    ax = fig.axes[0]
+    assert ax.get_yscale() == want
+    if want == "linear":
+        assert ax.get_ylim()[0] == 0.0
+    # a second axis in tonnes: 98.1 kN <-> 10 t
+    sec = [a for a in ax.child_axes if "[t]" in a.get_ylabel()]
+    assert len(sec) == 1
+    with pytest.raises(ValueError, match="scale"):
+        plots.load_chart_figure(synthetic_chart(), CHART_META, scale="semilog")
 
 
 def test_load_chart_figure_without_manufacturer_or_rated():
     chart = synthetic_chart(with_manufacturer=False).assign(rated_load_kN=np.nan)
     (ax,) = plots.load_chart_figure(chart, {"crane_name": "X", "rating_note": ""}).axes
     assert "manufacturer" not in labels(ax)
-    assert "rated (envelope / factor)" not in labels(ax)
+    assert "rated (envelope) (step rule)" not in labels(ax)
     assert len(ax.lines) == 6
 
 
