@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
@@ -35,6 +35,10 @@ class ChartTask:
     tolerance_kN: float
     rigid: bool
     ramp_s: float | None = None
+    tag: str = ""  # who asked (the sweep's output folder name), echoed in progress events
+    # where progress events go: anything with ``put`` (a multiprocessing manager's queue reaches
+    # worker processes); not part of the task's identity
+    progress_queue: object = field(default=None, compare=False, repr=False)
 
     @property
     def label(self) -> str:
@@ -74,16 +78,29 @@ def chart_tasks(cfg, rigid=False) -> list[ChartTask]:
             for T in cfg.motion.times_s for d in cfg.motion.directions]
 
 
-def run_task(task: ChartTask) -> dict:
-    """Dynamic tipping loads of one motion: rows plus search statistics."""
+def run_task(task: ChartTask, progress=None) -> dict:
+    """Dynamic tipping loads of one motion: rows plus search statistics.
+
+    ``progress``: None or a callable receiving an event dict (``tag``, ``label``, ``event`` =
+    'start' | 'batch' | 'validity', ``n_batches``, ``n_simulations``, ``elapsed_s``) when the
+    task starts, after every batched integration and before the validity run."""
     from .config import parse_config
 
     t0 = time.perf_counter()
+
+    def report(event, log=None):
+        if progress is not None:
+            progress(dict(tag=task.tag, label=task.label, event=event,
+                          n_batches=log.n_batches if log else 0,
+                          n_simulations=log.n_simulations if log else 0,
+                          elapsed_s=time.perf_counter() - t0))
+
+    report("start")
     cfg = parse_config(task.config_data)
     model = build_model(cfg, rigid=True if task.rigid else None)
     st = settings_from_config(cfg, motion_time_s=task.motion_time_s, direction=task.direction,
                               ramp_s=task.ramp_s)
-    log = SearchLog()
+    log = SearchLog(on_batch=lambda lg: report("batch", lg))
     radii = np.array(task.radii_m)
     guess = rigid_tipping_loads_kN(model, st, radii, log)
     if model.rigid:
@@ -96,6 +113,7 @@ def run_task(task: ChartTask) -> dict:
         brackets = np.array([p.bracket_kN for p in points])
         fr_p = np.array([p.fragile_plus_kN for p in points])
         fr_m = np.array([p.fragile_minus_kN for p in points])
+    report("validity", log)
     validity = _validity_at(model, st, loads, model.geometry.theta_at_radius(radii))
     log.n_simulations += int(np.isfinite(loads).sum())
     rows = []
@@ -295,11 +313,13 @@ def rated_load_at(table: pd.DataFrame, radius_m: float, column: str = "all_motio
 
 
 def run_task_safely(task: ChartTask) -> dict:
-    """:func:`run_task`, with a numerical failure returned as ``{'error': message}``."""
+    """:func:`run_task`, with a numerical failure returned as ``{'error': message}``; progress
+    events go to ``task.progress_queue`` when it is set."""
     from .simulate import SimulationError
 
+    q = task.progress_queue
     try:
-        return run_task(task)
+        return run_task(task, q.put if q is not None else None)
     except SimulationError as exc:
         return dict(error=str(exc), label=task.label)
 

@@ -7,8 +7,11 @@ the others still finish. Exit code 0 only if every chart was made (and, with --c
 from __future__ import annotations
 
 import hashlib
+import queue
 import sys
+import threading
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +21,7 @@ from . import __version__
 from .chart import (assemble_chart, chart_tasks, compare_charts, rating_basis, run_task_safely,
                     with_overrides)
 from .config import BUILTIN_NAME, ConfigError, config_name, load_config
-from .executor import make_executor
+from .executor import ProcessExecutor, make_executor
 from .output import OutputError, StagedOutput, ensure_writable_dir
 
 
@@ -37,11 +40,17 @@ def _config_hash(path) -> str:
 
 
 class _Progress:
-    """A rich progress bar on a terminal; plain log lines otherwise or when quiet."""
+    """Sweep progress from the first second: a line (or a rich bar row) per chart curve when it
+    starts, after every batched integration inside it and when it is done.
+
+    Events come from the workers through a queue (:func:`chart.run_task`); :meth:`event` and
+    :meth:`step` may be called from different threads."""
 
     def __init__(self, total: int, quiet: bool, echo):
         self.quiet, self.echo, self.total, self.done = quiet, echo, total, 0
         self.bar = None
+        self.rows = {}
+        self.lock = threading.Lock()
         if not quiet and sys.stderr.isatty():
             from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
@@ -49,18 +58,67 @@ class _Progress:
                                 TextColumn("{task.completed}/{task.total}"), TimeElapsedColumn(),
                                 transient=True)
             self.bar.start()
-            self.task = self.bar.add_task("load charts", total=total)
+            self.task = self.bar.add_task("load charts (curves done)", total=total)
 
-    def step(self, text: str):
-        self.done += 1
-        if self.bar is not None:
-            self.bar.update(self.task, advance=1, description=text)
-        elif not self.quiet:
-            self.echo(f"[{self.done}/{self.total}] {text}")
+    def event(self, ev: dict) -> None:
+        """One progress event of a running chart curve."""
+        if self.quiet:
+            return
+        name = f"{ev['tag']}: {ev['label']}"
+        if ev["event"] == "start":
+            what = "started"
+        elif ev["event"] == "batch":
+            what = (f"batch {ev['n_batches']} done, {ev['n_simulations']} simulations, "
+                    f"{ev['elapsed_s']:.1f} s")
+        else:
+            what = f"checking model validity at the chart loads, {ev['elapsed_s']:.1f} s"
+        with self.lock:
+            if self.bar is not None:
+                if name not in self.rows:
+                    self.rows[name] = self.bar.add_task(name, total=None)
+                self.bar.update(self.rows[name], description=f"{name}: {what}")
+            else:
+                self.echo(f"  {name}: {what}")
+
+    def step(self, text: str, name: str | None = None):
+        with self.lock:
+            self.done += 1
+            if self.bar is not None:
+                self.bar.update(self.task, advance=1)
+                if name in self.rows:
+                    self.bar.remove_task(self.rows.pop(name))
+            elif not self.quiet:
+                self.echo(f"[{self.done}/{self.total}] {text}")
 
     def close(self):
         if self.bar is not None:
             self.bar.stop()
+
+
+def _progress_channel(executor, n_tasks: int):
+    """A queue the tasks can put progress events in, and its closer: a multiprocessing
+    manager's queue when the tasks run in worker processes, an in-process queue otherwise."""
+    if isinstance(executor, ProcessExecutor) and executor.jobs > 1 and n_tasks > 1:
+        import multiprocessing
+
+        manager = multiprocessing.Manager()
+        return manager.Queue(), manager.shutdown
+    return queue.Queue(), lambda: None
+
+
+def _pump(q, progress: _Progress) -> None:
+    """Forward progress events until the None sentinel (or until the queue is gone)."""
+    while True:
+        try:
+            ev = q.get()
+        except Exception:  # the manager went away (Ctrl-C): nothing more to show
+            return
+        if ev is None:
+            return
+        try:
+            progress.event(ev)
+        except Exception:  # progress output must never break a sweep
+            pass
 
 
 def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None, jobs=None,
@@ -93,18 +151,35 @@ def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None,
     order = sorted(range(len(flat)), key=lambda k: -flat[k][1].motion_time_s)
     executor = make_executor(jobs)
     progress = _Progress(len(flat), quiet, echo)
+    if not quiet:
+        n_workers = getattr(executor, "jobs", 1)
+        for name, _, _, tasks, _ in crane:
+            echo(f"{name}: {len(tasks)} chart curves ({', '.join(t.label for t in tasks)}) on "
+                 f"{min(n_workers, len(flat))} worker process(es)")
     results = [None] * len(flat)
+    q, close_channel = _progress_channel(executor, len(flat)) if not quiet else (None, lambda: None)
+    pump = threading.Thread(target=_pump, args=(q, progress), daemon=True) if q is not None else None
+    if pump is not None:
+        pump.start()
     try:
-        for k, res in executor.run(run_task_safely, [flat[i][1] for i in order]):
+        todo = [replace(flat[i][1], tag=crane[flat[i][0]][0], progress_queue=q) for i in order]
+        for k, res in executor.run(run_task_safely, todo):
             i = order[k]
             results[i] = res
             name = crane[flat[i][0]][0]
             if "error" in res:
-                progress.step(f"{name}: {res['label']} FAILED")
+                progress.step(f"{name}: {res['label']} FAILED", f"{name}: {res['label']}")
             else:
                 progress.step(f"{name}: {res['label']} done in {res['wall_s']:.1f} s "
-                              f"({res['n_simulations']} simulations)")
+                              f"({res['n_simulations']} simulations)", f"{name}: {res['label']}")
     finally:
+        if pump is not None:
+            try:
+                q.put(None)
+            except Exception:
+                pass
+            pump.join(timeout=5)
+        close_channel()
         progress.close()
     for ci, (name, path, cfg, tasks, target) in enumerate(crane):
         mine = [results[i] for i, (c, _) in enumerate(flat) if c == ci]

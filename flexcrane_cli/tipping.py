@@ -100,6 +100,14 @@ class SearchLog:
     n_simulations: int = 0
     n_batches: int = 0
     samples: dict = field(default_factory=dict)  # W_kN -> g (nr,) in N
+    on_batch: object = None  # called with the log after every batched integration (progress)
+
+    def batch_done(self, n_loads: int) -> None:
+        """Count one batched integration of ``n_loads`` loads and report it."""
+        self.n_simulations += n_loads
+        self.n_batches += 1
+        if self.on_batch is not None:
+            self.on_batch(self)
 
 
 def _jack_reactions(model, settings, loads_kN):
@@ -114,8 +122,7 @@ def rigid_tipping_loads_kN(model: CraneModel, settings: RunSettings, radii_m,
     w1, w2 = 10.0, 20.0
     theta, FA = _jack_reactions(rigid, settings, [w1, w2])
     if log is not None:
-        log.n_simulations += 2
-        log.n_batches += 1
+        log.batch_done(2)
     slope = (FA[1] - FA[0]) / (w2 - w1)  # N per kN
     base = FA[0] - w1 * slope
     theta_R = rigid.geometry.theta_at_radius(np.asarray(radii_m, float))
@@ -167,8 +174,7 @@ def dynamic_tipping_loads(model: CraneModel, settings: RunSettings, radii_m, tol
             g = min_reaction_beyond(theta, FA, theta_R)
             for w, gw in zip(chunk, g):
                 samples[w] = gw
-            log.n_simulations += len(chunk)
-            log.n_batches += 1
+            log.batch_done(len(chunk))
 
     evaluate([gi * f for gi in guess for f in scan_factors])
     points: list[ChartPoint | None] = [None] * len(radii_m)
