@@ -14,8 +14,26 @@ import typer
 from . import __version__
 from .config import ConfigError, load_config
 
-app = typer.Typer(add_completion=False, no_args_is_help=True,
-                  help="Tipping-load charts of mobile cranes with flexible booms.")
+# plain (click) help: laid out like a manual page, flags shown as flags
+app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
+                  help="""Tipping-load charts of mobile cranes with flexible booms.
+
+A crane is described in YAML (configs/coles930.yaml; the same COLES 930 is built in and used
+when no CONFIG is given). Units: m, kg, N, kN for loads, s, degrees. Run 'crane-chart COMMAND
+--help' for what a command writes, its defaults and an example.
+
+\b
+Exit codes (every command):
+  0    done
+  1    a numerical failure or a --check difference (the message says what to try)
+  2    bad input: one line per problem, naming the option or config key (no traceback)
+  130  interrupted (Ctrl-C); no partial output is written
+
+\b
+Example:
+  crane-chart validate configs/coles930.yaml
+  crane-chart sweep configs/coles930.yaml        # writes charts/coles930/
+""")
 
 _STATE = {"debug": False}
 EXIT_BAD_INPUT = 2
@@ -83,16 +101,44 @@ def _bad(key: str, value, allowed: str):
 @guarded
 def simulate(
     config: Optional[Path] = typer.Argument(None, help="Crane YAML (default: built-in COLES 930)."),
-    time: float = typer.Option(10.0, "--time", "-T", help="Motion time T in s."),
-    load: float = typer.Option(None, "--load", help="Hook load in kN (default: config's hook_load_kN)."),
-    direction: str = typer.Option("up", "--direction", help="up or down."),
-    rigid: bool = typer.Option(False, "--rigid", help="Rigid boom (no modal coordinates)."),
-    ramp: Optional[float] = typer.Option(None, "--ramp", help="Ramp length in s (default: config rule)."),
-    profile: Optional[str] = typer.Option(None, "--profile", help="cycloidal or trapezoidal."),
+    time: float = typer.Option(10.0, "--time", "-T", help="Motion time T in s (> 0)."),
+    load: float = typer.Option(None, "--load", help="Hook load in kN (> 0; default: the config's motion.hook_load_kN)."),
+    direction: str = typer.Option("up", "--direction", help="Luffing direction: up or down."),
+    rigid: bool = typer.Option(False, "--rigid", help="Rigid boom (no modal coordinates); default: the config's boom.rigid."),
+    ramp: Optional[float] = typer.Option(None, "--ramp", help="Length of each speed ramp in s (default: the config's ramp rule)."),
+    profile: Optional[str] = typer.Option(None, "--profile", help="Speed profile: cycloidal or trapezoidal (default: motion.profile)."),
     out: Path = typer.Option(Path("out/simulate"), "--out", help="Output directory."),
-    no_plots: bool = typer.Option(False, "--no-plots", help="Write history.csv only."),
+    no_plots: bool = typer.Option(False, "--no-plots", help="Write history.csv only (no PNG figures)."),
 ):
-    """Simulate one luffing motion; write history.csv and the paper's plots."""
+    """Simulate one luffing motion of the crane with a hook load.
+
+    The boom luffs over the config's motion.working_range_deg (up: from the first angle to the
+    second) in --time seconds with the prescribed piston speed (cycloidal or trapezoidal
+    ramps); the crane tips where the rear jack force F_A <= 0.
+
+    \b
+    Writes into the output directory (all files or none):
+      history.csv         time history, SI units in the column names: t_s, theta_deg,
+                          radius_m, piston_force_N, F_A_N, defl_node<j>_s<s>m_m (transverse
+                          deflection of node j at s m from A0), quasi_static_defl_...,
+                          swing_deg, rope_tension_N, eta<k>, flag_<validity limit>
+      piston_force.png    piston force [kN] vs boom angle
+      deflections.png     deflections [mm] at the config's plots.stations
+      tip_response.png    tip deflection, its spectrum and spectrogram (dynamic part) with the
+                          loaded-crane frequencies of 'modes'
+      tipping.png         F_A [kN] vs boom angle with the tipping region
+    (--no-plots: history.csv only.) A summary (peak piston force, minimum F_A, tipping angle,
+    plotted boom points) is printed.
+
+    \b
+    Defaults: CONFIG = the built-in COLES 930; --load = motion.hook_load_kN; --ramp from
+    motion.ramp_s_by_time (else motion.ramp_fraction_of_time x T); --profile = motion.profile.
+    Exit codes: 0 done, 1 numerical failure, 2 bad option or config, 130 interrupted.
+
+    \b
+    Example:
+      crane-chart simulate configs/coles930.yaml --time 10 --load 32.4 --direction up
+    """
     from .model import build_model
     from .output import StagedOutput, ensure_writable_dir
     from .simulate import settings_from_config, simulate as run
@@ -171,11 +217,28 @@ def _print_summary(res, out: Path, cfg, plots: bool = True, points=()) -> None:
 @guarded
 def modes(
     config: Optional[Path] = typer.Argument(None, help="Crane YAML (default: built-in COLES 930)."),
-    load: Optional[float] = typer.Option(None, "--load", help="Hook load in kN for the loaded crane."),
-    step_deg: float = typer.Option(15.0, "--step-deg", help="Boom angle step of the loaded table."),
+    load: Optional[float] = typer.Option(None, "--load", help="Hook load in kN of the loaded crane (default: motion.hook_load_kN)."),
+    step_deg: float = typer.Option(15.0, "--step-deg", help="Boom-angle step of loaded_modes.csv in deg."),
     out: Path = typer.Option(Path("out/modes"), "--out", help="Output directory."),
 ):
-    """Natural frequencies of the boom (full FE and reduced) and of the loaded crane."""
+    """Natural frequencies of the boom alone and of the loaded crane at rest.
+
+    \b
+    Writes into --out DIR and prints:
+      boom_modes.csv      per mode family (axial; bending of the foot span A0-A; bending of
+                          the tip span A-C): full-FE frequencies [Hz] and the reduced set's
+      loaded_modes.csv    theta_deg, radius_m, f1_Hz, f2_Hz, ... of the crane with the hook
+                          load at rest, every --step-deg over motion.working_range_deg
+                          (f1: the load swing; the others: boom modes)
+
+    \b
+    Defaults: CONFIG = the built-in COLES 930; --load = motion.hook_load_kN.
+    Exit codes: 0 done, 2 bad option or config.
+
+    \b
+    Example:
+      crane-chart modes configs/coles930.yaml --load 32.4 --step-deg 5 --out out/modes
+    """
     import numpy as np
 
     from .modal import boom_frequency_table, loaded_frequency_table
@@ -223,15 +286,44 @@ def sweep(
     times: Optional[str] = typer.Option(None, "--times", help="Motion times in s, e.g. 30,10 (default: config)."),
     directions: Optional[str] = typer.Option(None, "--directions", help="up,down (default: config)."),
     radii: Optional[str] = typer.Option(None, "--radii", help="Chart radii in m, e.g. 4,6,8 (default: config)."),
-    tolerance_kN: Optional[float] = typer.Option(None, "--tolerance-kN", help="Bisection tolerance (default: config)."),
+    tolerance_kN: Optional[float] = typer.Option(None, "--tolerance-kN", help="Width in kN of the final bracket of each tipping load (default: chart.tolerance_kN)."),
     jobs: Optional[int] = typer.Option(None, "--jobs", help="Worker processes (default: all cores)."),
-    rigid: bool = typer.Option(False, "--rigid", help="Rigid boom."),
+    rigid: bool = typer.Option(False, "--rigid", help="Rigid boom (the exact rigid chart, fast)."),
     out: Path = typer.Option(Path("charts"), "--out", help="Output directory; one folder per config."),
     check: Optional[Path] = typer.Option(None, "--check", help="Compare with stored artifacts in DIR; exit 1 beyond tolerance."),
-    quiet: bool = typer.Option(False, "--quiet", help="No progress output."),
+    quiet: bool = typer.Option(False, "--quiet", help="No progress or summary output (errors only)."),
     chart_scale: str = typer.Option("auto", "--chart-scale", help="Capacity axis of load_chart.png: auto, linear or log."),
 ):
-    """Tipping-load charts (static, dynamic per motion time and direction, envelope, rated)."""
+    """Tipping-load charts: static, dynamic (per motion time and direction), envelope, rated.
+
+    For every config, every motion time and direction of the config (or of --times and
+    --directions) and every chart radius: the smallest hook load that tips the crane, to
+    within --tolerance-kN; the envelope is the lowest of all; rated loads follow the config's
+    rating basis (chart.safety_factor or chart.stability_percent, capped at
+    chart.structural_limit_kN). Progress is printed per batch of simulations (--quiet: none).
+
+    \b
+    Writes into --out DIR/<config file name>/ (all files or none, per config):
+      load_chart.csv      one row per curve and radius: tipping_load_kN, rated_load_kN,
+                          governing curve, bracket, fragility, validity flags, rating basis
+      load_chart.png      capacity [kN, t] vs radius [m], flagged points marked
+      rated_chart.csv     manufacturers' form: radius rows x configurations, t and kN,
+                          step rule; '#' header lines give the basis (read with comment='#')
+      rated_chart.png     the same as a printed table
+      manifest.json       config hash, settings, rating basis, simulation counts
+      run_log.json        wall times (ignored by git: the tracked files stay reproducible)
+
+    \b
+    Defaults: CONFIG = the built-in COLES 930; times, directions, radii and tolerance from the
+    config's motion and chart sections; --jobs = all cores; --out = charts.
+    Exit codes: 0 every chart made (and matching with --check); 1 a chart failed or differs
+    from --check DIR beyond max(2 x tolerance, 0.5 %); 2 bad input; 130 interrupted.
+
+    \b
+    Example:
+      crane-chart sweep configs/coles930.yaml --jobs 2
+      crane-chart sweep configs/*.yaml --out artifacts --check charts --quiet
+    """
     from .sweep import run_sweep
 
     if tolerance_kN is not None and not (math.isfinite(tolerance_kN) and tolerance_kN > 0):
@@ -259,7 +351,16 @@ def _directions(text: Optional[str]) -> Optional[list[str]]:
 @app.command()
 @guarded
 def validate(configs: List[Path] = typer.Argument(..., help="Crane YAML files to check.")):
-    """Check crane descriptions without simulating (exit 2 if any is invalid)."""
+    """Check crane descriptions without simulating.
+
+    Prints 'FILE: ok (crane name)' per valid file and one line per problem otherwise, naming
+    the config key, the value and what is allowed. Writes nothing.
+
+    \b
+    Exit codes: 0 all valid, 2 any invalid.
+    Example:
+      crane-chart validate configs/*.yaml
+    """
     bad = 0
     for path in configs:
         try:
@@ -276,7 +377,15 @@ def validate(configs: List[Path] = typer.Argument(..., help="Crane YAML files to
 
 @app.command()
 def schema():
-    """Print the JSON Schema of the crane description (for editors)."""
+    """Print the JSON Schema of the crane description (for editors and validators).
+
+    Writes the schema to standard output; nothing else.
+
+    \b
+    Exit codes: 0.
+    Example:
+      crane-chart schema > crane.schema.json
+    """
     from .config import CraneConfig
 
     typer.echo(json.dumps(CraneConfig.model_json_schema(), indent=2))

@@ -84,3 +84,26 @@ def test_installed_console_script(tmp_path):
                          capture_output=True, text=True, timeout=120, cwd=tmp_path)
     assert run.returncode == 0, run.stderr
     assert (out / "history.csv").exists()
+
+
+@pytest.mark.parametrize("command, must_name", [
+    ([], ["simulate", "sweep", "Exit codes", "Example"]),
+    (["simulate"], ["history.csv", "piston_force.png", "deflections.png", "tip_response.png",
+                    "tipping.png", "[default: 10.0]", "in s", "in kN", "Exit codes", "Example"]),
+    (["modes"], ["boom_modes.csv", "loaded_modes.csv", "[Hz]", "Exit codes", "Example"]),
+    (["sweep"], ["load_chart.csv", "load_chart.png", "rated_chart.csv", "rated_chart.png",
+                 "manifest.json", "run_log.json", "[default: charts]", "Exit codes", "Example"]),
+    (["validate"], ["Exit codes", "Example"]),
+    (["schema"], ["Exit codes", "Example"]),
+])
+def test_help_reads_like_a_manual(command, must_name):
+    """Every command's --help says what it writes, its defaults and units, the exit codes and
+    an example; boolean switches are shown as flags, not as <bool> values."""
+    res = runner.invoke(app, [*command, "--help"], terminal_width=100)
+    assert res.exit_code == 0, res.output
+    for text in must_name:
+        assert text in res.output, (command, text)
+    assert "<bool>" not in res.output
+    for flag in {"simulate": ["--rigid", "--no-plots"], "sweep": ["--rigid", "--quiet"]}.get(
+            (command or [""])[0], []):
+        assert any(line.split()[:1] == [flag] for line in res.output.splitlines()), flag
