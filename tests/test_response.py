@@ -1,0 +1,43 @@
+"""Quasi-static deflection (the trend removed in tip_response.png) and the history table."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from flexcrane_cli.response import history_table, quasi_static_deflection_m
+
+
+def _residual_m(run, model, T):
+    r = run(T, "up")
+    qs = quasi_static_deflection_m(model, r.theta, r.settings.load_kN)
+    mid = (r.t > 0.2 * T) & (r.t < 0.8 * T)  # away from the start and stop ramps
+    return np.abs(r.node_deflection_m[mid, -1] - qs[mid, -1]).max(), np.abs(qs[:, -1]).max()
+
+
+def test_slow_motion_converges_to_the_quasi_static_deflection(run, model):
+    """Independent check (dynamic integration vs a static solve): the slower the motion, the
+    closer the tip follows the boom at rest at the same angle; the residual is the vibration
+    and inertia the figure analyses. Measured: 0.75 mm at 30 s, 0.03 mm at 120 s of ~147 mm."""
+    r30, peak = _residual_m(run, model, 30.0)
+    r120, _ = _residual_m(run, model, 120.0)
+    assert peak == pytest.approx(0.147, rel=0.05)
+    assert r120 < 5e-4 * peak
+    assert r30 > 10 * r120
+
+
+def test_rigid_boom_has_no_quasi_static_deflection(model):
+    qs = quasi_static_deflection_m(model.as_rigid(), np.radians([0.0, 40.0]), 32.4)
+    assert qs.shape == (2, len(model.boom.fe.s_nodes)) and not qs.any()
+
+
+def test_history_table_columns(run, model):
+    """Bookkeeping: one quasi-static column per deflection column, same node and station."""
+    r = run(10.0, "up")
+    df = history_table(r, model)
+    defl = [c for c in df.columns if c.startswith("defl_node")]
+    qs = [c for c in df.columns if c.startswith("quasi_static_")]
+    assert qs == ["quasi_static_" + c for c in defl]
+    assert len(defl) == len(model.boom.fe.s_nodes)
+    np.testing.assert_allclose(df[defl[-1]], r.node_deflection_m[:, -1])
+    # at rest before the motion starts, the run sits at the quasi-static deflection
+    assert df[qs[-1]].iloc[0] == pytest.approx(df[defl[-1]].iloc[0], rel=1e-6)
