@@ -606,7 +606,7 @@ def rated_chart_figure(table: pd.DataFrame, meta: Mapping[str, Any]) -> Figure:
     if any(str(f) not in ("", "nan") for f in table["validity_flags"]):
         lines.append("* shaded: the chart point behind the value is outside the model's validity: "
                      + "; ".join(f"{k} = {v}" for k, v in notes.items()))
-    width_in = 1.4 + 1.55 * len(stems)
+    width_in = 1.5 + 1.55 * len(stems)
     wrap = int(width_in * 15)
     text = "\n".join(textwrap.fill(x, wrap) for x in lines if x)
     note_in = 0.16 * (text.count("\n") + 1) + 0.15
@@ -614,7 +614,7 @@ def rated_chart_figure(table: pd.DataFrame, meta: Mapping[str, Any]) -> Figure:
     height_in = title_in + table_in + note_in
     fig = Figure(figsize=(width_in, height_in))
     FigureCanvasAgg(fig)
-    ax = fig.add_axes((0.7 / width_in, note_in / height_in, 1 - 0.8 / width_in, table_in / height_in))
+    ax = fig.add_axes((0.8 / width_in, note_in / height_in, 1 - 0.9 / width_in, table_in / height_in))
     ax.set_axis_off()
     tab = ax.table(cellText=cells, cellColours=colours,
                    rowLabels=[f"{r:g} m" for r in table["radius_m"]],
