@@ -55,10 +55,10 @@ class _Progress:
             from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
             self.bar = Progress(TextColumn("{task.description}"), BarColumn(),
-                                TextColumn("{task.completed}/{task.total}"), TimeElapsedColumn(),
+                                TextColumn("{task.fields[count]}"), TimeElapsedColumn(),
                                 transient=True)
             self.bar.start()
-            self.task = self.bar.add_task("load charts (curves done)", total=total)
+            self.task = self.bar.add_task("load charts (curves done)", total=total, count=f"0/{total}")
 
     def event(self, ev: dict) -> None:
         """One progress event of a running chart curve."""
@@ -75,7 +75,7 @@ class _Progress:
         with self.lock:
             if self.bar is not None:
                 if name not in self.rows:
-                    self.rows[name] = self.bar.add_task(name, total=None)
+                    self.rows[name] = self.bar.add_task(name, total=None, count="")
                 self.bar.update(self.rows[name], description=f"{name}: {what}")
             else:
                 self.echo(f"  {name}: {what}")
@@ -84,7 +84,7 @@ class _Progress:
         with self.lock:
             self.done += 1
             if self.bar is not None:
-                self.bar.update(self.task, advance=1)
+                self.bar.update(self.task, advance=1, count=f"{self.done}/{self.total}")
                 if name in self.rows:
                     self.bar.remove_task(self.rows.pop(name))
             elif not self.quiet:
