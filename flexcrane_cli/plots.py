@@ -358,10 +358,15 @@ def tip_response_figure(history: pd.DataFrame, meta: Mapping[str, Any], node: in
     window_s = spectrogram_window_s(record_s)
     th_seg, f_seg, amp_seg = spectrogram_over_angle(t_s, theta_deg, dynamic_mm, window_s)
     shown = f_seg <= f_max
-    level_dB = 20 * np.log10(np.maximum(amp_seg[shown], 1e-12) / max(amp_seg[shown].max(), 1e-12))
-    mesh = ax_s.pcolormesh(th_seg, f_seg[shown], level_dB, shading="nearest", cmap="magma",
-                           vmin=-40.0, vmax=0.0, gid="spectrogram")
-    fig.colorbar(mesh, ax=ax_s, label="amplitude [dB re max]")
+    peak = float(amp_seg[shown].max()) if amp_seg[shown].size else 0.0
+    if peak > 0.0:
+        level_dB = 20 * np.log10(np.maximum(amp_seg[shown], 1e-300) / peak)
+        mesh = ax_s.pcolormesh(th_seg, f_seg[shown], level_dB, shading="nearest", cmap="magma",
+                               vmin=-40.0, vmax=0.0, gid="spectrogram")
+        fig.colorbar(mesh, ax=ax_s, label="amplitude [dB re max]")
+    else:  # a rigid boom: nothing vibrates
+        ax_s.text(0.5, 0.5, "no dynamic deflection (rigid boom)", transform=ax_s.transAxes,
+                  ha="center", va="center", gid="spectrogram")
     for k, c in enumerate(f_cols):
         if float(modes[c].min()) > f_max:
             continue

@@ -439,3 +439,12 @@ def test_no_pyplot_state():
     plots.piston_force_figure(synthetic_history(50), META)
     pyplot = sys.modules.get("matplotlib.pyplot")
     assert pyplot is None or pyplot.get_fignums() == []
+
+
+def test_tip_response_of_a_rigid_boom(history):
+    """Zero deflection: no spectrogram colours are invented, the figure says why."""
+    rigid = history.assign(**{col(13): 0.0, "quasi_static_" + col(13): 0.0})
+    fig = plots.tip_response_figure(rigid, {**META, "rigid": True})
+    ax_s = fig.axes[2]
+    assert not ax_s.collections and len(fig.axes) == 3
+    assert any("rigid boom" in t.get_text() for t in ax_s.texts)
