@@ -167,7 +167,7 @@ def simulate(
     df = history_table(res, model)
     points = boom_points(cfg.plots.stations, cfg.station_names_m(), model.boom.fe.s_nodes)
     meta = dict(load_kN=load_kN, motion_time_s=time, direction=direction, crane_name=cfg.name,
-                rigid=model.rigid, node_stations={p.node: p.station for p in points})
+                rigid=model.rigid, node_stations={p.node: _station_text(p) for p in points})
     with StagedOutput(out) as stage:
         stage.write_csv("history.csv", df)
         if not no_plots:
@@ -182,6 +182,15 @@ def simulate(
             for name, fig in figs.items():
                 stage.save_figure(name, fig)
     _print_summary(res, out, cfg, plots=not no_plots, points=points)
+
+
+def _station_text(point) -> str:
+    """Legend text of a plotted boom point: its station name, or what it is nearest to."""
+    if abs(point.node_m - point.station_m) < 0.005 and not point.station[:1].isdigit():
+        return point.station
+    if point.station[:1].isdigit():
+        return f"nearest to {point.station_m:.2f} m"
+    return f"nearest to {point.station}, {point.station_m:.2f} m"
 
 
 def _print_summary(res, out: Path, cfg, plots: bool = True, points=()) -> None:
