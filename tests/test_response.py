@@ -41,3 +41,25 @@ def test_history_table_columns(run, model):
     np.testing.assert_allclose(df[defl[-1]], r.node_deflection_m[:, -1])
     # at rest before the motion starts, the run sits at the quasi-static deflection
     assert df[qs[-1]].iloc[0] == pytest.approx(df[defl[-1]].iloc[0], rel=1e-6)
+
+
+def test_simulated_chirp_follows_the_loaded_frequency_of_modes(run, model):
+    """Independent check of what tip_response.png overlays: the ridge of the spectrogram of the
+    simulated dynamic tip deflection (10 s up, 32.4 kN; time integration of the nonlinear
+    equations) follows the first loaded boom frequency of the eigenvalue analysis of the crane
+    at rest (modal.loaded_frequency_table), 1.37 -> 3.1 Hz over 10-70 deg. Measured: median
+    2 %, worst 0.15 Hz (the ridge moves in 0.125 Hz bins)."""
+    from flexcrane_cli.modal import loaded_frequency_table
+    from flexcrane_cli.plots import spectrogram_over_angle, spectrogram_window_s
+
+    r = run(10.0, "up")
+    dyn = r.node_deflection_m[:, -1] - quasi_static_deflection_m(model, r.theta, 32.4)[:, -1]
+    th, f, amp = spectrogram_over_angle(r.t, r.theta_deg, dyn, spectrogram_window_s(10.0))
+    band = (f > 1.0) & (f < 6.0)  # above the load swing (<= 0.35 Hz), below the 2nd boom mode
+    ridge = f[band][np.argmax(amp[band], axis=0)]
+    f2 = loaded_frequency_table(model, 32.4, th)["f2_Hz"].to_numpy()
+    inner = (th >= 10.0) & (th <= 70.0)
+    assert inner.sum() > 20
+    assert np.all(np.abs(ridge[inner] - f2[inner]) <= 0.15 + 0.03 * f2[inner])
+    assert np.median(np.abs(ridge[inner] / f2[inner] - 1)) < 0.03
+    assert f2[inner].max() > 2 * f2[inner].min()  # it is a chirp: the test can see a wrong slope
