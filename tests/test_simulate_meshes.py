@@ -1,5 +1,6 @@
-"""`simulate` on other meshes: plotted points chosen by boom station, columns named by node and
-station (README, "Plotted boom points")."""
+"""`simulate`, `modes` and `sweep` on other meshes: plotted points chosen by boom station,
+columns named by node and station (README, "Plotted boom points"), frequencies converging with
+the mesh, a mesh-independent rigid chart."""
 from __future__ import annotations
 
 import re
@@ -94,3 +95,40 @@ def test_bad_plot_stations(tmp_path, stations, message):
     assert res.exit_code == 2
     assert message.replace(" : ", ": ") in res.output, res.output
     assert "Traceback" not in res.output
+
+
+def test_modes_converge_with_the_mesh(tmp_path):
+    """`modes` on 4, 8 and 16 tip-span elements (halving h): the FE frequencies of the tip span
+    converge from above at close to the h^4 rate of cubic Hermite elements (error ratios >= 8
+    per halving, reference 32 elements; measured 2nd mode 25.083, 25.062, 25.060, 25.060 Hz),
+    and the loaded crane's frequencies do not depend on the mesh (1e-3 Hz)."""
+    freqs, loaded = [], []
+    for k, eps in enumerate(([1, 1, 4], [2, 2, 8], [4, 4, 16], [8, 8, 32])):
+        out = tmp_path / f"m{k}"
+        res = runner.invoke(app, ["modes", str(_config(tmp_path, f"m{k}", elements_per_segment=eps)),
+                                  "--step-deg", "30", "--out", str(out)])
+        assert res.exit_code == 0, res.output
+        boom = pd.read_csv(out / "boom_modes.csv")
+        tip = boom[boom.family == "bending_tip_span"].sort_values("mode")
+        freqs.append(tip.fe_frequency_Hz.iloc[1])
+        loaded.append(pd.read_csv(out / "loaded_modes.csv").f2_Hz.to_numpy())
+    err = [f - freqs[-1] for f in freqs[:-1]]
+    assert all(e > 0 for e in err)  # consistent mass: from above
+    assert err[0] / err[1] >= 8 and err[1] / err[2] >= 8
+    for f2 in loaded[:-1]:
+        assert abs(f2 - loaded[-1]).max() < 1e-3
+
+
+def test_rigid_sweep_does_not_depend_on_the_mesh(tmp_path):
+    """The rigid chart uses the boom's mass cloud only (Gauss points exact for the linear taper):
+    the same tipping loads on a 7-node and a 25-node mesh."""
+    charts = []
+    for name, eps in (("coarse", [1, 1, 4]), ("fine", [4, 4, 16])):
+        res = runner.invoke(app, ["sweep", str(_config(tmp_path, name, elements_per_segment=eps)),
+                                  "--times", "10", "--directions", "up", "--radii", "9,14", "--rigid",
+                                  "--jobs", "1", "--quiet", "--out", str(tmp_path / "o")])
+        assert res.exit_code == 0, res.output
+        charts.append(pd.read_csv(tmp_path / "o" / name / "load_chart.csv"))
+    a, b = charts
+    assert len(a) == len(b) == 6
+    pd.testing.assert_series_equal(a.tipping_load_kN, b.tipping_load_kN, rtol=1e-6)
