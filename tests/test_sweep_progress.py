@@ -53,7 +53,7 @@ def test_sweep_prints_progress_before_a_curve_is_done(tmp_path, jobs):
 
 
 def test_manifest_is_reproducible_and_timings_are_untracked(tmp_path):
-    """Two runs of the same sweep give byte-identical tracked artifacts (manifest and CSVs); the
+    """Two runs of the same sweep give byte-identical tracked artifacts (manifest, CSVs, PNGs); the
     wall times go to run_log.json, which git ignores."""
     args = ["sweep", "configs/coles930.yaml", "--times", "10", "--directions", "up", "--radii",
             "9,14", "--rigid", "--jobs", "1", "--quiet"]
@@ -62,7 +62,7 @@ def test_manifest_is_reproducible_and_timings_are_untracked(tmp_path):
         res = runner.invoke(app, [*args, "--out", str(tmp_path / str(k))])
         assert res.exit_code == 0, res.output
         out.append(tmp_path / str(k) / "coles930")
-    for name in ("manifest.json", "load_chart.csv", "rated_chart.csv"):
+    for name in ("manifest.json", "load_chart.csv", "rated_chart.csv", "load_chart.png", "rated_chart.png"):
         assert (out[0] / name).read_bytes() == (out[1] / name).read_bytes(), name
     man = json.loads((out[0] / "manifest.json").read_text())
     assert "wall_time_s" not in man and all("wall_s" not in t for t in man["tasks"])
