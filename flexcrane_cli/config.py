@@ -723,7 +723,8 @@ def check_consistency(cfg: CraneConfig) -> list[str]:
     out: list[str] = []
     for check, obj in ((_check_points, cfg.points), (_check_boom, cfg.boom),
                        (_check_piston, cfg.piston), (_check_cylinder, cfg.cylinder),
-                       (_check_motion, cfg.motion), (_check_crane, cfg), (_check_plots, cfg)):
+                       (_check_motion, cfg.motion), (_check_crane, cfg), (_check_plots, cfg),
+                       (_check_rating_basis, cfg.chart)):
         out.extend(check(obj))
     return out
 
