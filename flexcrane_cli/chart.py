@@ -89,11 +89,15 @@ def run_task(task: ChartTask, progress=None) -> dict:
     t0 = time.perf_counter()
 
     def report(event, log=None):
-        if progress is not None:
+        if progress is None:
+            return
+        try:
             progress(dict(tag=task.tag, label=task.label, event=event,
                           n_batches=log.n_batches if log else 0,
                           n_simulations=log.n_simulations if log else 0,
                           elapsed_s=time.perf_counter() - t0))
+        except Exception:  # progress must never break the computation (e.g. its queue is gone)
+            pass
 
     report("start")
     cfg = parse_config(task.config_data)

@@ -95,13 +95,32 @@ class _Progress:
             self.bar.stop()
 
 
+def _progress_server_init(parent_pid: int) -> None:
+    """In the progress queue's server process: leave Ctrl-C to the sweep, and exit when the
+    sweep process is gone (a SIGKILL runs no finaliser), so it never outlives the run."""
+    import os
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+    def watchdog():
+        while os.getppid() == parent_pid:
+            time.sleep(0.5)
+        os._exit(0)
+
+    threading.Thread(target=watchdog, daemon=True, name="parent-watchdog").start()
+
+
 def _progress_channel(executor, n_tasks: int):
     """A queue the tasks can put progress events in, and its closer: a multiprocessing
     manager's queue when the tasks run in worker processes, an in-process queue otherwise."""
     if isinstance(executor, ProcessExecutor) and executor.jobs > 1 and n_tasks > 1:
-        import multiprocessing
+        import os
+        from multiprocessing.managers import SyncManager
 
-        manager = multiprocessing.Manager()
+        manager = SyncManager()
+        manager.start(_progress_server_init, (os.getpid(),))
         return manager.Queue(), manager.shutdown
     return queue.Queue(), lambda: None
 
