@@ -713,7 +713,8 @@ def _check_rating_basis(ch: Chart) -> list[str]:
         return [f"chart.safety_factor: {_g(f)}: give either chart.safety_factor or "
                 f"chart.stability_percent (= {_g(p)}), not both: the rating basis must be single"]
     if f is None and p is None:
-        return ["chart.safety_factor: missing required key; the rating basis is either "
+        given = "null" if "safety_factor" in ch.model_fields_set else "missing required key"
+        return [f"chart.safety_factor: {given}; the rating basis is either "
                 "chart.safety_factor (rated = tipping load / factor, > 1) or "
                 "chart.stability_percent (rated = tipping load x percent / 100, in (0, 100])"]
     return []
