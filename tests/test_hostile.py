@@ -323,7 +323,8 @@ def test_6_stale_staging_of_dead_runs_removed(out):
     assert res.exit_code == 0, res.output
     assert sorted(p.name for p in out.iterdir()) == ["coles930"]
     assert sorted(p.name for p in (out / "coles930").iterdir()) == \
-        ["load_chart.csv", "load_chart.png", "manifest.json"]
+        ["load_chart.csv", "load_chart.png", "manifest.json", "rated_chart.csv", "rated_chart.png",
+         "run_log.json"]
 
 
 # ---------------------------------------------------------------------------------------------
