@@ -44,6 +44,7 @@ boom:
     bending_tip_span: 2               # A-C: A clamped, C free
   damping_ratio: 0.02                 # Rayleigh, at the two lowest frequencies of the boom alone
   rigid: false                        # true: rigid boom (no modal coordinates)
+  theory: second_order                # linear (the paper) or second_order (README "Second-order boom")
 
 # Body 2: bracket rod A0-D, rigid, pivots at A0; D = A + AD perpendicular to the boom.
 bracket:
@@ -89,6 +90,7 @@ solver:
 validity:                             # runs beyond these limits are flagged (issue 2)
   max_swing_deg: 10.0
   max_tip_deflection_fraction: 0.02   # of the boom length
+  max_buckling_ratio: 0.3             # axial force state / critical one (1 / lambda_cr)
 
 chart:
   radii_m: [4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17]

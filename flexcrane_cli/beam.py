@@ -225,3 +225,64 @@ def constrained_static_solution(fe: BoomFE, load: np.ndarray) -> np.ndarray:
 def consistent_load(fe: BoomFE, field_xy: np.ndarray) -> np.ndarray:
     """Nodal load vector of a per-unit-mass body force (2-vector, in the boom frame)."""
     return np.einsum("g,gcd,c->d", fe.cloud_m, fe.cloud_S, np.asarray(field_xy, float))
+
+
+# --------------------------------------------------------------------- second order (README
+# "Second-order boom"): slopes of the bending interpolation and their integrals
+
+
+def _slope_rows(xi: np.ndarray, L: float) -> np.ndarray:
+    """dN_v/ds of the Hermite cubic at local ξ, over the element DOFs (len(xi), 6)."""
+    z = np.zeros_like(xi)
+    return np.stack([z, (-6 * xi + 6 * xi**2) / L, 1 - 4 * xi + 3 * xi**2, z,
+                     (6 * xi - 6 * xi**2) / L, -2 * xi + 3 * xi**2], axis=1)
+
+
+_SUB_XI, _SUB_W = np.polynomial.legendre.leggauss(3)  # exact for w'² (degree 4) and N·w'² (N linear)
+_SUB_XI, _SUB_W = 0.5 * (_SUB_XI + 1.0), 0.5 * _SUB_W
+
+
+def _element_pieces(fe: BoomFE):
+    """Per element: global DOF indices, and the sub-intervals [a, b] of local ξ between the
+    element ends and the mass-cloud points inside it (so that step functions of s that jump at
+    the cloud points are integrated exactly)."""
+    s = fe.s_nodes
+    out = []
+    for e in range(len(s) - 1):
+        L = s[e + 1] - s[e]
+        inside = fe.cloud_s[(fe.cloud_s > s[e]) & (fe.cloud_s < s[e + 1])]
+        cuts = np.concatenate([[0.0], np.sort((inside - s[e]) / L), [1.0]])
+        out.append((np.arange(DOF_PER_NODE * e, DOF_PER_NODE * e + 6), s[e], L, cuts))
+    return out
+
+
+def geometric_stiffness(fe: BoomFE, axial_force_N) -> np.ndarray:
+    """K_G = ∫ N(s) N_v′ᵀ N_v′ ds, the geometric (initial-stress) stiffness of the axial force
+    N(s) (tension positive; a callable of s). The second variation of the work of N on the
+    foreshortening ½∫w′² ds; K + K_G is the tangent bending stiffness of the beam-column."""
+    KG = np.zeros((fe.n_dof, fe.n_dof))
+    for idx, s0, L, cuts in _element_pieces(fe):
+        for a, b in zip(cuts[:-1], cuts[1:]):
+            xi = a + (b - a) * _SUB_XI
+            w = (b - a) * L * _SUB_W * np.asarray(axial_force_N(s0 + xi * L), float)
+            d = _slope_rows(xi, L)
+            KG[np.ix_(idx, idx)] += np.einsum("g,gi,gj->ij", w, d, d)
+    return KG
+
+
+def foreshortening_matrices(fe: BoomFE, shapes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """G(s) = ∫₀ˢ Φ_w′ᵀ Φ_w′ ds′ of the modes ``shapes`` (n_dof × n) at every mass-cloud point
+    and at the tip: the axial foreshortening of a point is u(s) = −½ ηᵀ G(s) η (second-order
+    kinematics of the bent boom, measured from A0, which carries the whole axial force).
+    Returns (G_cloud (n_g, n, n), G_tip (n, n))."""
+    n = shapes.shape[1]
+    acc = np.zeros((n, n))
+    at_cut = {}
+    for e, (idx, s0, L, cuts) in enumerate(_element_pieces(fe)):
+        for a, b in zip(cuts[:-1], cuts[1:]):
+            xi = a + (b - a) * _SUB_XI
+            ws = _slope_rows(xi, L) @ shapes[idx]  # (3, n) modal slopes
+            acc = acc + np.einsum("g,gi,gj->ij", (b - a) * L * _SUB_W, ws, ws)
+            at_cut[round(float(s0 + b * L), 12)] = acc
+    G_cloud = np.array([at_cut[round(float(s), 12)] for s in fe.cloud_s])
+    return G_cloud, acc

@@ -216,6 +216,9 @@ class Boom(_Model):
     modes: Modes = Modes()
     damping_ratio: Number = Field(0.02, ge=0, lt=1)
     rigid: Flag = False
+    theory: _choice("linear", "second_order") = Field(
+        "second_order", description="linear: the paper's small-deflection boom; second_order: "
+                                    "geometric stiffness and foreshortening kinematics")
 
     @model_validator(mode="after")
     def _consistent(self):
@@ -315,6 +318,7 @@ class Validity(_Model):
 
     max_swing_deg: Positive = 10.0
     max_tip_deflection_fraction: Positive = Field(0.02, lt=1)
+    max_buckling_ratio: Positive = Field(0.3, lt=1, description="axial force state / critical (1/λ_cr)")
 
 
 class Chart(_Model):

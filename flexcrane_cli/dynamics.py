@@ -13,6 +13,17 @@ with the rope force on the boom F_rope = −m_L (p̈ + g ŷ). Both are assembled
 (n + 1)-square system A(t, x) ẍ = f(t, x, ẋ); the multipliers of the constraints are
 recovered afterwards from Newton–Euler balances (:mod:`forces`).
 Everything here is vectorised over leading axes (time steps, or hook loads).
+
+``boom.theory = second_order`` (README "Second-order boom"): every mass point of the boom
+and the tip C also move axially by the foreshortening u_g = −½ ηᵀG_gη, so their partial
+velocities are B_g = Φ_g − e_x (G_gη)ᵀ. Kane's equations with these exact kinematics,
+
+  Σ_g m_g B_gᵀ (a_g + g ŷ¹) + K η + D η̇ = B_Cᵀ F_rope¹,   M(η) = Σ m B_gᵀB_g + m_L B_CᵀB_C,
+
+hold the geometric stiffness of the current axial force (the work of gravity, the frame's
+inertia forces and the rope force on the foreshortening: P-δ) and the sag-dependent direction
+of the tip's motion; they are Lagrange's equations of the same energy, so the energy balance
+stays exact. The strain energy ½ηᵀKη is unchanged (the axial mode measures the stretch).
 """
 from __future__ import annotations
 
@@ -58,6 +69,16 @@ class Drive:
         return ell, ell_d, ell_dd
 
 
+try:  # the LAPACK gesv gufunc without np.linalg.solve's Python checks (5x faster for 5x5)
+    from numpy.linalg import _umath_linalg
+
+    def _solve(A, B):
+        return _umath_linalg.solve(A, B, signature="dd->d")
+    _solve(np.eye(2), np.ones((2, 1)))
+except Exception:  # noqa: BLE001 - private numpy module; fall back to the public function
+    _solve = np.linalg.solve
+
+
 def _j(v):
     """J v: rotate 2-vectors (last axis) by +90°."""
     return np.stack([-v[..., 1], v[..., 0]], -1)
@@ -87,6 +108,17 @@ class EquationsOfMotion:
         pc = b.phi_tip
         self._A11_inv = np.linalg.inv(b.mass_modal + self.load_mass[:, None, None] * (pc.T @ pc))
         self._ops = (b.gyro, b.mass_modal, b.stiffness_modal, b.damping_modal)
+        self.second_order = bool(b.second_order)
+        if self.second_order:
+            ng = len(b.fe.cloud_m)
+            self._so = dict(
+                m=b.fe.cloud_m, s=b.fe.cloud_s, px=b.phi_cloud[:, 0, :], py=b.phi_cloud[:, 1, :],
+                Gc=b.fs_cloud.reshape(ng * self.n, self.n), ng=ng,
+                Myy=np.einsum("g,gi,gj->ij", b.fe.cloud_m, b.phi_cloud[:, 1], b.phi_cloud[:, 1]))
+            self._poly = _second_order_operator(b, self.tip0[0])
+            self._py_tip = np.outer(b.phi_tip[1], b.phi_tip[1])
+            self._v = np.ones(2 * self.n + 1)  # work arrays of the single-load right-hand side
+            self._rhs2 = np.empty((self.n, 2))
 
     def accelerations(self, t, q, qd, load_mass=None, kin=None):
         """(η̈, φ̈) and intermediate kinematics for coordinates q = (η, φ), speeds qd.
@@ -105,6 +137,8 @@ class EquationsOfMotion:
             th, thd, thdd, ell, elld, elldd = kin
         shape = q.shape[:-1]
         mL = np.broadcast_to(self.load_mass if load_mass is None else load_mass, shape)
+        if self.second_order:
+            return self._second_order(shape, (th, thd, thdd, ell, elld, elldd), q, qd, mL)
         th, thd, thdd, ell, elld, elldd = (np.broadcast_to(v, shape)[..., None]
                                             for v in (th, thd, thdd, ell, elld, elldd))
         eta, phi = q[..., :n], q[..., n]
@@ -145,6 +179,10 @@ class EquationsOfMotion:
     def rhs(self, t, x):
         """First-order form for scipy: x = (q, q̇), one hook load (block elimination of
         A ẍ = f with the constant A11⁻¹; same equations as :meth:`accelerations`)."""
+        if self.second_order:
+            if len(self.load_mass) > 1:
+                return self._rhs_second_order(t, x)
+            return self._rhs_second_order_single(t, x)
         if len(self.load_mass) > 1:
             return self.rhs_batch(t, x)
         self.n_eval += 1
@@ -178,6 +216,105 @@ class EquationsOfMotion:
         out[n + 1:2 * n + 1] = y1 - u * phidd
         out[2 * n + 1] = phidd
         return out
+
+    def _rhs_second_order_single(self, t, x):
+        """:meth:`_rhs_second_order` for one hook load, in plain floats where possible."""
+        self.n_eval += 1
+        n = self.n
+        m = n + 1
+        g = self.model.gravity
+        mL = float(self.load_mass[0])
+        th, thd, thdd, ell, elld, elldd = self.drive.at(t)
+        sth, cth = math.sin(th), math.cos(th)
+        P = self._poly
+        nf = P.n_force_rows
+        v = self._v
+        v[:n] = x[:n]
+        v[n:2 * n] = x[m:m + n]
+        Y = P.W @ (v[P.a] * v[P.b] * v[P.c])
+        thd2 = thd * thd
+        f_eta = np.array([1.0, thd, thdd, thd2, g * sth, g * cth]) @ Y[:nf].reshape(6, n)
+        o = nf + n * n
+        A11 = Y[nf:o].reshape(n, n)
+        hC = Y[o:o + n]
+        qCx, qCy, vCx, vCy, cC = Y[o + n:o + n + 5].tolist()
+        phi, phid = x[n], x[m + n]
+        sr, cr = math.sin(phi - th), math.cos(phi - th)
+        pc0, pc1 = self.model.boom.phi_tip
+        bx = pc0 - hC
+        ph2 = ell * phid * phid
+        wx = (-2 * thd * vCy - thdd * qCy - thd2 * qCx + elldd * sr - cC
+              + 2 * elld * phid * cr - ph2 * sr + g * sth)
+        wy = (2 * thd * vCx + thdd * qCx - thd2 * qCy - elldd * cr
+              + 2 * elld * phid * sr + ph2 * cr + g * cth)
+        f_eta = f_eta - (mL * wx) * bx - (mL * wy) * pc1
+        A11 = A11 + mL * (np.outer(bx, bx) + self._py_tip)
+        mle = mL * ell
+        coup = (mle * cr) * bx + (mle * sr) * pc1
+        f_phi = -mle * (cr * wx + sr * wy)
+        rhs2 = self._rhs2
+        rhs2[:, 0] = f_eta
+        rhs2[:, 1] = coup
+        y1, u = _solve(A11, rhs2).T
+        phidd = (f_phi - coup @ y1) / (mle * ell - coup @ u)
+        out = np.empty_like(x)
+        out[:m] = x[m:]
+        out[m:m + n] = y1 - u * phidd
+        out[m + n] = phidd
+        return out
+
+    def _rhs_second_order(self, t, x):
+        """:meth:`rhs` / :meth:`rhs_batch` of the second-order equations. The boom's terms are
+        polynomials of degree ≤ 3 in (η, η̇) with drive-dependent coefficients: one product of
+        the precomputed :func:`_second_order_operator` with the monomials of v = (η, η̇, 1)
+        gives them all; A(η) is solved at each evaluation. Same equations as the mass-cloud
+        form :meth:`_second_order` (the tests compare them)."""
+        self.n_eval += 1
+        n = self.n
+        m = n + 1
+        b = self.model.boom
+        g = self.model.gravity
+        mL = self.load_mass
+        L = len(mL)
+        X = x.reshape(L, 2 * m)
+        th, thd, thdd, ell, elld, elldd = self.drive.at(t)
+        sth, cth = math.sin(th), math.cos(th)
+        nf = self._poly.n_force_rows
+        v = np.empty((L, 2 * n + 1))
+        v[:, :n] = X[:, :n]
+        v[:, n:2 * n] = X[:, m:m + n]
+        v[:, 2 * n] = 1.0
+        Y = self._poly(v)  # (L, rows)
+        coef = np.array([1.0, thd, thdd, thd * thd, g * sth, g * cth])
+        f_eta = np.einsum("k,lki->li", coef, Y[:, :nf].reshape(L, 6, n))
+        o = nf
+        A11 = Y[:, o:o + n * n].reshape(L, n, n)
+        o += n * n
+        hC = Y[:, o:o + n]
+        qCx, qCy, vCx, vCy, cC = Y[:, o + n:o + n + 5].T
+        phi, phid = X[:, n], X[:, m + n]
+        rel = phi - th
+        sr, cr = np.sin(rel), np.cos(rel)
+        pc = b.phi_tip
+        bx = pc[0] - hC  # x-row of B_C, (L, n)
+        ph2 = ell * phid * phid
+        wx = (-2 * thd * vCy - thdd * qCy - thd * thd * qCx + elldd * sr - cC
+              + 2 * elld * phid * cr - ph2 * sr + g * sth)
+        wy = (2 * thd * vCx + thdd * qCx - thd * thd * qCy - elldd * cr
+              + 2 * elld * phid * sr + ph2 * cr + g * cth)
+        mLc = mL[:, None]
+        f_eta = f_eta - mLc * (wx[:, None] * bx + wy[:, None] * pc[1])
+        A11 = A11 + mL[:, None, None] * (bx[:, :, None] * bx[:, None, :] + self._py_tip)
+        coup = (mL * ell)[:, None] * (cr[:, None] * bx + sr[:, None] * pc[1])
+        f_phi = -mL * ell * (cr * wx + sr * wy)
+        sol = _solve(A11, np.stack([f_eta, coup], -1))
+        y1, u = sol[..., 0], sol[..., 1]
+        phidd = (f_phi - (coup * y1).sum(1)) / (mL * ell * ell - (coup * u).sum(1))
+        out = np.empty_like(X)
+        out[:, :m] = X[:, m:]
+        out[:, m:m + n] = y1 - u * phidd[:, None]
+        out[:, m + n] = phidd
+        return out.ravel()
 
     def rhs_batch(self, t, x):
         """First-order form for a batch of hook loads: x = (q, q̇) per load, flattened.
@@ -220,6 +357,69 @@ class EquationsOfMotion:
         out[:, m + n] = phidd
         return out.ravel()
 
+    def _second_order(self, shape, kin, q, qd, mL):
+        """(η̈, φ̈) and kinematics of the second-order equations (module docstring), for
+        coordinates q, speeds qd of leading shape ``shape``; per mass point g of the boom
+        r_g = q0_g + Φ_gη + e_x u_g, ṙ_g = B_gη̇, and the extra acceleration −e_x η̇ᵀG_gη̇."""
+        b = self.model.boom
+        n = self.n
+        g = self.model.gravity
+        so = self._so
+        th, thd, thdd, ell, elld, elldd = (np.broadcast_to(v, shape)[..., None] for v in kin)
+        eta, phi = q[..., :n], q[..., n]
+        etad, phid = qd[..., :n], qd[..., n:]
+        sth, cth = np.sin(th), np.cos(th)
+        # boom mass cloud: foreshortening u, its rate and the quadratic-velocity term c
+        h = (eta @ so["Gc"].T).reshape(shape + (so["ng"], n))  # G_g η
+        hd = (etad @ so["Gc"].T).reshape(shape + (so["ng"], n))
+        u = -0.5 * (h * eta[..., None, :]).sum(-1)
+        ud = -(h * etad[..., None, :]).sum(-1)
+        cq = (hd * etad[..., None, :]).sum(-1)
+        rx = so["s"] + eta @ so["px"].T + u
+        ry = eta @ so["py"].T
+        vx = etad @ so["px"].T + ud
+        vy = etad @ so["py"].T
+        wx = -cq - 2 * thd * vy - thdd * ry - thd**2 * rx + g * sth
+        wy = 2 * thd * vx + thdd * rx - thd**2 * ry + g * cth
+        Bx = so["px"] - h  # (…, n_g, n)
+        mB = so["m"][:, None] * Bx
+        f_eta = -(np.einsum("...g,...gi->...i", wx, mB) + (so["m"] * wy) @ so["py"])
+        f_eta = f_eta - eta @ b.stiffness_modal.T - etad @ b.damping_modal.T
+        A11 = np.einsum("...gi,...gj->...ij", mB, Bx) + so["Myy"]
+        # tip C and the load
+        hC = eta @ b.fs_tip  # G_C η (symmetric)
+        uC = -0.5 * (hC * eta).sum(-1, keepdims=True)
+        BC = np.broadcast_to(b.phi_tip, shape + (2, n)).copy()
+        BC[..., 0, :] -= hC
+        qC = np.concatenate([self.tip0[0] + (eta @ b.phi_tip[0])[..., None] + uC,
+                             (eta @ b.phi_tip[1])[..., None]], -1)
+        vC = np.einsum("...ci,...i->...c", BC, etad)
+        cC = (etad @ b.fs_tip * etad).sum(-1, keepdims=True)
+        rel = phi[..., None] - th
+        e1 = np.concatenate([np.sin(rel), -np.cos(rel)], -1)
+        et1 = np.concatenate([np.cos(rel), np.sin(rel)], -1)
+        ghat1 = np.concatenate([sth, cth], -1)
+        a0 = (2 * thd * _j(vC) + thdd * _j(qC) - thd**2 * qC + elldd * e1
+              + 2 * elld * phid * et1 - ell * phid**2 * e1)
+        a0[..., 0:1] -= cC
+        w = a0 + g * ghat1
+        m1 = mL[..., None]
+        A = np.empty(shape + (n + 1, n + 1))
+        A[..., :n, :n] = A11 + m1[..., None] * np.einsum("...ci,...cj->...ij", BC, BC)
+        coup = np.einsum("...c,...ci->...i", et1, BC) * (ell * m1)
+        A[..., :n, n] = coup
+        A[..., n, :n] = coup
+        A[..., n, n] = mL * ell[..., 0] ** 2
+        f = np.empty(shape + (n + 1,))
+        f[..., :n] = f_eta - np.einsum("...c,...ci->...i", w, BC) * m1
+        f[..., n] = -mL * ell[..., 0] * (et1 * w).sum(-1)
+        qdd = np.linalg.solve(A, f[..., None])[..., 0]
+        p_dd1 = a0 + np.einsum("...ci,...i->...c", BC, qdd[..., :n]) + ell * qdd[..., n:] * et1
+        parts = dict(theta=th[..., 0], theta_dot=thd[..., 0], theta_ddot=thdd[..., 0],
+                     ell=ell[..., 0], ell_dot=elld[..., 0], ell_ddot=elldd[..., 0],
+                     load_acc_n1=p_dd1, e1=e1, tip_n1=qC, tip_v_rel_n1=vC)
+        return qdd, parts
+
     def jac_sparsity(self):
         """Block-diagonal sparsity of the batched Jacobian (loads are independent)."""
         from scipy.sparse import block_diag
@@ -228,10 +428,95 @@ class EquationsOfMotion:
         return block_diag([np.ones((k, k))] * len(self.load_mass), format="csr")
 
 
+def _second_order_operator(b, tip_x0: float):
+    """The boom's second-order terms as one linear operator on the monomials z = v⊗v⊗v,
+    v = (η, η̇, 1) (README "Second-order boom"). Rows, per coefficient group
+    (1, θ̇, θ̈, θ̇², g sin θ, g cos θ) of the boom's generalised force −Σ m B_gᵀ(a_g + gŷ¹) − Kη − Dη̇:
+
+      1:    −Dη̇ − Kη + T_x(η̇,η̇) − Q(η; η̇,η̇)
+      θ̇:    −2Gη̇ + 2T_y(η, η̇) − 2T_yᴶ(η, η̇)
+      θ̈:    −Gη − b + ½T_y(η,η) − T_yᴶ(η,η)
+      θ̇²:   Mη + c − ½T_x(η,η) + ½Q(η; η,η) − G_ws η − T_xᴶ(η,η)
+      g sθ: −P_x + G_w η;    g cθ: −P_y
+
+    then the boom's mass matrix Σ m B_gᵀB_g = M − C − Cᵀ + H(η,η) (C_ij = T_x[i,j,k]η_k),
+    and the tip's G_Cη, q_Cx, q_Cy, v_Cx, v_Cy, η̇ᵀG_Cη̇, with the mass-cloud tensors
+    T_x[i,j,k] = Σ m Φ_x,i G_jk, T_y[i,j,k] = Σ m Φ_y,i G_jk, Q[j,k,l,m] = Σ m G_jk G_lm
+    (T^J: the same with the first index moved last). Returns (W, number of force rows)."""
+    m = b.fe.cloud_m
+    px, py, G = b.phi_cloud[:, 0, :], b.phi_cloud[:, 1, :], b.fs_cloud
+    n = px.shape[1]
+    nv = 2 * n + 1
+    Se = np.zeros((nv, n))
+    Se[:n] = np.eye(n)
+    Sd = np.zeros((nv, n))
+    Sd[n:2 * n] = np.eye(n)
+    S1 = np.zeros(nv)
+    S1[2 * n] = 1.0
+    Tx = np.einsum("g,gi,gjk->ijk", m, px, G)
+    Ty = np.einsum("g,gi,gjk->ijk", m, py, G)
+    Q = np.einsum("g,gjk,glm->jklm", m, G, G)
+
+    def lin(A, S):  # A[i, a] x_a
+        return np.einsum("ia,pa,q,r->ipqr", A, S, S1, S1)
+
+    def const(c):
+        return np.einsum("i,p,q,r->ipqr", c, S1, S1, S1)
+
+    def quad(T, S, U):  # T[i, a, b] x_a y_b
+        return np.einsum("iab,pa,qb,r->ipqr", T, S, U, S1)
+
+    def cubic(T, S, U, V):  # T[i, a, b, c] x_a y_b z_c
+        return np.einsum("iabc,pa,qb,rc->ipqr", T, S, U, V)
+
+    TyJ = Ty.transpose(1, 2, 0)  # [j, k, i] = T_y[i, j, k]
+    TxJ = Tx.transpose(1, 2, 0)
+    groups = [
+        -lin(b.damping_modal, Sd) - lin(b.stiffness_modal, Se) + quad(Tx, Sd, Sd) - cubic(Q, Se, Sd, Sd),
+        -2 * lin(b.gyro, Sd) + 2 * quad(Ty, Se, Sd) - 2 * quad(TyJ, Se, Sd),
+        -lin(b.gyro, Se) - const(b.b) + 0.5 * quad(Ty, Se, Se) - quad(TyJ, Se, Se),
+        (lin(b.mass_modal, Se) + const(b.c) - 0.5 * quad(Tx, Se, Se) + 0.5 * cubic(Q, Se, Se, Se)
+         - lin(b.fs_weight_s, Se) - quad(TxJ, Se, Se)),
+        -const(b.p_x) + lin(b.fs_weight, Se),
+        -const(b.p_y),
+    ]
+    Hm = Q.transpose(0, 2, 1, 3).reshape(n * n, n, n)  # H_ij = Q[i,k,j,l] η_k η_l
+    C = Tx + Tx.transpose(1, 0, 2)  # C_ij + C_ji, linear in η
+    mass = (const(b.mass_modal.ravel()) - lin(C.reshape(n * n, n), Se) + quad(Hm, Se, Se))
+    pc, GC = b.phi_tip, b.fs_tip
+    tip = [lin(GC, Se),
+           const(np.array([tip_x0])) + lin(pc[:1], Se) - 0.5 * quad(GC[None], Se, Se),
+           lin(pc[1:], Se), lin(pc[:1], Sd) - quad(GC[None], Se, Sd), lin(pc[1:], Sd),
+           quad(GC[None], Sd, Sd)]
+    W = np.concatenate([x.reshape(len(x), -1) for x in groups + [mass] + tip])
+    # keep the monomials that occur (W is sparse): z_k = v[a_k] v[b_k] v[c_k]
+    used = np.flatnonzero(np.any(W != 0.0, axis=0))
+    abc = np.array(np.unravel_index(used, (nv, nv, nv)))
+    return SecondOrderOperator(W[:, used], abc[0], abc[1], abc[2], 6 * n)
+
+
+@dataclass(frozen=True)
+class SecondOrderOperator:
+    """Y = W z(v), z_k = v[a_k] v[b_k] v[c_k]: see :func:`_second_order_operator`."""
+
+    W: np.ndarray
+    a: np.ndarray
+    b: np.ndarray
+    c: np.ndarray
+    n_force_rows: int
+
+    def __call__(self, v):
+        return (v[..., self.a] * v[..., self.b] * v[..., self.c]) @ self.W.T
+
+
 def static_equilibrium(model: CraneModel, theta: float, load_mass) -> np.ndarray:
     """η of the boom at rest at angle θ under gravity and the hook load (rope vertical).
 
     K η = −g (sin θ P_x + cos θ P_y) − m_L g Φ_Cᵀ Rᵀ ŷ.
+
+    Second order: the potential of gravity on the foreshortened points adds
+    −g sin θ (G_w + m_L G_C) η (README "Second-order boom"); the equilibrium stays linear in η
+    for the quadratic foreshortening, (K − g sin θ (G_w + m_L G_C)) η = f: the P-δ-amplified sag.
     """
     b = model.boom
     if b.n_modes == 0:
@@ -240,4 +525,7 @@ def static_equilibrium(model: CraneModel, theta: float, load_mass) -> np.ndarray
     ghat1 = np.array([np.sin(theta), np.cos(theta)])
     mL = np.atleast_1d(np.asarray(load_mass, float))
     f = -g * (ghat1 @ np.stack([b.p_x, b.p_y])) - (mL[:, None] * g) * (ghat1 @ b.phi_tip)
-    return np.linalg.solve(b.stiffness_modal, f.T).T
+    if not b.second_order:
+        return np.linalg.solve(b.stiffness_modal, f.T).T
+    Kt = b.stiffness_modal - g * np.sin(theta) * (b.fs_weight + mL[:, None, None] * b.fs_tip)
+    return np.linalg.solve(Kt, f[..., None])[..., 0]

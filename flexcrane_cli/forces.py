@@ -74,13 +74,20 @@ def _stack(*parts: MassPoints) -> MassPoints:
 
 
 def boom_points(model: CraneModel, R, th, thd, thdd, eta, etad, etadd) -> MassPoints:
-    """Body 1: the boom's mass cloud, q_g = q0_g + Φ_g η in n¹."""
+    """Body 1: the boom's mass cloud, q_g = q0_g + Φ_g η in n¹ (second order: + e_x u_g with
+    the foreshortening u_g = −½ ηᵀG_gη, README "Second-order boom")."""
     b = model.boom
     nt = len(th)
     A0 = np.asarray(model.geometry.A0)
     q = np.stack([b.fe.cloud_s, np.zeros_like(b.fe.cloud_s)], -1) + np.einsum("gck,tk->tgc", b.phi_cloud, eta)
     qd = np.einsum("gck,tk->tgc", b.phi_cloud, etad)
     qdd = np.einsum("gck,tk->tgc", b.phi_cloud, etadd)
+    if b.second_order:
+        h = np.einsum("gjk,tk->tgj", b.fs_cloud, eta)
+        hd = np.einsum("gjk,tk->tgj", b.fs_cloud, etad)
+        q[..., 0] -= 0.5 * np.einsum("tgj,tj->tg", h, eta)
+        qd[..., 0] -= np.einsum("tgj,tj->tg", h, etad)
+        qdd[..., 0] -= np.einsum("tgj,tj->tg", h, etadd) + np.einsum("tgj,tj->tg", hd, etad)
     w, wd = thd[:, None, None], thdd[:, None, None]
     v1 = w * _j(q) + qd
     a1 = qdd + 2 * w * _j(qd) + wd * _j(q) - w**2 * q
@@ -193,12 +200,22 @@ def jack_rear_from_invariants(model: CraneModel, th, thd, thdd, eta, etad, etadd
       Σ m a¹ = P η̈ + 2θ̇ J P η̇ + (θ̈ J − θ̇²)(S + P η),
       Σ m q × a¹ = bᵀη̈ − ηᵀGη̈ + 2θ̇ (c + Mη)·η̇ + θ̈ (I₀ + 2 c·η + ηᵀMη),
     (P = Σ m Φ, S = (Σ m s, 0), I₀ = Σ m s²). Much cheaper than the cloud (used by sweeps);
-    the tests check it against :func:`jack_rear_dalembert`.
+    the tests check it against :func:`jack_rear_dalembert`. Second order: the foreshortening
+    terms are polynomials of degree 4 in η over the cloud; the boom's moment is then summed
+    over its mass cloud (:func:`boom_points`; the rest stays the same).
     """
     b = model.boom
     geo = model.geometry
     g = model.gravity
     nt = len(th)
+    if b.second_order:
+        B = np.asarray(geo.jack_front)
+        H = boom_points(model, rot(th), th, thd, thdd, eta, etad, etadd).inertia_weight_moment(B, g)
+        lk = geo.linkage_rates(th, thd, thdd)
+        for pts in (bracket_points(model, rot(th), thd, thdd), cylinder_points(model, lk),
+                    load_points(load_r, np.zeros((nt, 2)), load_a, load_mass)):
+            H = H + pts.inertia_weight_moment(B, g)
+        return (model.chassis_weight_N * geo.arm_chassis_m - H) / geo.arm_jacks_m
     P = np.stack([b.p_x, b.p_y])  # (2, n)
     S = np.array([b.first_moment_kg_m, 0.0])
     Pe, Ped, Pedd = eta @ P.T, etad @ P.T, etadd @ P.T

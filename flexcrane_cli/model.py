@@ -10,7 +10,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .beam import BoomFE, BoomSpec, ModeSet, assemble, fixed_interface_modes, rayleigh_coefficients
+from .beam import (BoomFE, BoomSpec, ModeSet, assemble, fixed_interface_modes,
+                   foreshortening_matrices, rayleigh_coefficients)
 from .kinematics import CraneGeometry
 from .sections import tube_area
 
@@ -38,6 +39,11 @@ class ReducedBoom:
     With Φ_g the (2 × n) mode shapes at the quadrature point g (axial x, transverse y in n¹),
     q0_g = (s_g, 0):  M = Σ m ΦᵀΦ,  G = Σ m ΦᵀJΦ (J = 90° rotation),  b = Σ m s Φ_y,
     c = Σ m s Φ_x,  P_x = Σ m Φ_x,  P_y = Σ m Φ_y.
+
+    Second order (README "Second-order boom"): G_g = ∫₀^{s_g} Φ_w′ᵀΦ_w′ ds (foreshortening
+    u_g = −½ ηᵀG_gη of each mass point), G_C at the tip, and the invariant K_G parts
+    G_w = Σ m G_g (weight, ∝ g sin θ) and G_ws = Σ m s G_g (centrifugal, ∝ θ̇²). All zero
+    for ``theory = linear``.
     """
 
     fe: BoomFE
@@ -54,6 +60,11 @@ class ReducedBoom:
     p_x: np.ndarray
     p_y: np.ndarray
     rayleigh: tuple[float, float]
+    second_order: bool = False
+    fs_cloud: np.ndarray | None = None  # (n_g, n, n)
+    fs_tip: np.ndarray | None = None  # (n, n)
+    fs_weight: np.ndarray | None = None  # (n, n) Σ m G_g
+    fs_weight_s: np.ndarray | None = None  # (n, n) Σ m s G_g
 
     @property
     def n_modes(self) -> int:
@@ -72,7 +83,8 @@ class ReducedBoom:
         return float((self.fe.cloud_m * self.fe.cloud_s**2).sum())
 
 
-def reduce_boom(fe: BoomFE, modes: ModeSet, damping_ratio: float) -> ReducedBoom:
+def reduce_boom(fe: BoomFE, modes: ModeSet, damping_ratio: float,
+                second_order: bool = False) -> ReducedBoom:
     phi = np.einsum("gcd,dk->gck", fe.cloud_S, modes.shapes)
     m, s = fe.cloud_m, fe.cloud_s
     px, py = phi[:, 0, :], phi[:, 1, :]
@@ -81,6 +93,11 @@ def reduce_boom(fe: BoomFE, modes: ModeSet, damping_ratio: float) -> ReducedBoom
     alpha, beta = rayleigh_coefficients(modes.omega_rad_s, damping_ratio)
     gyro = np.einsum("g,gi,gj->ij", m, py, px) - np.einsum("g,gi,gj->ij", m, px, py)
     n_dof = fe.n_dof
+    n = modes.shapes.shape[1]
+    if second_order and n:
+        G_cloud, G_tip = foreshortening_matrices(fe, modes.shapes)
+    else:
+        G_cloud, G_tip = np.zeros((len(m), n, n)), np.zeros((n, n))
     return ReducedBoom(
         fe=fe, modes=modes, phi_cloud=phi,
         phi_tip=modes.shapes[[n_dof - 3, n_dof - 2], :],
@@ -88,7 +105,9 @@ def reduce_boom(fe: BoomFE, modes: ModeSet, damping_ratio: float) -> ReducedBoom
         mass_modal=mass_modal, stiffness_modal=stiffness_modal,
         damping_modal=alpha * mass_modal + beta * stiffness_modal,
         gyro=gyro, b=(m * s) @ py, c=(m * s) @ px, p_x=m @ px, p_y=m @ py,
-        rayleigh=(alpha, beta))
+        rayleigh=(alpha, beta), second_order=bool(second_order and n), fs_cloud=G_cloud,
+        fs_tip=G_tip, fs_weight=np.einsum("g,gij->ij", m, G_cloud),
+        fs_weight_s=np.einsum("g,gij->ij", m * s, G_cloud))
 
 
 @dataclass(frozen=True)
@@ -132,7 +151,8 @@ def build_model(cfg, rigid: bool | None = None) -> CraneModel:
     counts = {} if rigid else {"axial": m.axial, "bending_foot_span": m.bending_foot_span,
                                "bending_tip_span": m.bending_tip_span}
     modes = fixed_interface_modes(fe, counts)
-    boom = reduce_boom(fe, modes, cfg.boom.damping_ratio)
+    boom = reduce_boom(fe, modes, cfg.boom.damping_ratio,
+                       second_order=cfg.boom.theory == "second_order")
     dx, dy = geom.eye_local
     br = cfg.bracket
     bracket_len = math.hypot(dx, dy)

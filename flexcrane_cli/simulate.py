@@ -230,7 +230,10 @@ def _solved_kinematics(model: CraneModel, eom: EquationsOfMotion, t, xs, load_ma
     phi, phid = q[:, n], qd[:, n]
     e = np.stack([np.sin(phi), -np.cos(phi)], -1)
     et = np.stack([np.cos(phi), np.sin(phi)], -1)
-    tip_v1 = thd[:, None] * np.stack([-tip1[:, 1], tip1[:, 0]], -1) + qd[:, :n] @ model.boom.phi_tip.T
+    tip_v_rel = parts.get("tip_v_rel_n1")  # second order: B_C η̇
+    if tip_v_rel is None:
+        tip_v_rel = qd[:, :n] @ model.boom.phi_tip.T
+    tip_v1 = thd[:, None] * np.stack([-tip1[:, 1], tip1[:, 0]], -1) + tip_v_rel
     load_v = (np.einsum("tij,tj->ti", R, tip_v1) + parts["ell_dot"][:, None] * e
               + (ell * phid)[:, None] * et)
     return dict(q=q, qd=qd, qdd=qdd, parts=parts, tip_r=tip_r, e=e, load_r=tip_r + ell[:, None] * e,
