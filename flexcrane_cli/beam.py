@@ -191,6 +191,34 @@ def family_modes(fe: BoomFE, family: str, count: int | None = None) -> ModeSet:
     return ModeSet(shapes, np.sqrt(np.maximum(lam, 0.0)), [family] * n)
 
 
+def with_tip_force_correction(fe: BoomFE, modes: ModeSet) -> ModeSet:
+    """Enrich the tip-span modes with the static correction mode of a transverse tip force
+    (residual flexibility): the span A–C's static deflection under a unit tip force is added
+    to the tip-span modes and the enlarged subspace re-diagonalised (Rayleigh–Ritz), so the
+    set stays M- and K-orthonormal and the reduced static tip deflection under a tip force is
+    exact. The new vector is the last tip-span mode (its ω is a Rayleigh quotient)."""
+    dofs = _family_dofs(fe)["bending_tip_span"]
+    sel = [k for k, f in enumerate(modes.family) if f == "bending_tip_span"]
+    if len(dofs) == 0 or len(sel) >= len(dofs):
+        return modes
+    load = np.zeros(fe.n_dof)
+    load[fe.n_dof - 2] = 1.0  # transverse tip force
+    static = np.zeros(fe.n_dof)
+    static[dofs] = np.linalg.solve(fe.stiffness[np.ix_(dofs, dofs)], load[dofs])
+    basis = np.column_stack([modes.shapes[:, sel], static])
+    Kr, Mr = basis.T @ fe.stiffness @ basis, basis.T @ fe.mass @ basis
+    lam, vec = eigh(Kr, Mr)
+    ritz = basis @ vec
+    for k in range(ritz.shape[1]):
+        j = np.argmax(np.abs(ritz[:, k]))
+        if ritz[j, k] < 0:
+            ritz[:, k] *= -1
+    keep = [k for k in range(len(modes.family)) if k not in sel]
+    return ModeSet(np.hstack([modes.shapes[:, keep], ritz]),
+                   np.concatenate([modes.omega_rad_s[keep], np.sqrt(np.maximum(lam, 0.0))]),
+                   [modes.family[k] for k in keep] + ["bending_tip_span"] * ritz.shape[1])
+
+
 def fixed_interface_modes(fe: BoomFE, counts: dict[str, int]) -> ModeSet:
     """The reduced mode set: the first ``counts[family]`` modes of each family, in the order
     axial, foot span, tip span (the paper's η₁..η₄ with the default counts)."""
@@ -286,3 +314,18 @@ def foreshortening_matrices(fe: BoomFE, shapes: np.ndarray) -> tuple[np.ndarray,
             at_cut[round(float(s0 + b * L), 12)] = acc
     G_cloud = np.array([at_cut[round(float(s), 12)] for s in fe.cloud_s])
     return G_cloud, acc
+
+
+def bending_dofs(fe: BoomFE) -> np.ndarray:
+    """The free bending DOFs of the fixed-interface supports (A0 hinged, A clamped)."""
+    d = _family_dofs(fe)
+    return np.sort(np.concatenate([d["bending_foot_span"], d["bending_tip_span"]]))
+
+
+def critical_load_factor(K: np.ndarray, KG: np.ndarray, free: np.ndarray) -> float:
+    """λ_cr: the smallest λ > 0 with det(K − λ(−K_G)) = 0 on the DOFs ``free`` (K_G of the
+    axial force state, compression negative as in :func:`geometric_stiffness`); inf when
+    the state compresses nothing."""
+    Kf, Gf = K[np.ix_(free, free)], -KG[np.ix_(free, free)]
+    mu = eigh(Gf, Kf, eigvals_only=True, subset_by_index=(len(free) - 1, len(free) - 1))[0]
+    return float(1.0 / mu) if mu > 0 else float("inf")

@@ -198,6 +198,8 @@ class Modes(_Model):
     axial: Count = Field(1, ge=0)
     bending_foot_span: Count = Field(1, ge=0)
     bending_tip_span: Count = Field(2, ge=0)
+    tip_force_correction: Flag = Field(
+        True, description="second_order only: add the static correction mode of the tip force")
 
 
 class Boom(_Model):

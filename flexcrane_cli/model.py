@@ -11,7 +11,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .beam import (BoomFE, BoomSpec, ModeSet, assemble, fixed_interface_modes,
-                   foreshortening_matrices, rayleigh_coefficients)
+                   foreshortening_matrices, rayleigh_coefficients,
+                   with_tip_force_correction)
 from .kinematics import CraneGeometry
 from .sections import tube_area
 
@@ -151,8 +152,11 @@ def build_model(cfg, rigid: bool | None = None) -> CraneModel:
     counts = {} if rigid else {"axial": m.axial, "bending_foot_span": m.bending_foot_span,
                                "bending_tip_span": m.bending_tip_span}
     modes = fixed_interface_modes(fe, counts)
+    second_order = cfg.boom.theory == "second_order"
+    if second_order and not rigid and m.tip_force_correction and m.bending_tip_span > 0:
+        modes = with_tip_force_correction(fe, modes)
     boom = reduce_boom(fe, modes, cfg.boom.damping_ratio,
-                       second_order=cfg.boom.theory == "second_order")
+                       second_order=second_order)
     dx, dy = geom.eye_local
     br = cfg.bracket
     bracket_len = math.hypot(dx, dy)

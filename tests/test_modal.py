@@ -25,7 +25,10 @@ M_LOAD = LOAD_KN * 1e3 / G  # 3302.8 kg
 
 @pytest.fixture(scope="module")
 def model():
-    return build_model(load_config(None))
+    """The paper's reduced boom (theory linear: 4 fixed-interface modes); the second-order
+    set (with the tip-force correction mode) is tested in test_second_order.py."""
+    cfg = load_config(None)
+    return build_model(cfg.model_copy(update={"boom": cfg.boom.model_copy(update={"theory": "linear"})}))
 
 
 def pendulum_Hz(ell):

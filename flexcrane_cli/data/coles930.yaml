@@ -42,6 +42,7 @@ boom:
     axial: 1                          # A0 fixed
     bending_foot_span: 1              # A0-A: A0 hinged, A clamped
     bending_tip_span: 2               # A-C: A clamped, C free
+    tip_force_correction: true        # second_order only: + static correction mode of the tip force
   damping_ratio: 0.02                 # Rayleigh, at the two lowest frequencies of the boom alone
   rigid: false                        # true: rigid boom (no modal coordinates)
   theory: second_order                # linear (the paper) or second_order (README "Second-order boom")
