@@ -196,7 +196,8 @@ def with_tip_force_correction(fe: BoomFE, modes: ModeSet) -> ModeSet:
     (residual flexibility): the span A–C's static deflection under a unit tip force is added
     to the tip-span modes and the enlarged subspace re-diagonalised (Rayleigh–Ritz), so the
     set stays M- and K-orthonormal and the reduced static tip deflection under a tip force is
-    exact. The new vector is the last tip-span mode (its ω is a Rayleigh quotient)."""
+    exact. The tip-span modes come back unchanged (exact eigenvectors in the subspace); the
+    new vector is last, family "tip_force_correction" (its ω is a Rayleigh quotient)."""
     dofs = _family_dofs(fe)["bending_tip_span"]
     sel = [k for k, f in enumerate(modes.family) if f == "bending_tip_span"]
     if len(dofs) == 0 or len(sel) >= len(dofs):
@@ -216,7 +217,8 @@ def with_tip_force_correction(fe: BoomFE, modes: ModeSet) -> ModeSet:
     keep = [k for k in range(len(modes.family)) if k not in sel]
     return ModeSet(np.hstack([modes.shapes[:, keep], ritz]),
                    np.concatenate([modes.omega_rad_s[keep], np.sqrt(np.maximum(lam, 0.0))]),
-                   [modes.family[k] for k in keep] + ["bending_tip_span"] * ritz.shape[1])
+                   [modes.family[k] for k in keep] + ["bending_tip_span"] * len(sel)
+                   + ["tip_force_correction"])
 
 
 def fixed_interface_modes(fe: BoomFE, counts: dict[str, int]) -> ModeSet:

@@ -187,7 +187,8 @@ def modes(
         stage.write_csv("loaded_modes.csv", loaded)
     typer.echo(f"{cfg.name}: boom alone (fixed-interface modes, full FE vs reduced set)")
     typer.echo(boom.to_string(index=False, float_format=lambda v: f"{v:9.3f}"))
-    typer.echo(f"\nloaded crane at rest, hook load {load_kN:g} kN")
+    typer.echo(f"\nloaded crane at rest, hook load {load_kN:g} kN (boom theory "
+               f"{cfg.boom.theory}; buckling_load_factor = λ_cr of the boom's axial force at rest)")
     typer.echo(loaded.to_string(index=False, float_format=lambda v: f"{v:9.3f}"))
     typer.echo(f"\nwrote {out}/boom_modes.csv and {out}/loaded_modes.csv")
 

@@ -33,6 +33,9 @@ def boom_frequency_table(model: CraneModel, count: int = 6) -> pd.DataFrame:
         for k, f in enumerate(full.frequency_Hz):
             rows.append(dict(family=fam, mode=k + 1, fe_frequency_Hz=f,
                              reduced_frequency_Hz=in_set[k] if k < len(in_set) else np.nan))
+    for f, fa in zip(red.frequency_Hz, red.family):
+        if fa == "tip_force_correction":  # a Ritz vector, not an FE mode
+            rows.append(dict(family=fa, mode=1, fe_frequency_Hz=np.nan, reduced_frequency_Hz=f))
     return pd.DataFrame(rows)
 
 

@@ -17,6 +17,7 @@ from .dynamics import Drive, EquationsOfMotion, static_equilibrium
 from .forces import (jack_rear_dalembert, jack_rear_eq21, jack_rear_from_invariants,
                      joint_forces, moving_masses)
 from .kinematics import rot
+from .modal import buckling_ratio_history
 from .model import CraneModel
 from .motion import PistonMotion, luffing_motion
 
@@ -43,6 +44,7 @@ class RunSettings:
     max_drift_m: float = 1e-8
     max_swing_deg: float = 10.0  # validity of the rigid-rope, small-swing model
     max_tip_deflection_fraction: float = 0.02
+    max_buckling_ratio: float = 0.3  # axial force state / critical (1/λ_cr)
 
     def label(self) -> str:
         return f"load {self.load_kN:g} kN, T = {self.motion_time_s:g} s, {self.direction}"
@@ -56,7 +58,8 @@ def settings_from_config(cfg, **overrides) -> RunSettings:
                 atol=cfg.solver.atol, output_step_s=cfg.solver.output_step_s,
                 method=cfg.solver.method,
                 max_drift_m=cfg.solver.max_drift_m, max_swing_deg=cfg.validity.max_swing_deg,
-                max_tip_deflection_fraction=cfg.validity.max_tip_deflection_fraction)
+                max_tip_deflection_fraction=cfg.validity.max_tip_deflection_fraction,
+                max_buckling_ratio=cfg.validity.max_buckling_ratio)
     if overrides.get("ramp_s") is None:
         overrides.pop("ramp_s", None)
     base.update(overrides)
@@ -97,6 +100,8 @@ class SimulationResult:
     n_steps: int = 0
     warnings: list = field(default_factory=list)
     flags: dict = field(default_factory=dict)
+    buckling_ratio: np.ndarray | None = None  # 1/λ_cr of the current axial force state
+    theory: str = "linear"
 
     @property
     def theta_deg(self):
@@ -108,7 +113,9 @@ class SimulationResult:
             slack_rope=self.rope_tension_N <= 0.0,
             large_swing=np.abs(np.degrees(self.swing_rad)) > s.max_swing_deg,
             large_deflection=np.abs(self.node_deflection_m[:, -1])
-            > s.max_tip_deflection_fraction * boom_length_m)
+            > s.max_tip_deflection_fraction * boom_length_m,
+            buckling=(self.buckling_ratio if self.buckling_ratio is not None
+                      else np.zeros_like(self.t)) > s.max_buckling_ratio)
 
     def to_dataframe(self):
         import pandas as pd
@@ -125,6 +132,8 @@ class SimulationResult:
         cols["swing_deg"] = np.degrees(self.swing_rad)
         cols["rope_tension_N"] = self.rope_tension_N
         cols["rope_length_m"] = self.rope_length_m
+        if self.buckling_ratio is not None:
+            cols["buckling_ratio"] = self.buckling_ratio
         for k in range(self.eta.shape[1]):
             cols[f"eta{k + 1}"] = self.eta[:, k]
         for name, flag in self.flags.items():
@@ -290,7 +299,13 @@ def postprocess(model: CraneModel, settings: RunSettings, eom: EquationsOfMotion
         rope_length_m=ell, eta=q[:, :n],
         energy=dict(kinetic=kin, potential=pot, elastic=elastic, piston_power=p_piston,
                     winch_power=p_winch, damping_power=p_damp),
-        drift_m=drift, n_rhs=eom.n_eval, n_steps=eom.n_steps)
+        drift_m=drift, n_rhs=eom.n_eval, n_steps=eom.n_steps,
+        theory="second_order" if b.second_order else "linear")
+    if not model.rigid:
+        # the rope force's component along the boom axis (tension positive) and the frame's
+        # θ̇: the axial force state N(s, t) of the boom (README "Second-order boom")
+        axis = np.stack([np.cos(th), np.sin(th)], -1)
+        res.buckling_ratio = buckling_ratio_history(model, th, thd, (jf["F_rope"] * axis).sum(-1))
     if drift > settings.max_drift_m:
         i = int(np.argmax(drift_t))
         raise SimulationError(f"constraint drift {drift:.2e} m above solver.max_drift_m = "
@@ -300,7 +315,9 @@ def postprocess(model: CraneModel, settings: RunSettings, eom: EquationsOfMotion
     for name, text in (("slack_rope", "rope tension <= 0 (slack rope)"),
                        ("large_swing", f"load swing above {settings.max_swing_deg:g} deg"),
                        ("large_deflection", f"tip deflection above "
-                                            f"{settings.max_tip_deflection_fraction:.0%} of the boom")):
+                                            f"{settings.max_tip_deflection_fraction:.0%} of the boom"),
+                       ("buckling", f"axial force above {settings.max_buckling_ratio:g} of the "
+                                    f"boom's buckling load")):
         flag = res.flags[name]
         if flag.any():
             i = int(np.argmax(flag))
