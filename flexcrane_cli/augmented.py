@@ -25,6 +25,13 @@ Coordinates q (all in the fixed frame n):
   properties are updated with s_B, without a Ṁ q̇ term (the production model's convention);
 * load:                p (a point mass m_L = W/g).
 
+Second-order boom (``boom.theory = second_order``, README "Second-order boom"): every cloud
+point and the tip also move along the boom axis by the foreshortening u_g = −½ ηᵀG_gη, so
+q_g = q0_g + Φ_gη + e_x u_g, the η-columns of V_g become R B_g with B_g = Φ_g − e_x (G_gη)ᵀ and
+V̇_g q̇ gains −R e_x η̇ᵀG_gη̇; M and Q are then summed over the mass cloud
+(:meth:`AugmentedSystem.mass_forces_cloud`), the rope constraint uses the same tip kinematics.
+These equations share only the kinematics G_g with the reduced solver, not its algebra.
+
 Constraints Φ(q, t) = 0 (rows, in this order; the paper's equation numbers):
 
   0–1   ξ¹ − A0                         pivot A0, body 1          (12)
@@ -118,6 +125,9 @@ class AugmentedSystem:
         self.psi_A = shapes[3 * ia + 2, :]  # section rotation at A
         self.s_A = float(b.fe.s_nodes[ia])
         self.phi_C = shapes[[n_dof - 3, n_dof - 2], :]
+        self.second_order = bool(b.second_order)
+        self.G_cloud = np.asarray(b.fs_cloud, float).reshape(len(self.cm), n, n)
+        self.G_C = np.asarray(b.fs_tip, float).reshape(n, n)
         self.qC0 = np.array([geo.tip_station, 0.0])
         # rigid bodies
         ang = m.bracket_angle_rad
@@ -153,14 +163,28 @@ class AugmentedSystem:
         return RigidPart(mo, np.array([sB / 2, 0.0]), mo * (3 * m.oil_radius_m**2 + sB**2) / 12.0)
 
     # ------------------------------------------------------------------ body 1
+    def _boom_B(self, eta):
+        """B_g = ∂q_g/∂η (n_g, 2, n): Φ_g, less e_x (G_gη)ᵀ for the second-order boom."""
+        if not self.second_order:
+            return self.Phi
+        B = self.Phi.copy()
+        B[:, 0, :] -= self.G_cloud @ eta
+        return B
+
+    def _boom_q(self, eta):
+        qg = self.q0 + self.Phi @ eta  # (n_g, 2) in n¹
+        if self.second_order:
+            qg[:, 0] -= 0.5 * (self.G_cloud @ eta) @ eta
+        return qg
+
     def _boom_cloud(self, th, eta):
         R = _rot(th)
-        qg = self.q0 + self.Phi @ eta  # (n_g, 2) in n¹
+        qg = self._boom_q(eta)
         ng = len(self.cm)
         V = np.empty((ng, 2, 3 + self.n))
         V[:, :, 0:2] = _I2
         V[:, :, 2] = (qg @ _J.T) @ R.T  # R J q_g
-        V[:, :, 3:] = np.einsum("ab,gbk->gak", R, self.Phi)  # R Φ_g
+        V[:, :, 3:] = np.einsum("ab,gbk->gak", R, self._boom_B(eta))  # R B_g
         return R, qg, V
 
     # ------------------------------------------------------------------ mass, forces
@@ -176,8 +200,11 @@ class AugmentedSystem:
         w = ud["th1"]
         i1 = slice(0, 3 + n)
         M[i1, i1] = np.einsum("g,gai,gaj->ij", self.cm, V, V)
-        rel = self.Phi @ ud["eta"]  # (n_g, 2) elastic velocity in n¹
-        acc_q = (-w * w * qg + 2 * w * rel @ _J.T) @ R.T  # V̇ q̇: centripetal + Coriolis, in n
+        rel = self._boom_B(u["eta"]) @ ud["eta"]  # (n_g, 2) elastic velocity in n¹
+        acc1 = -w * w * qg + 2 * w * rel @ _J.T
+        if self.second_order:  # Ḃ_g η̇ = −e_x η̇ᵀG_gη̇
+            acc1[:, 0] -= (self.G_cloud @ ud["eta"]) @ ud["eta"]
+        acc_q = acc1 @ R.T  # V̇ q̇: centripetal + Coriolis (+ foreshortening rate), in n
         f[i1] = np.einsum("g,gai,ga->i", self.cm, V, gvec[None, :] - acc_q)
         f[3:3 + n] -= self.K @ u["eta"] + self.D @ ud["eta"]
         for o, th, parts in ((self.o2, u["th2"], (self.body2,)), (self.o3, u["th3"], (self.body3,)),
@@ -228,6 +255,8 @@ class AugmentedSystem:
 
     def mass_forces(self, q, qd):
         """M(q) and Q + F (quadratic-velocity, gravity, elastic and damping forces)."""
+        if self.second_order:
+            return self.mass_forces_cloud(q, qd)
         n, nq, g = self.n, self.nq, self.g
         I = self._mi
         M = np.zeros((nq, nq))
@@ -273,7 +302,16 @@ class AugmentedSystem:
         u = self.unpack(q)
         R = _rot(u["th1"])
         qC = self.qC0 + self.phi_C @ u["eta"]
+        if self.second_order:
+            qC[0] -= 0.5 * u["eta"] @ self.G_C @ u["eta"]
         return u["xi1"] + R @ qC, R, qC
+
+    def _tip_B(self, eta):
+        if not self.second_order:
+            return self.phi_C
+        B = self.phi_C.copy()
+        B[0] -= self.G_C @ eta
+        return B
 
     def constraints(self, t, q, qd=None):
         """Φ (13,), Φ_q (13, nq), Φ_t (13,), γ (13,) [γ only if qd is given]."""
@@ -332,7 +370,8 @@ class AugmentedSystem:
         JC = np.zeros((2, 3 + n))
         JC[:, 0:2] = _I2
         JC[:, 2] = R1 @ (_J @ qC)
-        JC[:, 3:] = R1 @ self.phi_C
+        BC = self._tip_B(u["eta"])
+        JC[:, 3:] = R1 @ BC
         Phi[12] = rho - ell
         Cq[12, o5:o5 + 2] = uv
         Cq[12, 0:3 + n] = -uv @ JC
@@ -344,7 +383,10 @@ class AugmentedSystem:
             gam[10] = 2 * w4 * (e4 @ dd) + w4 * w4 * (n4 @ dlt)
             gam[11] = -2 * w4 * (n4 @ dd) + w4 * w4 * (e4 @ dlt) + sdd
             w1 = ud["th1"]
-            cC = R1 @ (-w1 * w1 * qC + 2 * w1 * (_J @ (self.phi_C @ ud["eta"])))
+            cC1 = -w1 * w1 * qC + 2 * w1 * (_J @ (BC @ ud["eta"]))
+            if self.second_order:
+                cC1[0] -= ud["eta"] @ self.G_C @ ud["eta"]
+            cC = R1 @ cC1
             wd = ud["p"] - JC @ qd[0:3 + n]
             uw = uv @ wd
             gam[12] = uv @ cC - (wd @ wd - uw * uw) / rho + elldd
@@ -479,7 +521,7 @@ class AugmentedSystem:
         kin = 0.5 * qd @ M @ qd
         u = self.unpack(q)
         R = _rot(u["th1"])
-        qg = self.q0 + self.Phi @ u["eta"]
+        qg = self._boom_q(u["eta"])
         pot = self.g * self.cm @ (u["xi1"][1] + qg @ R[1])
         for o, th, parts in ((self.o2, u["th2"], (self.body2,)), (self.o3, u["th3"], (self.body3,)),
                              (self.o4, u["th4"], (self.body4, self.oil(q)))):
