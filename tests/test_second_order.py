@@ -216,10 +216,14 @@ def test_stressed_frequencies_light_load_limit_and_effect(so_model, lin_model):
     """Second order → linear as the load and the angle vanish (< 0.2 % at 1 kN, 60° — what is
     left, −0.08 %, is the P-δ of the boom's own weight — and at θ = 0, 32.4 kN: 0.0002 %);
     at heavy load and high angles the stressed first boom mode is markedly lower
-    (the issue's decomposition: P-δ + sag kinematics, 8–11 % at 190 kN, 45–75°)."""
+    (the issue's decomposition: P-δ + sag kinematics, 8–11 % at 190 kN, 45–75°). The limit
+    is taken with the same mode set (no correction mode: it alone moves the θ = 0 value by
+    −0.45 %, the truncation of the paper's set)."""
+    cfg = load_config(None)
+    same_set = build_model(_cfg(modes=cfg.boom.modes.model_copy(update={"tip_force_correction": False})))
     for W, deg in ((1.0, 60.0), (32.4, 0.0)):
         m, th = W * 1e3 / G, math.radians(deg)
-        f2 = loaded_frequencies_Hz(so_model, th, m)[1]
+        f2 = loaded_frequencies_Hz(same_set, th, m)[1]
         f1 = loaded_frequencies_Hz(lin_model, th, m)[1]
         assert f2 == pytest.approx(f1, rel=2e-3)
     for deg in (45.0, 60.0, 75.0):
