@@ -79,7 +79,11 @@ def test_prescribed_motion_is_the_production_one(cfg, model):
         np.testing.assert_allclose(np.array(mine(t)), np.array(prod(t)), rtol=0, atol=1e-12)
 
 
-def test_mass_integrals_equal_cloud_summation(cfg, model):
+def test_mass_integrals_equal_cloud_summation(cfg):
+    """(The invariant form is that of the linear boom; the second-order one sums the cloud.)"""
+    from flexcrane_cli.model import build_model
+
+    model = build_model(cfg.model_copy(update={"boom": cfg.boom.model_copy(update={"theory": "linear"})}))
     st = settings_from_config(cfg, motion_time_s=T, load_kN=LOAD_KN)
     sysm = _system(model, st)
     rng = np.random.default_rng(1)
@@ -207,6 +211,34 @@ def test_rigid_boom_agrees_with_production(rigid_runs, direction):
     assert aug["drift_m"].max() < DRIFT_TOL_M
     lo, hi = aug["system"].model.theta_range_rad
     assert math.isclose(aug["theta"][-1], hi if direction == "up" else lo, abs_tol=1e-9)
+
+
+HEAVY_KN = 150.0
+WINDOW_S = 1.2  # the augmented form integrates explicitly (DOP853): ~3 s of CPU per second
+
+
+@pytest.mark.parametrize("direction", ["up", "down"])
+def test_second_order_heavy_load_agrees_with_production(cfg, model, direction):
+    """The second-order boom at 150 kN, T = 10 s, the first 1.2 s (the ramp, which decides the
+    large radii): the augmented form (absolute coordinates, multipliers; it shares only the
+    foreshortening integrals G_g with the reduced solver) against the reduced equations.
+    Measured ≤ 3e-8 of the peaks. The check sees the second-order terms: the linear boom's
+    reduced run differs from it by > 1e-3 of the peaks (T = 30 s and the whole motion:
+    benchmarks/crosscheck_augmented.py)."""
+    from flexcrane_cli.model import build_model
+
+    assert model.boom.second_order
+    st = settings_from_config(cfg, motion_time_s=T, load_kN=HEAVY_KN, direction=direction,
+                              **PROD_TOL)
+    prod = simulate(model, st)
+    k = int(round(WINDOW_S / st.output_step_s)) + 1
+    aug = run_augmented(model, st, prod.t[:k])
+    for q in ("piston_force_N", "F_A0_N", "eta", "swing_rad"):
+        p = getattr(prod, q)[:k]
+        assert np.all(_rel_diff(p, aug[q]) < REL_TOL), q
+    lin = build_model(cfg.model_copy(update={"boom": cfg.boom.model_copy(update={"theory": "linear"})}))
+    plin = simulate(lin, st)
+    assert _rel_diff(plin.F_A0_N[:k], aug["F_A0_N"]).max() > 1e3 * REL_TOL
 
 
 def test_output_rows_are_consistent():
