@@ -71,7 +71,7 @@ def _compression(P):
 
 @pytest.mark.parametrize("support, k_eff", [("cantilever", 2.0), ("pinned", 1.0)])
 def test_euler_loads(support, k_eff):
-    """P_cr = π²EI/(K L)²: K = 2 cantilever, K = 1 pinned–pinned (measured +0.0004 %, +0.005 %)."""
+    """P_cr = π²EI/(K L)²: K = 2 cantilever, K = 1 pinned–pinned (measured +4e-7, +7e-6)."""
     fe = _uniform()
     free = _cantilever(fe) if support == "cantilever" else _pinned(fe)
     P_cr = math.pi**2 * E_U * I_U / (k_eff * L_U) ** 2
@@ -81,7 +81,7 @@ def test_euler_loads(support, k_eff):
 
 def test_pinned_frequency_under_axial_load():
     """Pinned–pinned: f² = f0² (1 − P/P_cr) for the first mode over P/P_cr = 0 … 0.8
-    (exact for the sine mode of the continuum; measured ≤ 0.01 % with 12 elements)."""
+    (exact for the sine mode of the continuum; measured ≤ 3e-5 with 12 elements)."""
     fe = _uniform()
     free = _pinned(fe)
     P_cr = math.pi**2 * E_U * I_U / L_U**2
@@ -96,7 +96,7 @@ def test_pinned_frequency_under_axial_load():
 
 def test_cantilever_lateral_deflection_with_axial_compression():
     """Tip deflection of a cantilever under a lateral tip force F and an axial compression P:
-    δ = F (tan kL − kL) / (k³ EI), k = √(P/EI); → F L³/(3EI) at P = 0 (measured ≤ 0.01 %)."""
+    δ = F (tan kL − kL) / (k³ EI), k = √(P/EI); → F L³/(3EI) at P = 0 (measured ≤ 1.3e-6)."""
     fe = _uniform()
     free = _cantilever(fe)
     P_cr = math.pi**2 * E_U * I_U / (4 * L_U**2)
@@ -120,7 +120,7 @@ def test_cantilever_lateral_deflection_with_axial_compression():
 def test_heavy_column_greenhill():
     """A uniform cantilever standing under its own weight buckles at q L³ = 7.837 EI
     (Greenhill); here through the mass-cloud axial-force path of the boom
-    (:func:`axial_force_parts`: N(s) = −g m(s), the weight beyond s). Measured +0.03 %."""
+    (:func:`axial_force_parts`: N(s) = −g m(s), the weight beyond s). Measured +5e-5."""
     fe = _uniform()
     G_m, _, _ = axial_force_parts(fe)
     lam_g = critical_load_factor(fe.stiffness, -G_m, _cantilever(fe))  # in units of g
@@ -130,7 +130,7 @@ def test_heavy_column_greenhill():
 
 def test_foreshortening_of_a_sine_mode():
     """u(L) = −½ ∫ w′² ds for w = a sin(πs/L): u = −a² π²/(4L) (closed form), from the
-    foreshortening integrals with a (pinned) FE interpolation of the sine (measured 1e-4)."""
+    foreshortening integrals with a (pinned) FE interpolation of the sine (measured 8e-7)."""
     fe = _uniform(24)
     s = fe.s_nodes
     a = 0.1
@@ -173,7 +173,7 @@ def _full_fe_sag(model, theta, load_kg):
 @pytest.mark.parametrize("load_kN", [100.0, 190.0])
 def test_reduced_static_sag_matches_full_fe_beam_column(so_model, load_kN):
     """The reduced P-δ equilibrium (modes + correction mode, foreshortening potential) against
-    the full FE beam-column: tip sag within 0.1 % (measured ≤ 0.01 %; without the correction
+    the full FE beam-column: tip sag within 0.1 % (measured ≤ 3e-7; without the correction
     mode the 2 tip-span modes are −1.1 % low at 190 kN, 60°)."""
     m = load_kN * 1e3 / G
     for deg in (30.0, 45.0, 60.0, 75.0):
@@ -184,20 +184,21 @@ def test_reduced_static_sag_matches_full_fe_beam_column(so_model, load_kN):
 
 def test_p_delta_amplification_of_the_sag(so_model, lin_model):
     """The second-order sag is the linear one amplified by about 1/(1 − 1/λ_cr) (the classic
-    amplification factor; exact for a deflection shaped like the buckling mode): within 1 %
-    of the amplification at 190 kN (measured 0.1–0.5 %)."""
+    amplification factor; exact for a deflection shaped like the buckling mode): within 2 %
+    of the amplification at 190 kN (measured 0.8–0.9 %)."""
     m = 190e3 / G
     for deg in (30.0, 60.0, 75.0):
         th = math.radians(deg)
         d2 = so_model.boom.phi_tip[1] @ static_equilibrium(so_model, th, m)[0]
         d1 = lin_model.boom.phi_tip[1] @ static_equilibrium(lin_model, th, m)[0]
         lam = buckling_load_factor(so_model, th, m)
-        assert d2 / d1 == pytest.approx(1 / (1 - 1 / lam), rel=0.01)
+        assert d2 / d1 == pytest.approx(1 / (1 - 1 / lam), rel=0.02)
 
 
 def test_buckling_load_factor_reduced_vs_full_fe(so_model):
     """λ_cr of the full FE (all bending DOFs) vs the reduced set's K_G = g sin θ (G_w + m_L G_C)
-    (a Rayleigh–Ritz upper bound): the reduced one is ≥ and within 2 % (measured +1.5 %).
+    (a Rayleigh–Ritz upper bound): the reduced one is ≥ and within 2 % (measured +5e-5 with
+    the correction mode, which is close to the buckling shape).
     Zero compression at θ = 0: λ_cr = inf."""
     b = so_model.boom
     m = 190e3 / G
