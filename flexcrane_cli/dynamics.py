@@ -116,6 +116,8 @@ class EquationsOfMotion:
                 Gc=b.fs_cloud.reshape(ng * self.n, self.n), ng=ng,
                 Myy=np.einsum("g,gi,gj->ij", b.fe.cloud_m, b.phi_cloud[:, 1], b.phi_cloud[:, 1]))
             self._poly = _second_order_operator(b, self.tip0[0])
+            self._poly_single = _second_order_operator(b, self.tip0[0], float(self.load_mass[0]))
+            self._BC = b.phi_tip.copy()  # work array: B_C of the single-load right-hand side
             self._py_tip = np.outer(b.phi_tip[1], b.phi_tip[1])
             self._v = np.ones(2 * self.n + 1)  # work arrays of the single-load right-hand side
             self._rhs2 = np.empty((self.n, 2))
@@ -226,7 +228,7 @@ class EquationsOfMotion:
         mL = float(self.load_mass[0])
         th, thd, thdd, ell, elld, elldd = self.drive.at(t)
         sth, cth = math.sin(th), math.cos(th)
-        P = self._poly
+        P = self._poly_single
         nf = P.n_force_rows
         v = self._v
         v[:n] = x[:n]
@@ -240,21 +242,19 @@ class EquationsOfMotion:
         qCx, qCy, vCx, vCy, cC = Y[o + n:o + n + 5].tolist()
         phi, phid = x[n], x[m + n]
         sr, cr = math.sin(phi - th), math.cos(phi - th)
-        pc0, pc1 = self.model.boom.phi_tip
-        bx = pc0 - hC
+        BC = self._BC
+        BC[0] = self.model.boom.phi_tip[0] - hC
         ph2 = ell * phid * phid
         wx = (-2 * thd * vCy - thdd * qCy - thd2 * qCx + elldd * sr - cC
               + 2 * elld * phid * cr - ph2 * sr + g * sth)
         wy = (2 * thd * vCx + thdd * qCx - thd2 * qCy - elldd * cr
               + 2 * elld * phid * sr + ph2 * cr + g * cth)
-        f_eta = f_eta - (mL * wx) * bx - (mL * wy) * pc1
-        A11 = A11 + mL * (np.outer(bx, bx) + self._py_tip)
         mle = mL * ell
-        coup = (mle * cr) * bx + (mle * sr) * pc1
-        f_phi = -mle * (cr * wx + sr * wy)
         rhs2 = self._rhs2
-        rhs2[:, 0] = f_eta
-        rhs2[:, 1] = coup
+        rhs2[:] = BC.T @ np.array([[-mL * wx, mle * cr], [-mL * wy, mle * sr]])
+        rhs2[:, 0] += f_eta
+        coup = rhs2[:, 1]
+        f_phi = -mle * (cr * wx + sr * wy)
         y1, u = _solve(A11, rhs2).T
         phidd = (f_phi - coup @ y1) / (mle * ell - coup @ u)
         out = np.empty_like(x)
@@ -428,7 +428,7 @@ class EquationsOfMotion:
         return block_diag([np.ones((k, k))] * len(self.load_mass), format="csr")
 
 
-def _second_order_operator(b, tip_x0: float):
+def _second_order_operator(b, tip_x0: float, tip_load_kg: float = 0.0):
     """The boom's second-order terms as one linear operator on the monomials z = v⊗v⊗v,
     v = (η, η̇, 1) (README "Second-order boom"). Rows, per coefficient group
     (1, θ̇, θ̈, θ̇², g sin θ, g cos θ) of the boom's generalised force −Σ m B_gᵀ(a_g + gŷ¹) − Kη − Dη̇:
@@ -442,7 +442,8 @@ def _second_order_operator(b, tip_x0: float):
     then the boom's mass matrix Σ m B_gᵀB_g = M − C − Cᵀ + H(η,η) (C_ij = T_x[i,j,k]η_k),
     and the tip's G_Cη, q_Cx, q_Cy, v_Cx, v_Cy, η̇ᵀG_Cη̇, with the mass-cloud tensors
     T_x[i,j,k] = Σ m Φ_x,i G_jk, T_y[i,j,k] = Σ m Φ_y,i G_jk, Q[j,k,l,m] = Σ m G_jk G_lm
-    (T^J: the same with the first index moved last). Returns (W, number of force rows)."""
+    (T^J: the same with the first index moved last); with ``tip_load_kg`` the mass rows also
+    hold the load's m_L B_CᵀB_C (one hook load). Returns the :class:`SecondOrderOperator`."""
     m = b.fe.cloud_m
     px, py, G = b.phi_cloud[:, 0, :], b.phi_cloud[:, 1, :], b.fs_cloud
     n = px.shape[1]
@@ -484,6 +485,12 @@ def _second_order_operator(b, tip_x0: float):
     C = Tx + Tx.transpose(1, 0, 2)  # C_ij + C_ji, linear in η
     mass = (const(b.mass_modal.ravel()) - lin(C.reshape(n * n, n), Se) + quad(Hm, Se, Se))
     pc, GC = b.phi_tip, b.fs_tip
+    if tip_load_kg:  # m_L B_CᵀB_C, B_C,x = Φ_C,x − (G_Cη)ᵀ
+        cross = np.einsum("i,jk->ijk", pc[0], GC)
+        mass = mass + tip_load_kg * (
+            const((np.outer(pc[0], pc[0]) + np.outer(pc[1], pc[1])).ravel())
+            - lin((cross + cross.transpose(1, 0, 2)).reshape(n * n, n), Se)
+            + quad(np.einsum("ik,jl->ijkl", GC, GC).reshape(n * n, n, n), Se, Se))
     tip = [lin(GC, Se),
            const(np.array([tip_x0])) + lin(pc[:1], Se) - 0.5 * quad(GC[None], Se, Se),
            lin(pc[1:], Se), lin(pc[:1], Sd) - quad(GC[None], Se, Sd), lin(pc[1:], Sd),
