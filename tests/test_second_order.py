@@ -15,9 +15,8 @@ import numpy as np
 import pytest
 from scipy.integrate import cumulative_trapezoid
 from scipy.linalg import eigh
-from scipy.optimize import brentq
 
-from flexcrane_cli.beam import (BoomSpec, assemble, bending_dofs, critical_load_factor,
+from flexcrane_cli.beam import (BoomSpec, assemble, bending_dofs, consistent_load, critical_load_factor,
                                 foreshortening_matrices, geometric_stiffness)
 from flexcrane_cli.config import load_config
 from flexcrane_cli.dynamics import Drive, EquationsOfMotion, static_equilibrium
@@ -161,7 +160,6 @@ def _full_fe_sag(model, theta, load_kg):
     free = bending_dofs(fe)
     G_m, _, G_1 = axial_force_parts(fe)
     KG = -G * math.sin(theta) * (G_m + load_kg * G_1)
-    from flexcrane_cli.beam import consistent_load
     f = consistent_load(fe, [0.0, -G * math.cos(theta)])
     f[fe.n_dof - 2] -= load_kg * G * math.cos(theta)
     Kt = (fe.stiffness + KG)[np.ix_(free, free)]
@@ -246,7 +244,6 @@ def test_stressed_frequency_against_full_fe(so_model):
         m, th = W * 1e3 / G, math.radians(deg)
         G_m, _, G_1 = axial_force_parts(fe)
         KG = -G * math.sin(th) * (G_m + m * G_1)
-        from flexcrane_cli.beam import consistent_load
         f = consistent_load(fe, [0.0, -G * math.cos(th)])
         f[fe.n_dof - 2] -= m * G * math.cos(th)
         Kt = (fe.stiffness + KG)[np.ix_(free, free)]
