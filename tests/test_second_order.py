@@ -16,8 +16,8 @@ import pytest
 from scipy.integrate import cumulative_trapezoid
 from scipy.linalg import eigh
 
-from flexcrane_cli.beam import (BoomSpec, assemble, bending_dofs, consistent_load, critical_load_factor,
-                                foreshortening_matrices, geometric_stiffness)
+from flexcrane_cli.beam import (BoomSpec, assemble, bending_dofs, consistent_load,
+                                critical_load_factor, foreshortening_matrices, geometric_stiffness)
 from flexcrane_cli.config import load_config
 from flexcrane_cli.dynamics import Drive, EquationsOfMotion, static_equilibrium
 from flexcrane_cli.modal import (axial_force_parts, buckling_load_factor, buckling_ratio_history,
