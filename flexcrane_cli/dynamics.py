@@ -140,7 +140,11 @@ class EquationsOfMotion:
         shape = q.shape[:-1]
         mL = np.broadcast_to(self.load_mass if load_mass is None else load_mass, shape)
         if self.second_order:
-            return self._second_order(shape, (th, thd, thdd, ell, elld, elldd), q, qd, mL)
+            if len(shape) != 1:
+                return self._second_order(shape, (th, thd, thdd, ell, elld, elldd), q, qd, mL)
+            kin = tuple(np.broadcast_to(np.asarray(v, float), shape)
+                        for v in (th, thd, thdd, ell, elld, elldd))
+            return self._poly_qdd(kin, q, qd, np.asarray(mL, float))
         th, thd, thdd, ell, elld, elldd = (np.broadcast_to(v, shape)[..., None]
                                             for v in (th, thd, thdd, ell, elld, elldd))
         eta, phi = q[..., :n], q[..., n]
@@ -264,35 +268,41 @@ class EquationsOfMotion:
         return out
 
     def _rhs_second_order(self, t, x):
-        """:meth:`rhs` / :meth:`rhs_batch` of the second-order equations. The boom's terms are
-        polynomials of degree ≤ 3 in (η, η̇) with drive-dependent coefficients: one product of
-        the precomputed :func:`_second_order_operator` with the monomials of v = (η, η̇, 1)
-        gives them all; A(η) is solved at each evaluation. Same equations as the mass-cloud
-        form :meth:`_second_order` (the tests compare them)."""
+        """:meth:`rhs` / :meth:`rhs_batch` of the second-order equations (:meth:`_poly_qdd`)."""
         self.n_eval += 1
+        m = self.n + 1
+        X = x.reshape(len(self.load_mass), 2 * m)
+        qdd, _ = self._poly_qdd(self.drive.at(t), X[:, :m], X[:, m:], self.load_mass)
+        return np.concatenate([X[:, m:], qdd], 1).ravel()
+
+    def _poly_qdd(self, kin, q, qd, mL):
+        """(η̈, φ̈) and kinematics of the second-order equations for rows of coordinates q and
+        speeds qd (L, n + 1), loads mL (L,), the drive ``kin`` = θ, θ̇, θ̈, ℓ, ℓ̇, ℓ̈ (floats or (L,)).
+        The boom's terms are polynomials of degree ≤ 3 in (η, η̇) with drive-dependent
+        coefficients: one product of the precomputed :func:`_second_order_operator` with the
+        monomials of v = (η, η̇, 1) gives them all; A(η) is solved per row. Same equations as
+        the mass-cloud form :meth:`_second_order` (the tests compare them)."""
         n = self.n
-        m = n + 1
         b = self.model.boom
         g = self.model.gravity
-        mL = self.load_mass
         L = len(mL)
-        X = x.reshape(L, 2 * m)
-        th, thd, thdd, ell, elld, elldd = self.drive.at(t)
-        sth, cth = math.sin(th), math.cos(th)
+        th, thd, thdd, ell, elld, elldd = kin
+        sth, cth = np.sin(th), np.cos(th)
         nf = self._poly.n_force_rows
         v = np.empty((L, 2 * n + 1))
-        v[:, :n] = X[:, :n]
-        v[:, n:2 * n] = X[:, m:m + n]
+        v[:, :n] = q[:, :n]
+        v[:, n:2 * n] = qd[:, :n]
         v[:, 2 * n] = 1.0
         Y = self._poly(v)  # (L, rows)
-        coef = np.array([1.0, thd, thdd, thd * thd, g * sth, g * cth])
-        f_eta = np.einsum("k,lki->li", coef, Y[:, :nf].reshape(L, 6, n))
+        coef = np.stack(np.broadcast_arrays(1.0, thd, thdd, thd * thd, g * sth, g * cth), -1)
+        Yf = Y[:, :nf].reshape(L, 6, n)
+        f_eta = (coef[..., None, :] @ Yf)[..., 0, :] if np.ndim(coef) == 2 else coef @ Yf
         o = nf
         A11 = Y[:, o:o + n * n].reshape(L, n, n)
         o += n * n
         hC = Y[:, o:o + n]
         qCx, qCy, vCx, vCy, cC = Y[:, o + n:o + n + 5].T
-        phi, phid = X[:, n], X[:, m + n]
+        phi, phid = q[:, n], qd[:, n]
         rel = phi - th
         sr, cr = np.sin(rel), np.cos(rel)
         pc = b.phi_tip
@@ -310,11 +320,25 @@ class EquationsOfMotion:
         sol = _solve(A11, np.stack([f_eta, coup], -1))
         y1, u = sol[..., 0], sol[..., 1]
         phidd = (f_phi - (coup * y1).sum(1)) / (mL * ell * ell - (coup * u).sum(1))
-        out = np.empty_like(X)
-        out[:, :m] = X[:, m:]
-        out[:, m:m + n] = y1 - u * phidd[:, None]
-        out[:, m + n] = phidd
-        return out.ravel()
+        qdd = np.empty((L, n + 1))
+        qdd[:, :n] = y1 - u * phidd[:, None]
+        qdd[:, n] = phidd
+        e1 = np.stack([np.sin(rel), -cr], -1)
+        et1 = np.stack([cr, sr], -1)
+        tip = np.stack([qCx, qCy], -1)
+        vC = np.stack([vCx, vCy], -1)
+        BC = np.stack([bx, np.broadcast_to(pc[1], bx.shape)], -2)
+        thd1, thdd1 = np.asarray(thd)[..., None], np.asarray(thdd)[..., None]
+        a0 = (2 * thd1 * _j(vC) + thdd1 * _j(tip) - thd1**2 * tip
+              + np.asarray(elldd)[..., None] * e1 + (2 * elld * phid)[..., None] * et1
+              - (ell * phid**2)[..., None] * e1)
+        a0[:, 0] -= cC
+        p_dd1 = a0 + np.einsum("lci,li->lc", BC, qdd[:, :n]) + (ell * phidd)[..., None] * et1
+        parts = dict(theta=np.broadcast_to(th, (L,)), theta_dot=np.broadcast_to(thd, (L,)),
+                     theta_ddot=np.broadcast_to(thdd, (L,)), ell=np.broadcast_to(ell, (L,)),
+                     ell_dot=np.broadcast_to(elld, (L,)), ell_ddot=np.broadcast_to(elldd, (L,)),
+                     load_acc_n1=p_dd1, e1=e1, tip_n1=tip, tip_v_rel_n1=vC)
+        return qdd, parts
 
     def rhs_batch(self, t, x):
         """First-order form for a batch of hook loads: x = (q, q̇) per load, flattened.

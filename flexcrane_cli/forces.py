@@ -82,12 +82,16 @@ def boom_points(model: CraneModel, R, th, thd, thdd, eta, etad, etadd) -> MassPo
     q = np.stack([b.fe.cloud_s, np.zeros_like(b.fe.cloud_s)], -1) + np.einsum("gck,tk->tgc", b.phi_cloud, eta)
     qd = np.einsum("gck,tk->tgc", b.phi_cloud, etad)
     qdd = np.einsum("gck,tk->tgc", b.phi_cloud, etadd)
-    if b.second_order:
-        h = np.einsum("gjk,tk->tgj", b.fs_cloud, eta)
-        hd = np.einsum("gjk,tk->tgj", b.fs_cloud, etad)
-        q[..., 0] -= 0.5 * np.einsum("tgj,tj->tg", h, eta)
-        qd[..., 0] -= np.einsum("tgj,tj->tg", h, etad)
-        qdd[..., 0] -= np.einsum("tgj,tj->tg", h, etadd) + np.einsum("tgj,tj->tg", hd, etad)
+    if b.second_order:  # u = −½ηᵀGη, u̇ = −ηᵀGη̇, ü = −(ηᵀGη̈ + η̇ᵀGη̇), as (η⊗·) @ G_flat
+        Gf = b.fs_cloud.reshape(len(b.fe.cloud_m), -1).T  # (n², n_g)
+        nt_, n = eta.shape
+
+        def quad(x, y):
+            return (x[:, :, None] * y[:, None, :]).reshape(nt_, n * n) @ Gf
+
+        q[..., 0] -= 0.5 * quad(eta, eta)
+        qd[..., 0] -= quad(eta, etad)
+        qdd[..., 0] -= quad(eta, etadd) + quad(etad, etad)
     w, wd = thd[:, None, None], thdd[:, None, None]
     v1 = w * _j(q) + qd
     a1 = qdd + 2 * w * _j(qd) + wd * _j(q) - w**2 * q
