@@ -272,10 +272,10 @@ class EquationsOfMotion:
         self.n_eval += 1
         m = self.n + 1
         X = x.reshape(len(self.load_mass), 2 * m)
-        qdd, _ = self._poly_qdd(self.drive.at(t), X[:, :m], X[:, m:], self.load_mass)
+        qdd, _ = self._poly_qdd(self.drive.at(t), X[:, :m], X[:, m:], self.load_mass, parts=False)
         return np.concatenate([X[:, m:], qdd], 1).ravel()
 
-    def _poly_qdd(self, kin, q, qd, mL):
+    def _poly_qdd(self, kin, q, qd, mL, parts=True):
         """(η̈, φ̈) and kinematics of the second-order equations for rows of coordinates q and
         speeds qd (L, n + 1), loads mL (L,), the drive ``kin`` = θ, θ̇, θ̈, ℓ, ℓ̇, ℓ̈ (floats or (L,)).
         The boom's terms are polynomials of degree ≤ 3 in (η, η̇) with drive-dependent
@@ -294,9 +294,12 @@ class EquationsOfMotion:
         v[:, n:2 * n] = qd[:, :n]
         v[:, 2 * n] = 1.0
         Y = self._poly(v)  # (L, rows)
-        coef = np.stack(np.broadcast_arrays(1.0, thd, thdd, thd * thd, g * sth, g * cth), -1)
         Yf = Y[:, :nf].reshape(L, 6, n)
-        f_eta = (coef[..., None, :] @ Yf)[..., 0, :] if np.ndim(coef) == 2 else coef @ Yf
+        if np.ndim(th) == 0:  # one drive state for all rows (the integrator)
+            f_eta = np.array([1.0, thd, thdd, thd * thd, g * sth, g * cth]) @ Yf
+        else:
+            coef = np.stack(np.broadcast_arrays(1.0, thd, thdd, thd * thd, g * sth, g * cth), -1)
+            f_eta = (coef[..., None, :] @ Yf)[..., 0, :]
         o = nf
         A11 = Y[:, o:o + n * n].reshape(L, n, n)
         o += n * n
@@ -323,6 +326,8 @@ class EquationsOfMotion:
         qdd = np.empty((L, n + 1))
         qdd[:, :n] = y1 - u * phidd[:, None]
         qdd[:, n] = phidd
+        if not parts:
+            return qdd, None
         e1 = np.stack([np.sin(rel), -cr], -1)
         et1 = np.stack([cr, sr], -1)
         tip = np.stack([qCx, qCy], -1)
@@ -334,11 +339,11 @@ class EquationsOfMotion:
               - (ell * phid**2)[..., None] * e1)
         a0[:, 0] -= cC
         p_dd1 = a0 + np.einsum("lci,li->lc", BC, qdd[:, :n]) + (ell * phidd)[..., None] * et1
-        parts = dict(theta=np.broadcast_to(th, (L,)), theta_dot=np.broadcast_to(thd, (L,)),
-                     theta_ddot=np.broadcast_to(thdd, (L,)), ell=np.broadcast_to(ell, (L,)),
-                     ell_dot=np.broadcast_to(elld, (L,)), ell_ddot=np.broadcast_to(elldd, (L,)),
-                     load_acc_n1=p_dd1, e1=e1, tip_n1=tip, tip_v_rel_n1=vC)
-        return qdd, parts
+        out = dict(theta=np.broadcast_to(th, (L,)), theta_dot=np.broadcast_to(thd, (L,)),
+                   theta_ddot=np.broadcast_to(thdd, (L,)), ell=np.broadcast_to(ell, (L,)),
+                   ell_dot=np.broadcast_to(elld, (L,)), ell_ddot=np.broadcast_to(elldd, (L,)),
+                   load_acc_n1=p_dd1, e1=e1, tip_n1=tip, tip_v_rel_n1=vC)
+        return qdd, out
 
     def rhs_batch(self, t, x):
         """First-order form for a batch of hook loads: x = (q, q̇) per load, flattened.
