@@ -163,7 +163,9 @@ def modes(
     step_deg: float = typer.Option(15.0, "--step-deg", help="Boom angle step of the loaded table."),
     out: Path = typer.Option(Path("out/modes"), "--out", help="Output directory."),
 ):
-    """Natural frequencies of the boom (full FE and reduced) and of the loaded crane."""
+    """Natural frequencies of the boom (full FE and reduced) and of the loaded crane (stressed,
+    about the sagged equilibrium, for boom.theory second_order) with the boom's buckling load
+    factor at each angle."""
     import numpy as np
 
     from .modal import boom_frequency_table, loaded_frequency_table
