@@ -352,7 +352,8 @@ def test_stiff_boom_reproduces_rigid_chart(cfg):
     st = settings_from_config(cfg, motion_time_s=10.0, direction="up", load_kN=100.0)
     r = simulate(stiff, st)
     rr = simulate(stiff.as_rigid(), st)
-    assert np.abs(r.F_A_N - rr.F_A_N).max() < 1e-3 * 100e3
+    # (the stiff boom's output grid may be finer: compare on the rigid run's steps)
+    assert np.abs(np.interp(rr.t, r.t, r.F_A_N) - rr.F_A_N).max() < 1e-3 * 100e3
 
 
 def test_history_has_buckling_ratio_and_flag(so_model, cfg):
