@@ -5,7 +5,7 @@
 
       M0(θ) = F_C·C − Σ m_i g (x_i(θ) − x_B) = W_tip(θ) · (x_C(θ) − x_B),
 
-  must be positive; W_tip is :func:`tipping.static_tipping_load_N` (MODEL.md §6), so a
+  must be positive; W_tip is :func:`tipping.static_tipping_load_N` (docs/model.md §6.2), so a
   negative static capacity with the tip beyond the edge means the crane tips unloaded.
 * The output grid of every run fits the resource bound (:func:`simulate.output_times_s`).
 """

@@ -218,7 +218,8 @@ def _finish(name, path, cfg, tasks, sha, mine, rigid, out_dir, check, quiet, ech
     ok = True
     if check is not None:
         ok = _check_against(name, chart, Path(check) / name / "load_chart.csv",
-                            max(tasks[0].tolerance_kN * 2, 0.2), echo, err)
+                            2 * tasks[0].tolerance_kN, echo, err,
+                            cfg.chart.check_relative_tolerance)
     if out_dir is not None:
         target = out_dir / name
         _write(target, chart, manifest, cfg)
@@ -264,9 +265,9 @@ def read_reference(path: Path) -> pd.DataFrame:
     return df
 
 
-def _check_against(name, chart, stored_path, tolerance_kN, echo, err) -> bool:
+def _check_against(name, chart, stored_path, tolerance_kN, echo, err, rel_tol=0.005) -> bool:
     stored = read_reference(stored_path)
-    problems = compare_charts(chart, stored, tolerance_kN)
+    problems = compare_charts(chart, stored, tolerance_kN, rel_tol)
     for p in problems[:20]:
         err(f"{name}: --check: {p}")
     if problems:
