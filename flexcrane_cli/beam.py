@@ -191,6 +191,36 @@ def family_modes(fe: BoomFE, family: str, count: int | None = None) -> ModeSet:
     return ModeSet(shapes, np.sqrt(np.maximum(lam, 0.0)), [family] * n)
 
 
+def with_tip_force_correction(fe: BoomFE, modes: ModeSet) -> ModeSet:
+    """Enrich the tip-span modes with the static correction mode of a transverse tip force
+    (residual flexibility): the span A–C's static deflection under a unit tip force is added
+    to the tip-span modes and the enlarged subspace re-diagonalised (Rayleigh–Ritz), so the
+    set stays M- and K-orthonormal and the reduced static tip deflection under a tip force is
+    exact. The tip-span modes come back unchanged (exact eigenvectors in the subspace); the
+    new vector is last, family "tip_force_correction" (its ω is a Rayleigh quotient)."""
+    dofs = _family_dofs(fe)["bending_tip_span"]
+    sel = [k for k, f in enumerate(modes.family) if f == "bending_tip_span"]
+    if len(dofs) == 0 or len(sel) >= len(dofs):
+        return modes
+    load = np.zeros(fe.n_dof)
+    load[fe.n_dof - 2] = 1.0  # transverse tip force
+    static = np.zeros(fe.n_dof)
+    static[dofs] = np.linalg.solve(fe.stiffness[np.ix_(dofs, dofs)], load[dofs])
+    basis = np.column_stack([modes.shapes[:, sel], static])
+    Kr, Mr = basis.T @ fe.stiffness @ basis, basis.T @ fe.mass @ basis
+    lam, vec = eigh(Kr, Mr)
+    ritz = basis @ vec
+    for k in range(ritz.shape[1]):
+        j = np.argmax(np.abs(ritz[:, k]))
+        if ritz[j, k] < 0:
+            ritz[:, k] *= -1
+    keep = [k for k in range(len(modes.family)) if k not in sel]
+    return ModeSet(np.hstack([modes.shapes[:, keep], ritz]),
+                   np.concatenate([modes.omega_rad_s[keep], np.sqrt(np.maximum(lam, 0.0))]),
+                   [modes.family[k] for k in keep] + ["bending_tip_span"] * len(sel)
+                   + ["tip_force_correction"])
+
+
 def fixed_interface_modes(fe: BoomFE, counts: dict[str, int]) -> ModeSet:
     """The reduced mode set: the first ``counts[family]`` modes of each family, in the order
     axial, foot span, tip span (the paper's η₁..η₄ with the default counts)."""
@@ -225,3 +255,79 @@ def constrained_static_solution(fe: BoomFE, load: np.ndarray) -> np.ndarray:
 def consistent_load(fe: BoomFE, field_xy: np.ndarray) -> np.ndarray:
     """Nodal load vector of a per-unit-mass body force (2-vector, in the boom frame)."""
     return np.einsum("g,gcd,c->d", fe.cloud_m, fe.cloud_S, np.asarray(field_xy, float))
+
+
+# --------------------------------------------------------------------- second order (README
+# "Second-order boom"): slopes of the bending interpolation and their integrals
+
+
+def _slope_rows(xi: np.ndarray, L: float) -> np.ndarray:
+    """dN_v/ds of the Hermite cubic at local ξ, over the element DOFs (len(xi), 6)."""
+    z = np.zeros_like(xi)
+    return np.stack([z, (-6 * xi + 6 * xi**2) / L, 1 - 4 * xi + 3 * xi**2, z,
+                     (6 * xi - 6 * xi**2) / L, -2 * xi + 3 * xi**2], axis=1)
+
+
+_SUB_XI, _SUB_W = np.polynomial.legendre.leggauss(3)  # exact for w'² (degree 4) and N·w'² (N linear)
+_SUB_XI, _SUB_W = 0.5 * (_SUB_XI + 1.0), 0.5 * _SUB_W
+
+
+def _element_pieces(fe: BoomFE):
+    """Per element: global DOF indices, and the sub-intervals [a, b] of local ξ between the
+    element ends and the mass-cloud points inside it (so that step functions of s that jump at
+    the cloud points are integrated exactly)."""
+    s = fe.s_nodes
+    out = []
+    for e in range(len(s) - 1):
+        L = s[e + 1] - s[e]
+        inside = fe.cloud_s[(fe.cloud_s > s[e]) & (fe.cloud_s < s[e + 1])]
+        cuts = np.concatenate([[0.0], np.sort((inside - s[e]) / L), [1.0]])
+        out.append((np.arange(DOF_PER_NODE * e, DOF_PER_NODE * e + 6), s[e], L, cuts))
+    return out
+
+
+def geometric_stiffness(fe: BoomFE, axial_force_N) -> np.ndarray:
+    """K_G = ∫ N(s) N_v′ᵀ N_v′ ds, the geometric (initial-stress) stiffness of the axial force
+    N(s) (tension positive; a callable of s). The second variation of the work of N on the
+    foreshortening ½∫w′² ds; K + K_G is the tangent bending stiffness of the beam-column."""
+    KG = np.zeros((fe.n_dof, fe.n_dof))
+    for idx, s0, L, cuts in _element_pieces(fe):
+        for a, b in zip(cuts[:-1], cuts[1:]):
+            xi = a + (b - a) * _SUB_XI
+            w = (b - a) * L * _SUB_W * np.asarray(axial_force_N(s0 + xi * L), float)
+            d = _slope_rows(xi, L)
+            KG[np.ix_(idx, idx)] += np.einsum("g,gi,gj->ij", w, d, d)
+    return KG
+
+
+def foreshortening_matrices(fe: BoomFE, shapes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """G(s) = ∫₀ˢ Φ_w′ᵀ Φ_w′ ds′ of the modes ``shapes`` (n_dof × n) at every mass-cloud point
+    and at the tip: the axial foreshortening of a point is u(s) = −½ ηᵀ G(s) η (second-order
+    kinematics of the bent boom, measured from A0, which carries the whole axial force).
+    Returns (G_cloud (n_g, n, n), G_tip (n, n))."""
+    n = shapes.shape[1]
+    acc = np.zeros((n, n))
+    at_cut = {}
+    for e, (idx, s0, L, cuts) in enumerate(_element_pieces(fe)):
+        for a, b in zip(cuts[:-1], cuts[1:]):
+            xi = a + (b - a) * _SUB_XI
+            ws = _slope_rows(xi, L) @ shapes[idx]  # (3, n) modal slopes
+            acc = acc + np.einsum("g,gi,gj->ij", (b - a) * L * _SUB_W, ws, ws)
+            at_cut[round(float(s0 + b * L), 12)] = acc
+    G_cloud = np.array([at_cut[round(float(s), 12)] for s in fe.cloud_s])
+    return G_cloud, acc
+
+
+def bending_dofs(fe: BoomFE) -> np.ndarray:
+    """The free bending DOFs of the fixed-interface supports (A0 hinged, A clamped)."""
+    d = _family_dofs(fe)
+    return np.sort(np.concatenate([d["bending_foot_span"], d["bending_tip_span"]]))
+
+
+def critical_load_factor(K: np.ndarray, KG: np.ndarray, free: np.ndarray) -> float:
+    """λ_cr: the smallest λ > 0 with det(K − λ(−K_G)) = 0 on the DOFs ``free`` (K_G of the
+    axial force state, compression negative as in :func:`geometric_stiffness`); inf when
+    the state compresses nothing."""
+    Kf, Gf = K[np.ix_(free, free)], -KG[np.ix_(free, free)]
+    mu = eigh(Gf, Kf, eigvals_only=True, subset_by_index=(len(free) - 1, len(free) - 1))[0]
+    return float(1.0 / mu) if mu > 0 else float("inf")
