@@ -148,6 +148,7 @@ class SimulationResult:
     n_steps: int = 0
     warnings: list = field(default_factory=list)
     flags: dict = field(default_factory=dict)
+    node_stations_m: np.ndarray | None = None  # s of the mesh nodes (model.boom.fe.s_nodes)
     buckling_ratio: np.ndarray | None = None  # 1/λ_cr of the current axial force state
     theory: str = "linear"
 
@@ -165,11 +166,14 @@ class SimulationResult:
             buckling=(self.buckling_ratio if self.buckling_ratio is not None
                       else np.zeros_like(self.t)) > s.max_buckling_ratio)
 
-    def to_dataframe(self, node_stations_m):
+    def to_dataframe(self, node_stations_m=None):
         """The history table; deflection columns are named by node and station
         (``defl_node13_s19.50m_m``, :func:`boom_points.deflection_column`), ``node_stations_m``
-        being the mesh nodes' s (``model.boom.fe.s_nodes``)."""
+        being the mesh nodes' s (default: the run's own ``model.boom.fe.s_nodes``)."""
         import pandas as pd
+
+        if node_stations_m is None:
+            node_stations_m = self.node_stations_m
 
         from .boom_points import deflection_column
 
@@ -377,7 +381,8 @@ def postprocess(model: CraneModel, settings: RunSettings, eom: EquationsOfMotion
         settings=settings, model_name=model.name, rigid=model.rigid, t=t, theta=th,
         radius_m=geo.radius_m(th), piston_force_N=jf["piston_force"], F_A_N=F_A,
         F_A_dalembert_N=F_A_dal, F_A0_N=jf["F_A0"], F_B0_N=jf["F_B0"],
-        node_deflection_m=q[:, :n] @ b.phi_nodes_y.T, swing_rad=q[:, n], rope_tension_N=tension,
+        node_deflection_m=q[:, :n] @ b.phi_nodes_y.T, node_stations_m=b.fe.s_nodes,
+        swing_rad=q[:, n], rope_tension_N=tension,
         rope_length_m=ell, eta=q[:, :n],
         energy=dict(kinetic=kin, potential=pot, elastic=elastic, piston_power=p_piston,
                     winch_power=p_winch, damping_power=p_damp),
