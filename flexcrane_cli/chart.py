@@ -34,10 +34,12 @@ class ChartTask:
     tolerance_kN: float
     rigid: bool
     ramp_s: float | None = None
+    motion: str = "full"  # motion definition (motion.MOTION_KINDS, docs/operator_motions.md)
 
     @property
     def label(self) -> str:
-        return f"{self.motion_time_s:g} s {self.direction}"
+        what = self.direction if self.motion == "full" else self.motion
+        return f"{self.motion_time_s:g} s {what}"
 
 
 _OVERRIDE_OPTIONS = {"motion.times_s": "--times", "motion.directions": "--directions",
@@ -65,18 +67,26 @@ def with_overrides(cfg, times_s=None, directions=None, radii_m=None, tolerance_k
         raise ConfigError(lines) from None
 
 
-def chart_tasks(cfg, rigid=False) -> list[ChartTask]:
-    """One task per motion time and direction of the config."""
+def chart_tasks(cfg, rigid=False, motion="full") -> list[ChartTask]:
+    """One task per motion time and direction of the config (an operator motion has one
+    direction of its own: from_radius up, to_radius and lmi_stop down)."""
+    from .motion import MOTION_DIRECTION
+
     data = cfg.model_dump(mode="json")
     radii = tuple(float(r) for r in cfg.chart.radii_m)
-    return [ChartTask(data, float(T), d, radii, float(cfg.chart.tolerance_kN), rigid)
-            for T in cfg.motion.times_s for d in cfg.motion.directions]
+    dirs = cfg.motion.directions if motion == "full" else [MOTION_DIRECTION[motion]]
+    return [ChartTask(data, float(T), d, radii, float(cfg.chart.tolerance_kN), rigid, motion=motion)
+            for T in cfg.motion.times_s for d in dirs]
 
 
 def run_task(task: ChartTask) -> dict:
     """Dynamic tipping loads of one motion: rows plus search statistics."""
     from .config import parse_config
 
+    if task.motion != "full":
+        from .operator_chart import run_operator_task
+
+        return run_operator_task(task)
     t0 = time.perf_counter()
     cfg = parse_config(task.config_data)
     model = build_model(cfg, rigid=True if task.rigid else None)

@@ -327,6 +327,43 @@ class Chart(_Model):
         None, description="manufacturer's chart: radius (m) -> allowable load (kN)")
 
 
+class OperatorMotions(_Model):
+    """Operator motions beside the paper's full-range one (docs/operator_motions.md)."""
+
+    lmi_stop_ramp_s: Positive = Field(0.3, description="lmi_stop: deceleration ramp of the LMI "
+                                                       "cut-off (emergency stop), s")
+    dwell_s: NonNegative = Field(5.0, description="to_radius, lmi_stop: time simulated at rest "
+                                                  "after the stop (load swing, boom ringing), s")
+
+
+class SafeLuffing(_Model):
+    """Search of the shortest safe motion time (docs/safe_luffing.md)."""
+
+    margin_kN: NonNegative = Field(0.0, description="required rear-jack reaction: F_A >= margin")
+    ramp_s: Positive = Field(1.0, description="ramp length of every motion time searched "
+                                              "(valve opening time), s")
+    shortest_time_s: Positive = Field(4.0, description="fastest full-range motion considered, s")
+    longest_time_s: Positive = Field(300.0, description="slowest full-range motion considered, s")
+    scan_points: PositiveCount = Field(7, ge=3, description="geometric scan of motion times")
+    time_tolerance_fraction: Positive = Field(0.02, lt=0.5, description="bracket on T, relative")
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        _raise_problems(_check_safe_luffing, self, "safe_luffing")
+        return self
+
+
+def _check_safe_luffing(sl: "SafeLuffing") -> list[str]:
+    out = []
+    if not sl.shortest_time_s > 2 * sl.ramp_s:
+        out.append(f"safe_luffing.shortest_time_s: {_g(sl.shortest_time_s)}: must be longer "
+                   f"than its two ramps of safe_luffing.ramp_s = {_g(sl.ramp_s)} s")
+    if not sl.longest_time_s > sl.shortest_time_s:
+        out.append(f"safe_luffing.longest_time_s: {_g(sl.longest_time_s)}: must be longer "
+                   f"than safe_luffing.shortest_time_s = {_g(sl.shortest_time_s)} s")
+    return out
+
+
 class CraneConfig(_Model):
     name: Text
     gravity_m_s2: Positive = 9.81
@@ -341,6 +378,8 @@ class CraneConfig(_Model):
     solver: Solver = Solver()
     validity: Validity = Validity()
     chart: Chart
+    operator_motions: OperatorMotions = OperatorMotions()
+    safe_luffing: SafeLuffing = SafeLuffing()
 
     @model_validator(mode="after")
     def _consistent(self):

@@ -115,9 +115,14 @@ class PistonMotion:
         x, v, a = _scalar_unit(self.profile, float(t), self.t1, self.t2, self.motion_time_s)
         return self.s_start + self.v0 * x, self.v0 * v, self.v0 * a
 
+    @property
+    def end_time_s(self) -> float:
+        """End of the simulated run (the motion itself; operator motions add a dwell)."""
+        return self.motion_time_s
+
     def breakpoints(self) -> list[float]:
         """Times where the acceleration has a kink or jump (integrator restart points)."""
-        return sorted({0.0, self.t1, self.t2, self.motion_time_s})
+        return sorted({0.0, self.t1, self.t2, self.motion_time_s, self.end_time_s})
 
 
 def luffing_motion(geometry, theta_range_rad, direction: str, profile: str, motion_time_s: float,
@@ -132,3 +137,69 @@ def luffing_motion(geometry, theta_range_rad, direction: str, profile: str, moti
     mot = PistonMotion(profile, float(geometry.stroke_m(th0)), float(geometry.stroke_m(th1)),
                        motion_time_s, ramp_s, ramp_s)
     return mot, th0, th1
+
+
+MOTION_KINDS = ("full", "from_radius", "to_radius", "lmi_stop")
+MOTION_DIRECTION = {"from_radius": "up", "to_radius": "down", "lmi_stop": "down"}
+
+
+@dataclass(frozen=True)
+class OperatorMotion(PistonMotion):
+    """A stroke motion followed by a dwell at rest (the boom stopped, the load still swinging).
+
+    After ``motion_time_s`` the profile holds s = s_end with zero rate and acceleration.
+    """
+
+    dwell_s: float = 0.0
+
+    @property
+    def end_time_s(self) -> float:
+        return self.motion_time_s + self.dwell_s
+
+
+def partial_stroke_motion(profile: str, s_start: float, s_end: float, cruise_speed_m_s: float,
+                          ramp_up_s: float, ramp_down_s: float, dwell_s: float) -> OperatorMotion:
+    """Stroke s_start → s_end at the cruise speed |v0| of a given motion, with the given ramps.
+
+    Duration T' = |Δs| / |v0| + (t1 + t_d) / 2 (each ramp loses half its length, as in
+    :class:`PistonMotion`). A stroke too short to reach the cruise speed is a ramp up followed
+    directly by the ramp down (T' = t1 + t_d, lower peak speed).
+    """
+    ds = abs(s_end - s_start)
+    T = max(ds / abs(cruise_speed_m_s) + 0.5 * (ramp_up_s + ramp_down_s), ramp_up_s + ramp_down_s)
+    return OperatorMotion(profile, float(s_start), float(s_end), T, ramp_up_s, ramp_down_s,
+                          float(dwell_s))
+
+
+def operator_motion(geometry, theta_range_rad, kind: str, theta_chart_rad: float, profile: str,
+                    motion_time_s: float, ramp_s: float, stop_ramp_s: float | None = None,
+                    dwell_s: float = 0.0) -> tuple[PistonMotion, float, float]:
+    """The stroke motion of a chart definition (docs/operator_motions.md).
+
+    The luffing speed is always that of the paper's full-range motion of time T
+    (:func:`luffing_motion`, cruise speed v0(T)); what differs is where the motion starts
+    and stops:
+
+    - ``full``: the paper's motion over the whole working range (no dwell);
+    - ``from_radius``: from rest at the chart angle θ_R up to the top of the range;
+    - ``to_radius``: from the top of the range down, stopped at θ_R with the normal ramp,
+      then ``dwell_s`` at rest;
+    - ``lmi_stop``: the same, but stopped by a deceleration ramp of ``stop_ramp_s`` (the
+      LMI cut-off) that ends at θ_R, then ``dwell_s`` at rest.
+
+    Returns the motion and its start and end boom angles.
+    """
+    if kind not in MOTION_KINDS:
+        raise ValueError(f"motion kind {kind!r}: allowed {', '.join(MOTION_KINDS)}")
+    if kind == "full":
+        raise ValueError("the full-range motion is luffing_motion(); it has no chart angle")
+    lo, hi = theta_range_rad
+    full, _, _ = luffing_motion(geometry, theta_range_rad, "up", profile, motion_time_s, ramp_s)
+    s_R = float(geometry.stroke_m(theta_chart_rad))
+    s_hi = float(geometry.stroke_m(hi))
+    if kind == "from_radius":
+        mot = partial_stroke_motion(profile, s_R, s_hi, full.v0, ramp_s, ramp_s, 0.0)
+        return mot, float(theta_chart_rad), hi
+    stop = ramp_s if kind == "to_radius" else float(stop_ramp_s)
+    mot = partial_stroke_motion(profile, s_hi, s_R, full.v0, ramp_s, stop, dwell_s)
+    return mot, hi, float(theta_chart_rad)

@@ -18,7 +18,7 @@ from .forces import (jack_rear_dalembert, jack_rear_eq21, jack_rear_from_invaria
                      joint_forces, moving_masses)
 from .kinematics import rot
 from .model import CraneModel
-from .motion import PistonMotion, luffing_motion
+from .motion import PistonMotion, luffing_motion, operator_motion
 
 KN = 1000.0
 
@@ -43,9 +43,16 @@ class RunSettings:
     max_drift_m: float = 1e-8
     max_swing_deg: float = 10.0  # validity of the rigid-rope, small-swing model
     max_tip_deflection_fraction: float = 0.02
+    # operator motions (motion.operator_motion, docs/operator_motions.md); "full": the paper's
+    motion_kind: str = "full"
+    theta_chart_rad: float | None = None  # chart angle θ_R where the motion starts or stops
+    stop_ramp_s: float | None = None  # lmi_stop: deceleration ramp of the cut-off
+    dwell_s: float = 0.0  # to_radius, lmi_stop: time at rest after the stop
 
     def label(self) -> str:
-        return f"load {self.load_kN:g} kN, T = {self.motion_time_s:g} s, {self.direction}"
+        what = self.direction if self.motion_kind == "full" else (
+            f"{self.motion_kind} at theta = {math.degrees(self.theta_chart_rad):.2f} deg")
+        return f"load {self.load_kN:g} kN, T = {self.motion_time_s:g} s, {what}"
 
 
 def settings_from_config(cfg, **overrides) -> RunSettings:
@@ -57,6 +64,9 @@ def settings_from_config(cfg, **overrides) -> RunSettings:
                 method=cfg.solver.method,
                 max_drift_m=cfg.solver.max_drift_m, max_swing_deg=cfg.validity.max_swing_deg,
                 max_tip_deflection_fraction=cfg.validity.max_tip_deflection_fraction)
+    op = getattr(cfg, "operator_motions", None)
+    if op is not None:
+        base.update(stop_ramp_s=op.lmi_stop_ramp_s, dwell_s=op.dwell_s)
     if overrides.get("ramp_s") is None:
         overrides.pop("ramp_s", None)
     base.update(overrides)
@@ -67,6 +77,10 @@ def piston_motion(model: CraneModel, settings: RunSettings) -> tuple[PistonMotio
     """The prescribed stroke motion of a run and its start and end boom angles."""
     if settings.ramp_s is None:
         raise ValueError("RunSettings.ramp_s is not set: use settings_from_config (the config's ramp rule)")
+    if settings.motion_kind != "full":
+        return operator_motion(model.geometry, model.theta_range_rad, settings.motion_kind,
+                               settings.theta_chart_rad, settings.profile, settings.motion_time_s,
+                               settings.ramp_s, settings.stop_ramp_s, settings.dwell_s)
     return luffing_motion(model.geometry, model.theta_range_rad, settings.direction,
                           settings.profile, settings.motion_time_s, settings.ramp_s)
 
@@ -158,14 +172,14 @@ def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only
     k = 2 * (n + 1)
     x0 = np.zeros((len(m_load), k))
     x0[:, :n] = static_equilibrium(model, th0, m_load)
-    T = settings.motion_time_s
+    T = mot.end_time_s  # the motion, plus the dwell of an operator motion
     nt = int(round(T / settings.output_step_s)) + 1
     t_out = np.linspace(0.0, T, nt)
     if len(loads_kN) == 1:
         what = replace(settings, load_kN=loads_kN[0]).label()
     else:
         what = (f"batch of {len(loads_kN)} loads {min(loads_kN):g}-{max(loads_kN):g} kN, "
-                f"T = {T:g} s, {settings.direction}")
+                f"{replace(settings, load_kN=0.0).label().split(', ', 1)[1]}")
     xs = _integrate(eom, x0.ravel(), mot.breakpoints(), t_out, settings, what)
     xs = xs.reshape(nt, len(m_load), k)
     # the drive is the same for every load: evaluate it once at the output steps

@@ -59,7 +59,8 @@ class _Progress:
 
 
 def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None, jobs=None,
-              rigid=False, out=Path("charts"), check=None, quiet=False, echo=print, err=print) -> int:
+              rigid=False, out=Path("charts"), check=None, quiet=False, echo=print, err=print,
+              motion="full", lmi=False, safe_luffing=False, loads_kN=None, report=False) -> int:
     t_start = time.perf_counter()
     ok = True
     crane = []  # (name, path, cfg, tasks)
@@ -72,7 +73,7 @@ def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None,
             names.add(name)
             cfg = load_config(path)
             cfg = with_overrides(cfg, times, directions, radii, tolerance_kN)
-            tasks = chart_tasks(cfg, rigid)
+            tasks = chart_tasks(cfg, rigid, motion)
             target = ensure_writable_dir(Path(out) / name)
         except (ConfigError, OutputError) as exc:
             for line in str(exc).splitlines():
@@ -118,7 +119,8 @@ def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None,
             settings=dict(motion_times_s=sorted({t.motion_time_s for t in tasks}, reverse=True),
                           directions=sorted({t.direction for t in tasks}, reverse=True),
                           radii_m=list(tasks[0].radii_m), tolerance_kN=tasks[0].tolerance_kN,
-                          rigid=rigid, safety_factor=cfg.chart.safety_factor,
+                          rigid=rigid, motion_definition=motion,
+                          safety_factor=cfg.chart.safety_factor,
                           stability_percent=cfg.chart.stability_percent,
                           structural_limit_kN=cfg.chart.structural_limit_kN,
                           solver=cfg.solver.model_dump()),
@@ -127,7 +129,7 @@ def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None,
             tasks=[{k: r[k] for k in ("label", "n_simulations", "n_batches")} | {"wall_s": round(r["wall_s"], 2)}
                    for r in mine])
         if check is not None:
-            stored_path = Path(check) / name / "load_chart.csv"
+            stored_path = Path(check) / name / chart_file_name(motion, "csv")
             if not stored_path.exists():
                 err(f"{name}: --check: no stored chart at {stored_path}")
                 ok = False
@@ -142,12 +144,27 @@ def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None,
                     ok = False
                 else:
                     echo(f"{name}: matches {stored_path}")
-        _write(target, chart, manifest, cfg)
+        _write(target, chart, manifest, cfg, motion)
         _print_chart(echo, name, chart, manifest, target, quiet)
+        if lmi or safe_luffing or report:  # issue 11: LMI table, safe luffing time, report
+            from .extras import ExtrasError, write_extras
+
+            try:
+                write_extras(target, cfg, path, chart, rigid=rigid, motion=motion, lmi=lmi,
+                             safe_luffing=safe_luffing, loads_kN=loads_kN, report=report,
+                             jobs=jobs, echo=None if quiet else echo)
+            except ExtrasError as exc:
+                err(f"{name}: {exc}")
+                ok = False
     return 0 if ok else 1
 
 
-def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg) -> None:
+def chart_file_name(motion: str, ext: str, stem: str = "load_chart") -> str:
+    """load_chart.csv for the paper's motion, load_chart_<motion>.csv for the others."""
+    return f"{stem}.{ext}" if motion == "full" else f"{stem}_{motion}.{ext}"
+
+
+def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg, motion: str = "full") -> None:
     from .plots import load_chart_figure
 
     ch = cfg.chart
@@ -155,12 +172,13 @@ def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg) -> None:
             else f"tipping load / {ch.safety_factor:g}")
     if ch.structural_limit_kN is not None:
         note += f", max {ch.structural_limit_kN:g} kN"
+    crane = cfg.name if motion == "full" else f"{cfg.name} (motion: {motion})"
     fig = load_chart_figure(chart.replace([np.inf, -np.inf], np.nan),
-                            dict(crane_name=cfg.name, rating_note=note))
+                            dict(crane_name=crane, rating_note=note))
     with StagedOutput(target) as stage:
-        stage.write_csv("load_chart.csv", chart, float_format="%.6g")
-        stage.save_figure("load_chart.png", fig)
-        stage.write_json("manifest.json", manifest)
+        stage.write_csv(chart_file_name(motion, "csv"), chart, float_format="%.6g")
+        stage.save_figure(chart_file_name(motion, "png"), fig)
+        stage.write_json(chart_file_name(motion, "json", "manifest"), manifest)
 
 
 def _print_chart(echo, name, chart, manifest, target, quiet):
@@ -172,4 +190,5 @@ def _print_chart(echo, name, chart, manifest, target, quiet):
     for _, r in env.iterrows():
         echo(f"  {r.radius_m:8.2f}  {r.tipping_load_kN:10.2f}  {r.rated_load_kN:8.2f}  {r.governing_curve}")
     echo(f"  {manifest['n_simulations']} simulations, {manifest['wall_time_s']:.1f} s; "
-         f"wrote {target}/load_chart.csv, load_chart.png, manifest.json")
+         f"wrote {target}/{chart_file_name(manifest['settings']['motion_definition'], 'csv')} "
+         f"(+ png, manifest)")
