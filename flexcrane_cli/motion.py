@@ -185,10 +185,15 @@ def operator_motion(geometry, theta_range_rad, kind: str, theta_chart_rad: float
     - ``to_radius``: from the top of the range down, stopped at θ_R with the normal ramp,
       then ``dwell_s`` at rest;
     - ``lmi_stop``: the same, but stopped by a deceleration ramp of ``stop_ramp_s`` (the
-      LMI cut-off) that ends at θ_R, then ``dwell_s`` at rest.
+      LMI cut-off) that ends at θ_R, then ``dwell_s`` at rest;
+    - ``rest`` (not a chart motion): the boom held at θ_R for ``dwell_s``.
 
     Returns the motion and its start and end boom angles.
     """
+    if kind == "rest":  # at rest at θ_R for dwell_s (the LMI's calibration state)
+        s_R = float(geometry.stroke_m(theta_chart_rad))
+        return (OperatorMotion(profile, s_R, s_R, dwell_s, dwell_s / 4, dwell_s / 4, 0.0),
+                float(theta_chart_rad), float(theta_chart_rad))
     if kind not in MOTION_KINDS:
         raise ValueError(f"motion kind {kind!r}: allowed {', '.join(MOTION_KINDS)}")
     if kind == "full":
