@@ -217,10 +217,16 @@ def sweep(
     out: Path = typer.Option(Path("charts"), "--out", help="Output directory; one folder per config."),
     check: Optional[Path] = typer.Option(None, "--check", help="Compare with stored artifacts in DIR; exit 1 beyond tolerance."),
     quiet: bool = typer.Option(False, "--quiet", help="No progress output."),
+    motion: str = typer.Option("full", "--motion", help="Motion definition: full, from_radius, to_radius, lmi_stop (docs/operator_motions.md)."),
+    lmi: bool = typer.Option(False, "--lmi", help="Also write lmi_table.csv/png (cylinder pressures)."),
+    safe_luffing: bool = typer.Option(False, "--safe-luffing", help="Also write safe_luffing_time.csv/png."),
+    loads: Optional[str] = typer.Option(None, "--loads", help="Extra hook loads in kN for --safe-luffing, e.g. 40,60."),
+    report: bool = typer.Option(False, "--report", help="Also write report.html (self-contained)."),
 ):
     """Tipping-load charts (static, dynamic per motion time and direction, envelope, rated)."""
     from .sweep import run_sweep
 
+    _check_motion(motion)
     if tolerance_kN is not None and not (math.isfinite(tolerance_kN) and tolerance_kN > 0):
         _bad("--tolerance-kN", tolerance_kN, "must be a positive number of kN")
     if jobs is not None and jobs < 1:
@@ -228,8 +234,85 @@ def sweep(
     code = run_sweep(configs or [None], times=_csv_floats(times, "--times"),
                      directions=_directions(directions), radii=_csv_floats(radii, "--radii"),
                      tolerance_kN=tolerance_kN, jobs=jobs, rigid=rigid, out=out, check=check,
-                     quiet=quiet, echo=typer.echo, err=_err)
+                     quiet=quiet, echo=typer.echo, err=_err, motion=motion, lmi=lmi,
+                     safe_luffing=safe_luffing, loads_kN=_csv_floats(loads, "--loads"),
+                     report=report)
     raise typer.Exit(code)
+
+
+def _check_motion(motion: str) -> None:
+    from .motion import MOTION_KINDS
+
+    if motion not in MOTION_KINDS:
+        _bad("--motion", motion, f"allowed: {', '.join(MOTION_KINDS)}")
+
+
+@app.command("luffing-time")
+@guarded
+def luffing_time(
+    config: Optional[Path] = typer.Argument(None, help="Crane YAML (default: built-in COLES 930)."),
+    radii: Optional[str] = typer.Option(None, "--radii", help="Chart radii in m (default: config)."),
+    loads: Optional[str] = typer.Option(None, "--loads", help="Hook loads in kN besides the static chart's rated load."),
+    motion: str = typer.Option("full", "--motion", help="full, from_radius, to_radius, lmi_stop."),
+    directions: Optional[str] = typer.Option(None, "--directions", help="up,down for --motion full (default: config)."),
+    rigid: bool = typer.Option(False, "--rigid", help="Rigid boom."),
+    jobs: Optional[int] = typer.Option(None, "--jobs", help="Worker processes (default: all cores)."),
+    out: Path = typer.Option(Path("out/luffing_time"), "--out", help="Output directory."),
+):
+    """Shortest safe motion time (fastest luffing) per radius and load: safe_luffing_time.csv/png."""
+    from .chart import assemble_chart, with_overrides
+    from .extras import ExtrasError, safe_luffing_table
+    from .operator_figures import safe_luffing_figure
+    from .output import StagedOutput, ensure_writable_dir
+
+    _check_motion(motion)
+    if jobs is not None and jobs < 1:
+        _bad("--jobs", jobs, "must be at least 1")
+    cfg = with_overrides(load_config(config), directions=_directions(directions),
+                         radii_m=_csv_floats(radii, "--radii"))
+    ensure_writable_dir(out)
+    chart = assemble_chart(cfg, [])
+    try:
+        df = safe_luffing_table(cfg, chart, rigid, motion, _csv_floats(loads, "--loads"), jobs)
+    except ExtrasError as exc:
+        _err(str(exc))
+        raise typer.Exit(EXIT_FAILED)
+    sl = cfg.safe_luffing
+    fig = safe_luffing_figure(df, dict(crane_name=cfg.name, margin_kN=sl.margin_kN, ramp_s=sl.ramp_s,
+                                       shortest_time_s=sl.shortest_time_s,
+                                       longest_time_s=sl.longest_time_s))
+    with StagedOutput(out) as stage:
+        stage.write_csv("safe_luffing_time.csv", df, float_format="%.6g")
+        stage.save_figure("safe_luffing_time.png", fig)
+    typer.echo(f"{cfg.name}: shortest safe full-range motion time, F_A >= {sl.margin_kN:g} kN")
+    for _, r in df.iterrows():
+        typer.echo(f"  {r.motion:11s} {r.direction:4s} R = {r.radius_m:5.2f} m  W = {r.load_kN:8.2f} kN"
+                   f"  T >= {r.shortest_time_s:8.3g} s  {r.status}")
+    typer.echo(f"wrote {out}/safe_luffing_time.csv and safe_luffing_time.png")
+
+
+@app.command()
+@guarded
+def report(
+    folder: Path = typer.Argument(..., help="A chart folder (charts/<crane>) or a folder of them (charts/)."),
+    config: Optional[Path] = typer.Option(None, "--config", help="Crane YAML (default: the one named in the manifest)."),
+    no_checks: bool = typer.Option(False, "--no-checks", help="Do not run the quick self-checks."),
+):
+    """Write report.html per crane: inputs, rated chart, figures, validity, verification, provenance."""
+    from .report import ReportError, write_report
+
+    if not folder.is_dir():
+        _bad("FOLDER", str(folder), "must be an existing chart folder")
+    folders = [folder] if (folder / "manifest.json").is_file() else sorted(
+        p.parent for p in folder.glob("*/manifest.json"))
+    if not folders:
+        _bad("FOLDER", str(folder), "holds no manifest.json (run crane-chart sweep first)")
+    for f in folders:
+        try:
+            path = write_report(f, config_path=config, run_checks=not no_checks)
+        except ReportError as exc:
+            _bad("FOLDER", str(f), str(exc))
+        typer.echo(f"wrote {path}")
 
 
 def _directions(text: Optional[str]) -> Optional[list[str]]:

@@ -116,6 +116,7 @@ def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None,
         manifest = dict(
             config=str(path) if path is not None else f"<built-in {BUILTIN_NAME}>",
             config_sha256=_config_hash(path), crane=cfg.name, package_version=__version__,
+            created_utc=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
             settings=dict(motion_times_s=sorted({t.motion_time_s for t in tasks}, reverse=True),
                           directions=sorted({t.direction for t in tasks}, reverse=True),
                           radii_m=list(tasks[0].radii_m), tolerance_kN=tasks[0].tolerance_kN,

@@ -80,8 +80,22 @@ def test_table_pressures_and_dynamic_peaks(cfg, model):
     assert np.allclose(df.pressure_bar, df.piston_force_kN * 1e3 / A / BAR)
     dyn = df[df.motion == "full"]
     assert len(dyn) == 2 and len(df[df.motion == "rest"]) == 4
-    assert (dyn.pressure_min_bar <= dyn.pressure_bar + 1e-9).all()
-    assert (dyn.pressure_bar <= dyn.pressure_max_bar + 1e-9).all()
+    # the reading at θ_R lies in the band (nearest output step: ±0.1 deg of travel)
+    assert (dyn.pressure_min_bar <= dyn.pressure_bar + 0.5).all()
+    assert (dyn.pressure_bar <= dyn.pressure_max_bar + 0.5).all()
     rest = df[df.case == "rest, rated load"].set_index("radius_m").pressure_bar
-    for _, r in dyn.iterrows():
+    for _, r in dyn.iterrows():  # start-up and braking swing the reading both ways
         assert r.pressure_min_bar < rest[r.radius_m] < r.pressure_max_bar
+        assert r.dynamic_min_percent < 0 < r.dynamic_max_percent
+
+
+def test_rest_curve_interpolation(cfg, model):
+    """The calibration grid (31 angles) interpolates the rest force within 0.1 % between nodes."""
+    from flexcrane_cli.lmi import rest_pressure_curve_N
+
+    rigid = model.as_rigid()
+    grid, F = rest_pressure_curve_N(rigid, cfg, [30.0, 80.0])
+    mid = 0.5 * (grid[10] + grid[11])
+    direct = piston_force_at_rest_N(rigid, cfg, mid, [30.0, 80.0])
+    for i in range(2):
+        assert np.interp(mid, grid, F[i]) == pytest.approx(direct[i], rel=1e-3)

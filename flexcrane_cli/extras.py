@@ -1,0 +1,112 @@
+"""Orchestration of the chart extras: safe luffing time, LMI table, report (issue 11).
+
+Thin glue: the physics is in :mod:`luffing_time` and :mod:`lmi`, the figures in
+:mod:`operator_figures`, the HTML in :mod:`report`. Files are written all together
+(:class:`output.StagedOutput`).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .motion import MOTION_DIRECTION
+from .simulate import SimulationError
+
+RATED_CASE = "rated load (static chart)"
+
+
+class ExtrasError(RuntimeError):
+    """A numerical failure in an extra output, with what to try."""
+
+
+def safe_luffing_loads(chart: pd.DataFrame, loads_kN=None) -> tuple[list[float], list[list[float]],
+                                                                     list[list[str]]]:
+    """Radii, the loads per radius (the static chart's rated load, then ``loads_kN``) and
+    their case names."""
+    static = chart[chart.curve == "static"].sort_values("radius_m")
+    radii = [float(r) for r in static.radius_m]
+    loads, cases = [], []
+    for w in static.rated_load_kN.astype(float):
+        loads.append([w] + [float(x) for x in (loads_kN or [])])
+        cases.append([RATED_CASE] + [f"{float(x):g} kN" for x in (loads_kN or [])])
+    return radii, loads, cases
+
+
+def _safe_luffing_task(task) -> list[dict]:
+    from .config import parse_config
+    from .luffing_time import safe_luffing_times, to_rows
+    from .model import build_model
+
+    data, rigid, radii, loads, cases, direction, motion = task
+    cfg = parse_config(data)
+    model = build_model(cfg, rigid=True if rigid else None)
+    pts = safe_luffing_times(model, cfg, radii, loads, direction=direction, motion=motion)
+    rows = to_rows(model, cfg, pts)
+    flat_cases = [c for cs in cases for c in cs]
+    for row, case in zip(rows, flat_cases):
+        row["load_case"] = case
+    return rows
+
+
+def safe_luffing_table(cfg, chart, rigid=False, motion="full", loads_kN=None, jobs=None) -> pd.DataFrame:
+    """``safe_luffing_time.csv``: one row per motion direction, radius and load."""
+    from .executor import make_executor, run_all
+
+    radii, loads, cases = safe_luffing_loads(chart, loads_kN)
+    dirs = cfg.motion.directions if motion == "full" else [MOTION_DIRECTION[motion]]
+    data = cfg.model_dump(mode="json")
+    tasks = [(data, rigid, radii, loads, cases, d, motion) for d in dirs]
+    try:
+        parts = run_all(make_executor(jobs), _safe_luffing_task, tasks)
+    except SimulationError as exc:
+        raise ExtrasError(f"safe luffing time: {exc}") from None
+    return pd.DataFrame([row for p in parts for row in p])
+
+
+def lmi_outputs(cfg, chart, rigid=False, motion="full") -> pd.DataFrame:
+    """``lmi_table.csv`` for the chart's radii: rated load of the envelope, static tipping load."""
+    from .lmi import lmi_table
+    from .model import build_model
+
+    model = build_model(cfg, rigid=True if rigid else None)
+    env = chart[chart.curve == "envelope"].sort_values("radius_m")
+    static = chart[chart.curve == "static"].sort_values("radius_m")
+    try:
+        return lmi_table(model, cfg, env.radius_m.to_numpy(float), env.rated_load_kN.to_numpy(float),
+                         static.tipping_load_kN.to_numpy(float), motion)
+    except SimulationError as exc:
+        raise ExtrasError(f"LMI table: {exc}") from None
+
+
+def write_extras(target: Path, cfg, config_path, chart, rigid=False, motion="full", lmi=False,
+                 safe_luffing=False, loads_kN=None, report=False, jobs=None, echo=None) -> list[str]:
+    """Compute and write the requested extras into ``target``; returns the file names."""
+    from .operator_figures import lmi_figure, safe_luffing_figure
+    from .output import StagedOutput
+
+    written = []
+    tables = {}
+    if lmi:
+        tables["lmi_table"] = (lmi_outputs(cfg, chart, rigid, motion), lmi_figure,
+                               dict(crane_name=cfg.name, bore_mm=1e3 * cfg.cylinder.inner_diameter_m))
+    if safe_luffing:
+        sl = cfg.safe_luffing
+        tables["safe_luffing_time"] = (
+            safe_luffing_table(cfg, chart, rigid, motion, loads_kN, jobs), safe_luffing_figure,
+            dict(crane_name=cfg.name, margin_kN=sl.margin_kN, ramp_s=sl.ramp_s,
+                 shortest_time_s=sl.shortest_time_s, longest_time_s=sl.longest_time_s))
+    if tables:
+        with StagedOutput(target) as stage:
+            for stem, (df, fig_fn, meta) in tables.items():
+                stage.write_csv(f"{stem}.csv", df.replace([np.inf, -np.inf], np.inf), float_format="%.6g")
+                stage.save_figure(f"{stem}.png", fig_fn(df, meta))
+                written += [f"{stem}.csv", f"{stem}.png"]
+    if report:
+        from .report import write_report
+
+        written.append(write_report(target, cfg, config_path).name)
+    if echo is not None and written:
+        echo(f"  wrote {target}/: {', '.join(written)}")
+    return written
