@@ -110,8 +110,8 @@ def _dynamic_row(case, motion, d, T, r, th, w, res, rest, A):
     excursion = res.piston_force_N[part] - np.interp(res.theta[part], grid, F_rest)
     F_R_rest = float(np.interp(th, grid, F_rest))
     F_R = float(res.piston_force_N[np.argmin(np.abs(res.theta - th))])  # first pass at θ_R
-    row = _row(case, motion, d, T, r, th, w, F_R, F_R_rest + excursion.min(),
-               F_R_rest + excursion.max(), A)
+    row = _row(case, motion, d, T, r, th, w, F_R, min(F_R_rest + excursion.min(), F_R),
+               max(F_R_rest + excursion.max(), F_R), A)
     rel = excursion / np.interp(res.theta[part], grid, F_rest)
     row.update(dynamic_min_percent=100 * rel.min(), dynamic_max_percent=100 * rel.max())
     return row

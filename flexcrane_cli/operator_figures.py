@@ -34,9 +34,12 @@ def safe_luffing_figure(table: pd.DataFrame, meta: Mapping[str, Any]) -> Any:
         mono = g.non_monotone.astype(bool).to_numpy() & np.isfinite(T)
         ax.plot(g.radius_m[mono], T[mono], "s", color=color, ms=10, mfc="none")
     ax.set_yscale("log")
-    ax.set_ylim(shortest / 1.3, longest * 1.3)
+    finite = table.shortest_time_s.astype(float)
+    top = longest if (~np.isfinite(finite)).any() else min(longest, finite.max() * 1.5)
+    ax.set_ylim(shortest / 1.3, top * 1.3)
     ax.axhline(shortest, color="grey", lw=0.8, ls=":")
-    ax.axhline(longest, color="grey", lw=0.8, ls=":")
+    if top == longest:
+        ax.axhline(longest, color="grey", lw=0.8, ls=":")
     ax.yaxis.set_major_formatter(matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}"))
     ax.set_xlabel("radius [m]")
     ax.set_ylabel("shortest safe full-range motion time T [s]")
@@ -70,6 +73,7 @@ def lmi_figure(table: pd.DataFrame, meta: Mapping[str, Any]) -> Any:
     ax.set_ylabel("cylinder pressure [bar]")
     ax.legend(loc="best", fontsize=8)
     fig.suptitle(f"{meta.get('crane_name', '')}: LMI table (pressure = piston force / bore area, "
-                 f"d = {meta['bore_mm']:g} mm)\ndynamic bands over the part of the motion at θ ≥ θ_R",
+                 f"d = {meta['bore_mm']:g} mm)\ndynamic band: rest value + min/max of p(t) − p_rest(θ(t)) "
+                 f"over the part of the motion at θ ≥ θ_R",
                  fontsize=11)
     return fig

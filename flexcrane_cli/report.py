@@ -75,8 +75,8 @@ def table_html(df: pd.DataFrame, table_id: str, caption: str = "") -> str:
     body = "\n".join("<tr>" + "".join(f"<td>{_esc(_fmt(v))}</td>" for v in row) + "</tr>"
                      for row in df.itertuples(index=False))
     cap = f"<caption>{_esc(caption)}</caption>" if caption else ""
-    return (f'<table id="{_esc(table_id)}">{cap}<thead><tr>{head}</tr></thead>'
-            f"<tbody>\n{body}\n</tbody></table>")
+    return (f'<div class="wide"><table id="{_esc(table_id)}">{cap}<thead><tr>{head}</tr></thead>'
+            f"<tbody>\n{body}\n</tbody></table></div>")
 
 
 def rated_chart_table(chart: pd.DataFrame) -> pd.DataFrame:
@@ -252,7 +252,8 @@ def build_report(folder: Path, config_path=None, run_checks: bool = True) -> str
         parts.append(f"<p>The crane description {_esc(p)} was not found.</p>")
     style = ("body{font-family:sans-serif;max-width:75em;margin:1em auto;padding:0 1em}"
              "table{border-collapse:collapse;margin:0.5em 0;font-size:0.85em}"
-             "td,th{border:1px solid #bbb;padding:2px 6px;text-align:right}"
+             "td,th{border:1px solid #bbb;padding:2px 6px;text-align:right;white-space:nowrap}"
+             ".wide{overflow-x:auto;max-width:100%}"
              "th{background:#eee}caption{text-align:left;font-style:italic}"
              "img{max-width:100%}pre{background:#f6f6f6;padding:0.5em;font-size:0.8em;overflow:auto}")
     return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"

@@ -80,9 +80,8 @@ def test_table_pressures_and_dynamic_peaks(cfg, model):
     assert np.allclose(df.pressure_bar, df.piston_force_kN * 1e3 / A / BAR)
     dyn = df[df.motion == "full"]
     assert len(dyn) == 2 and len(df[df.motion == "rest"]) == 4
-    # the reading at θ_R lies in the band (nearest output step: ±0.1 deg of travel)
-    assert (dyn.pressure_min_bar <= dyn.pressure_bar + 0.5).all()
-    assert (dyn.pressure_bar <= dyn.pressure_max_bar + 0.5).all()
+    assert (dyn.pressure_min_bar <= dyn.pressure_bar).all()
+    assert (dyn.pressure_bar <= dyn.pressure_max_bar).all()
     rest = df[df.case == "rest, rated load"].set_index("radius_m").pressure_bar
     for _, r in dyn.iterrows():  # start-up and braking swing the reading both ways
         assert r.pressure_min_bar < rest[r.radius_m] < r.pressure_max_bar
