@@ -80,33 +80,40 @@ def lmi_outputs(cfg, chart, rigid=False, motion="full") -> pd.DataFrame:
         raise ExtrasError(f"LMI table: {exc}") from None
 
 
-def write_extras(target: Path, cfg, config_path, chart, rigid=False, motion="full", lmi=False,
-                 safe_luffing=False, loads_kN=None, report=False, jobs=None, echo=None) -> list[str]:
-    """Compute and write the requested extras into ``target``; returns the file names."""
-    from .operator_figures import lmi_figure, safe_luffing_figure
-    from .output import StagedOutput
-
-    written = []
+def compute_extras(cfg, chart, rigid=False, motion="full", lmi=False, safe_luffing=False,
+                   loads_kN=None, jobs=None) -> dict:
+    """The extra tables with their figure functions and figure metadata, by file stem.
+    Everything that can fail numerically happens here, before anything is written."""
     tables = {}
     if lmi:
-        tables["lmi_table"] = (lmi_outputs(cfg, chart, rigid, motion), lmi_figure,
+        tables["lmi_table"] = (lmi_outputs(cfg, chart, rigid, motion), "lmi",
                                dict(crane_name=cfg.name, bore_mm=1e3 * cfg.cylinder.inner_diameter_m))
     if safe_luffing:
         sl = cfg.safe_luffing
         tables["safe_luffing_time"] = (
-            safe_luffing_table(cfg, chart, rigid, motion, loads_kN, jobs), safe_luffing_figure,
+            safe_luffing_table(cfg, chart, rigid, motion, loads_kN, jobs), "safe_luffing",
             dict(crane_name=cfg.name, margin_kN=sl.margin_kN, ramp_s=sl.ramp_s,
                  shortest_time_s=sl.shortest_time_s, longest_time_s=sl.longest_time_s))
+    return tables
+
+
+def write_extras(target: Path, cfg, config_path, tables: dict, report=False, echo=None) -> list[str]:
+    """Write the computed extras (and the report, which reads the folder) into ``target``."""
+    from .operator_figures import lmi_figure, safe_luffing_figure
+    from .output import StagedOutput
+
+    figure = {"lmi": lmi_figure, "safe_luffing": safe_luffing_figure}
+    written = []
     if tables:
         with StagedOutput(target) as stage:
-            for stem, (df, fig_fn, meta) in tables.items():
-                stage.write_csv(f"{stem}.csv", df.replace([np.inf, -np.inf], np.inf), float_format="%.6g")
-                stage.save_figure(f"{stem}.png", fig_fn(df, meta))
+            for stem, (df, kind, meta) in tables.items():
+                stage.write_csv(f"{stem}.csv", df, float_format="%.6g")
+                stage.save_figure(f"{stem}.png", figure[kind](df, meta))
                 written += [f"{stem}.csv", f"{stem}.png"]
     if report:
         from .report import write_report
 
-        written.append(write_report(target, cfg, config_path).name)
+        written.append(write_report(target, config_path=config_path).name)
     if echo is not None and written:
         echo(f"  wrote {target}/: {', '.join(written)}")
     return written

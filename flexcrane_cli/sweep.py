@@ -145,18 +145,20 @@ def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None,
                     ok = False
                 else:
                     echo(f"{name}: matches {stored_path}")
-        _write(target, chart, manifest, cfg, motion)
-        _print_chart(echo, name, chart, manifest, target, quiet)
-        if lmi or safe_luffing or report:  # issue 11: LMI table, safe luffing time, report
-            from .extras import ExtrasError, write_extras
+        extras = None
+        if lmi or safe_luffing or report:  # issue 11: computed before anything is written
+            from .extras import ExtrasError, compute_extras, write_extras
 
             try:
-                write_extras(target, cfg, path, chart, rigid=rigid, motion=motion, lmi=lmi,
-                             safe_luffing=safe_luffing, loads_kN=loads_kN, report=report,
-                             jobs=jobs, echo=None if quiet else echo)
+                extras = compute_extras(cfg, chart, rigid, motion, lmi, safe_luffing, loads_kN, jobs)
             except ExtrasError as exc:
                 err(f"{name}: {exc}")
                 ok = False
+                continue
+        _write(target, chart, manifest, cfg, motion)
+        _print_chart(echo, name, chart, manifest, target, quiet)
+        if extras is not None:
+            write_extras(target, cfg, path, extras, report, None if quiet else echo)
     return 0 if ok else 1
 
 
