@@ -91,6 +91,8 @@ def simulate(
     profile: Optional[str] = typer.Option(None, "--profile", help="cycloidal or trapezoidal."),
     out: Path = typer.Option(Path("out/simulate"), "--out", help="Output directory."),
     no_plots: bool = typer.Option(False, "--no-plots", help="Write history.csv only."),
+    motion: str = typer.Option("full", "--motion", help="full, from_radius, to_radius, lmi_stop (docs/operator_motions.md)."),
+    radius: Optional[float] = typer.Option(None, "--radius", help="Chart radius in m where an operator motion starts or stops."),
 ):
     """Simulate one luffing motion; write history.csv and the paper's plots."""
     from .model import build_model
@@ -110,14 +112,16 @@ def simulate(
         _bad("--ramp", ramp_s, f"ramps must be positive and their sum shorter than T = {time} s")
     if profile is not None and profile not in ("cycloidal", "trapezoidal"):
         _bad("--profile", profile, "allowed: cycloidal, trapezoidal")
+    op = _operator_options(cfg, motion, radius)
+    direction = op.pop("direction", direction)
     ensure_writable_dir(out)
     model = build_model(cfg, rigid=True if rigid else None)
     settings = settings_from_config(cfg, motion_time_s=time, load_kN=load_kN, direction=direction,
-                                    ramp_s=ramp_s, **({"profile": profile} if profile else {}))
+                                    ramp_s=ramp_s, **({"profile": profile} if profile else {}), **op)
     res = run(model, settings)
     df = res.to_dataframe()
-    meta = dict(load_kN=load_kN, motion_time_s=time, direction=direction, crane_name=cfg.name,
-                rigid=model.rigid)
+    meta = dict(load_kN=load_kN, motion_time_s=time, crane_name=cfg.name, rigid=model.rigid,
+                direction=direction if motion == "full" else f"{direction} ({motion}, R = {radius:g} m)")
     with StagedOutput(out) as stage:
         stage.write_csv("history.csv", df)
         if not no_plots:
@@ -127,6 +131,26 @@ def simulate(
             for name, fig in figs.items():
                 stage.save_figure(name, fig)
     _print_summary(res, out, cfg, plots=not no_plots)
+
+
+def _operator_options(cfg, motion: str, radius: Optional[float]) -> dict:
+    """Run-settings overrides of an operator motion at --radius (empty for the full motion)."""
+    from .kinematics import CraneGeometry
+    from .motion import MOTION_DIRECTION
+
+    _check_motion(motion)
+    if motion == "full":
+        if radius is not None:
+            _bad("--radius", radius, "only with an operator --motion (from_radius, to_radius, lmi_stop)")
+        return {}
+    geo = CraneGeometry.from_config(cfg)
+    lo, hi = cfg.motion.working_range_deg
+    r_lo, r_hi = (float(geo.radius_m(math.radians(a))) for a in (hi, lo))
+    if radius is None or not (math.isfinite(radius) and r_lo < radius < r_hi):
+        _bad("--radius", radius, f"--motion {motion} needs a radius inside the working range, "
+                                 f"{r_lo:.2f} < R < {r_hi:.2f} m")
+    return dict(motion_kind=motion, theta_chart_rad=float(geo.theta_at_radius(radius)),
+                direction=MOTION_DIRECTION[motion])
 
 
 def _print_summary(res, out: Path, cfg, plots: bool = True) -> None:

@@ -98,3 +98,41 @@ def test_flexible_short_stop_not_safer(cfg, model):
         _, _, FA = simulate_batch(model, st, [30.0, 38.0], jack_only=True)
         mins[kind] = FA.min(1)
     assert (mins["lmi_stop"] < mins["to_radius"] - 5e3).all()
+
+
+def test_cli_simulate_operator_motion(tmp_path):
+    """`simulate --motion to_radius --radius 12` ends at rest at 12 m after the dwell; bad
+    --radius / --motion / config values are one line naming the option or key, exit 2."""
+    import subprocess
+
+    import pandas as pd
+    import yaml
+
+    out = tmp_path / "sim"
+    r = subprocess.run(["crane-chart", "simulate", "--motion", "to_radius", "--radius", "12",
+                        "--rigid", "--no-plots", "--load", "30", "--out", str(out)],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    h = pd.read_csv(out / "history.csv")
+    assert h.radius_m.iloc[-1] == pytest.approx(12.0) and h.radius_m.iloc[0] < 4.0
+    assert (h.t_s.iloc[-1] - h.t_s[h.radius_m < 11.999].iloc[-1]) > 4.9  # the 5 s dwell
+    for args, key in ((["--motion", "to_radius"], "--radius"), (["--radius", "12"], "--radius"),
+                      (["--motion", "to_radius", "--radius", "30"], "--radius"),
+                      (["--motion", "spin"], "--motion")):
+        bad = subprocess.run(["crane-chart", "simulate", *args, "--out", str(tmp_path / "x")],
+                             capture_output=True, text=True)
+        assert bad.returncode == 2, args
+        lines = bad.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith(f"error: {key}:"), lines
+    from flexcrane_cli.config import read_yaml
+
+    data, _ = read_yaml(None)
+    data["safe_luffing"] = {"shortest_time_s": 1.5, "ramp_s": 1.0}
+    data["operator_motions"] = {"lmi_stop_ramp_s": -0.3}
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(data))
+    bad = subprocess.run(["crane-chart", "validate", str(path)], capture_output=True, text=True)
+    assert bad.returncode == 2
+    text = bad.stderr
+    assert "safe_luffing.shortest_time_s" in text and "operator_motions.lmi_stop_ramp_s" in text
+    assert "Traceback" not in text
