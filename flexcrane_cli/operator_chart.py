@@ -15,7 +15,7 @@ import numpy as np
 
 from .model import build_model
 from .motion import MOTION_DIRECTION
-from .simulate import settings_from_config
+from .simulate import settings_from_config, simulate_batch
 from .tipping import SearchLog, dynamic_tipping_loads, rigid_tipping_loads_kN
 
 # the chart criterion takes F_A at θ ≥ θ_R; evaluating it at a radius larger by this fraction
@@ -61,7 +61,6 @@ def operator_tipping_loads(model, cfg, kind: str, motion_time_s: float, radii_m,
 
 def run_operator_task(task) -> dict:
     """One chart curve (a :class:`chart.ChartTask` with ``motion`` ≠ "full"): rows + statistics."""
-    from .chart import _validity_at
     from .config import parse_config
 
     t0 = time.perf_counter()
@@ -75,7 +74,7 @@ def run_operator_task(task) -> dict:
     for i, r in enumerate(radii):
         th = float(model.geometry.theta_at_radius(r))
         st = operator_settings(cfg, task.motion, task.motion_time_s, th, task.ramp_s)
-        validity = _validity_at(model, st, [loads[i]], [th - 1e-9])[0]
+        validity = _validity(model, st, loads[i])
         log.n_simulations += int(np.isfinite(loads[i]))
         p = points[i]
         rows.append(dict(curve="dynamic", direction=task.direction, motion_time_s=task.motion_time_s,
@@ -86,3 +85,13 @@ def run_operator_task(task) -> dict:
                          validity=validity))
     return dict(rows=rows, n_simulations=log.n_simulations, n_batches=log.n_batches,
                 wall_s=time.perf_counter() - t0, label=task.label)
+
+
+def _validity(model, settings, load_kN: float) -> str:
+    """Model-validity flags of the run at the chart load over the whole run ('ok' or the
+    flags that fired); the operator motion's whole run decides its chart point."""
+    if not (np.isfinite(load_kN) and load_kN > 0):
+        return "no tipping found"
+    flags = simulate_batch(model, settings, [load_kN])[0].flags
+    fired = [k for k, v in flags.items() if v.any()]
+    return "ok" if not fired else "+".join(fired)
