@@ -229,7 +229,8 @@ def build_report(folder: Path, config_path=None, run_checks: bool = True) -> str
         parts.append("<p>Checks run now on this crane's model and artifacts:</p>"
                      + table_html(pd.DataFrame(rows, columns=["check", "status", "detail"]), "checks"))
     else:
-        parts.append("<p>No checks were run for this report (config not available).</p>")
+        why = "--no-checks" if not run_checks else "the crane description was not found"
+        parts.append(f"<p>No checks were run for this report ({why}).</p>")
     parts.append("<p>Checked by the project's test suite (not re-run here): F_A eq. (21) vs "
                  "d'Alembert; energy balance; augmented-multiplier formulation vs the reduced "
                  "solver; beam frequencies vs closed forms; slow motion vs the static balance; "
