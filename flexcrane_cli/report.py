@@ -180,18 +180,30 @@ def _config_text_and_hash(manifest: dict, config_path) -> tuple[str | None, str 
     return data.decode("utf-8", "replace"), hashlib.sha256(data).hexdigest(), p
 
 
+def chart_sets(folder: Path) -> list[tuple[str, pd.DataFrame, dict]]:
+    """(motion definition, chart, manifest) of every chart in the folder, the paper's first."""
+    from .motion import MOTION_KINDS
+
+    out = []
+    for m in MOTION_KINDS:
+        sfx = "" if m == "full" else f"_{m}"
+        c, j = folder / f"load_chart{sfx}.csv", folder / f"manifest{sfx}.json"
+        if c.is_file() and j.is_file():
+            out.append((m, pd.read_csv(c, keep_default_na=False, na_values=[""]),
+                        json.loads(j.read_text())))
+    return out
+
+
 def build_report(folder: Path, config_path=None, run_checks: bool = True) -> str:
     """The report's HTML text for one crane's chart folder."""
     from .config import load_config
 
     folder = Path(folder)
-    man_path = folder / "manifest.json"
-    chart_path = folder / "load_chart.csv"
-    if not chart_path.is_file() or not man_path.is_file():
+    charts = chart_sets(folder)
+    if not charts:
         raise ReportError(f"'{folder}': no load_chart.csv and manifest.json (run crane-chart sweep "
                           f"--out {folder.parent} first)")
-    manifest = json.loads(man_path.read_text())
-    chart = pd.read_csv(chart_path, keep_default_na=False, na_values=[""])
+    _, chart, manifest = charts[0]
     text, sha, p = _config_text_and_hash(manifest, config_path)
     cfg = load_config(p) if text is not None else None
     name = manifest.get("crane", folder.name)
@@ -204,7 +216,7 @@ def build_report(folder: Path, config_path=None, run_checks: bool = True) -> str
         ("config sha256", manifest.get("config_sha256", "")),
         ("chart created (UTC)", manifest.get("created_utc", "not recorded")),
         ("report written (UTC)", time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())),
-        ("motion definition", s.get("motion_definition", "full")),
+        ("motion definitions", ", ".join(m for m, _, _ in charts)),
         ("boom", "rigid" if s.get("rigid") else "flexible"),
         ("motion times (s)", ", ".join(f"{t:g}" for t in s.get("motion_times_s", []))),
         ("directions", ", ".join(s.get("directions", []))),
@@ -212,12 +224,16 @@ def build_report(folder: Path, config_path=None, run_checks: bool = True) -> str
         ("simulations", manifest.get("n_simulations", "")),
     ], columns=["item", "value"])
     parts.append("<h2>Provenance</h2>" + table_html(prov, "provenance"))
-    parts.append("<h2>Rated load chart</h2>" + table_html(
-        rated_chart_table(chart), "rated-chart",
-        "tipping loads per curve, envelope, rated load (kN) and the governing curve"))
+    for motion, ch, _ in charts:
+        what = "" if motion == "full" else f" (motion: {motion}, docs/operator_motions.md)"
+        parts.append(f"<h2>Rated load chart{_esc(what)}</h2>" + table_html(
+            rated_chart_table(ch), "rated-chart" if motion == "full" else f"rated-chart-{motion}",
+            "tipping loads per curve, envelope, rated load (kN) and the governing curve"))
     figs = sorted(folder.glob("*.png"), key=lambda q: (q.name != "load_chart.png", q.name))
     parts.append("<h2>Figures</h2>" + "\n".join(_figure_html(f) for f in figs))
-    parts.append("<h2>Validity flags</h2>" + _validity_words(chart))
+    parts.append("<h2>Validity flags</h2>" + _validity_words(
+        pd.concat([c.assign(direction=c.direction.astype(str) + ("" if m == "full" else f" ({m})"))
+                   for m, c, _ in charts])))
     for stem, title in (("safe_luffing_time", "Safe luffing time"), ("lmi_table", "LMI table")):
         f = folder / f"{stem}.csv"
         if f.is_file():
@@ -225,7 +241,8 @@ def build_report(folder: Path, config_path=None, run_checks: bool = True) -> str
                 pd.read_csv(f, keep_default_na=False, na_values=[""]), stem.replace("_", "-")))
     parts.append("<h2>Verification</h2>")
     if run_checks and cfg is not None:
-        rows = [(n, "passed" if ok else "FAILED", d) for n, ok, d in self_checks(cfg, chart, manifest, sha)]
+        rows = [(n, "passed" if ok else "FAILED", d) for n, ok, d in self_checks(
+            cfg, pd.concat([c for _, c, _ in charts]), manifest, sha)]
         parts.append("<p>Checks run now on this crane's model and artifacts:</p>"
                      + table_html(pd.DataFrame(rows, columns=["check", "status", "detail"]), "checks"))
     else:
