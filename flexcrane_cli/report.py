@@ -150,11 +150,11 @@ def self_checks(cfg, chart: pd.DataFrame, manifest: dict, config_sha: str | None
     radii = np.array(sorted(chart.loc[chart.curve == "static", "radius_m"].astype(float)))
     mid = radii[len(radii) // 2: len(radii) // 2 + 1]
     slow = rigid_tipping_loads_kN(rigid, settings_from_config(cfg, motion_time_s=300.0,
-                                                              direction="up", ramp_s=3.0), mid)
+                                                              direction="up"), mid)
     static = static_tipping_load_N(rigid, rigid.geometry.theta_at_radius(mid)) / 1e3
     rel = float(abs(slow[0] / static[0] - 1))
     checks.append(("slow rigid motion (300 s) reproduces the static closed form", rel < 2e-3,
-                   f"R = {mid[0]:g} m: {slow[0]:.2f} vs {static[0]:.2f} kN ({rel:.2%})"))
+                   f"R = {mid[0]:g} m: {slow[0]:.3f} vs {static[0]:.3f} kN (relative {rel:.1e})"))
     return checks
 
 
