@@ -187,11 +187,12 @@ def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg, motion: str =
 def _print_chart(echo, name, chart, manifest, target, quiet):
     if quiet:
         return
+    m = manifest["settings"]["motion_definition"]
     env = chart[chart.curve == "envelope"]
     echo(f"{name}: {manifest['crane']}: envelope tipping and rated loads")
     echo("  radius_m  tipping_kN  rated_kN  governing")
     for _, r in env.iterrows():
         echo(f"  {r.radius_m:8.2f}  {r.tipping_load_kN:10.2f}  {r.rated_load_kN:8.2f}  {r.governing_curve}")
     echo(f"  {manifest['n_simulations']} simulations, {manifest['wall_time_s']:.1f} s; "
-         f"wrote {target}/{chart_file_name(manifest['settings']['motion_definition'], 'csv')} "
-         f"(+ png, manifest)")
+         f"wrote {target}/{chart_file_name(m, 'csv')}, {chart_file_name(m, 'png')}, "
+         f"{chart_file_name(m, 'json', 'manifest')}")
