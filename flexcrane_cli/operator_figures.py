@@ -40,7 +40,9 @@ def safe_luffing_figure(table: pd.DataFrame, meta: Mapping[str, Any]) -> Any:
     ax.axhline(shortest, color="grey", lw=0.8, ls=":")
     if top == longest:
         ax.axhline(longest, color="grey", lw=0.8, ls=":")
-    ax.yaxis.set_major_formatter(matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}"))
+    plain = matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}")
+    ax.yaxis.set_major_formatter(plain)
+    ax.yaxis.set_minor_formatter(plain if top / shortest < 20 else matplotlib.ticker.NullFormatter())
     ax.set_xlabel("radius [m]")
     ax.set_ylabel("shortest safe full-range motion time T [s]")
     ax.legend(loc="best", fontsize=8, title="▽ safe at the fastest, × never safe, □ not monotone in T",
