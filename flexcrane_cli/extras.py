@@ -97,23 +97,14 @@ def compute_extras(cfg, chart, rigid=False, motion="full", lmi=False, safe_luffi
     return tables
 
 
-def write_extras(target: Path, cfg, config_path, tables: dict, report=False, echo=None) -> list[str]:
-    """Write the computed extras (and the report, which reads the folder) into ``target``."""
+def stage_extras(stage, tables: dict) -> list[str]:
+    """Stage the computed extras (CSV + figure each) in an open output stage."""
     from .operator_figures import lmi_figure, safe_luffing_figure
-    from .output import StagedOutput
 
     figure = {"lmi": lmi_figure, "safe_luffing": safe_luffing_figure}
     written = []
-    if tables:
-        with StagedOutput(target) as stage:
-            for stem, (df, kind, meta) in tables.items():
-                stage.write_csv(f"{stem}.csv", df, float_format="%.6g")
-                stage.save_figure(f"{stem}.png", figure[kind](df, meta))
-                written += [f"{stem}.csv", f"{stem}.png"]
-    if report:
-        from .report import write_report
-
-        written.append(write_report(target, config_path=config_path).name)
-    if echo is not None and written:
-        echo(f"  wrote {target}/: {', '.join(written)}")
+    for stem, (df, kind, meta) in tables.items():
+        stage.write_csv(f"{stem}.csv", df, float_format="%.6g")
+        stage.save_figure(f"{stem}.png", figure[kind](df, meta))
+        written += [f"{stem}.csv", f"{stem}.png"]
     return written
