@@ -135,7 +135,9 @@ def simulate(
     rigid: bool = typer.Option(False, "--rigid", help="Rigid boom (no modal coordinates)."),
     ramp: Optional[float] = typer.Option(None, "--ramp", help="Ramp length in s (default: config rule)."),
     profile: Optional[str] = typer.Option(None, "--profile", help="cycloidal or trapezoidal."),
-    out: Path = typer.Option(Path("out/simulate"), "--out", help="Output directory."),
+    out: Optional[Path] = typer.Option(
+        None, "--out", help="Output directory (default: out/<config name>-<direction>-<T>s, "
+                            "with -rigid for a rigid boom: one folder per run)."),
     no_plots: bool = typer.Option(False, "--no-plots", help="Write history.csv only."),
     motion: str = typer.Option("full", "--motion", help="full, from_radius, to_radius, lmi_stop (docs/operator_motions.md)."),
     radius: Optional[float] = typer.Option(None, "--radius", help="Chart radius in m where an operator motion starts or stops."),
@@ -162,8 +164,10 @@ def simulate(
         _bad("--profile", profile, "allowed: cycloidal, trapezoidal")
     op = _operator_options(cfg, motion, radius)
     direction = op.pop("direction", direction)
-    ensure_writable_dir(out)
     model = build_model(cfg, rigid=True if rigid else None)
+    if out is None:
+        out = default_simulate_dir(config, direction, time, model.rigid)
+    ensure_writable_dir(out)
     settings = settings_from_config(cfg, motion_time_s=time, load_kN=load_kN, direction=direction,
                                     ramp_s=ramp_s, **({"profile": profile} if profile else {}), **op)
     _preflight(cfg, model, "--time", settings)
@@ -203,13 +207,20 @@ def _operator_options(cfg, motion: str, radius: Optional[float]) -> dict:
                 direction=MOTION_DIRECTION[motion])
 
 
+def default_simulate_dir(config: Optional[Path], direction: str, time_s: float, rigid: bool) -> Path:
+    """out/<config name>-<direction>-<T>s[-rigid]: one folder per kind of run."""
+    from .config import config_name
+
+    return Path("out") / f"{config_name(config)}-{direction}-{time_s:g}s{'-rigid' if rigid else ''}"
+
+
 def _print_summary(res, out: Path, cfg, plots: bool = True) -> None:
     import numpy as np
 
     s = res.settings
     echo = typer.echo
     echo(f"{cfg.name}: {s.label()}{' (rigid boom)' if res.rigid else ''}")
-    i = int(np.argmax(res.piston_force_N))
+    i = int(np.argmax(np.abs(res.piston_force_N)))  # a pulling cylinder: negative (tension)
     echo(f"  peak piston force  {res.piston_force_N[i] / 1e3:10.1f} kN at theta = {res.theta_deg[i]:.1f} deg")
     j = int(np.argmin(res.F_A_N))
     echo(f"  minimum F_A        {res.F_A_N[j] / 1e3:10.2f} kN at theta = {res.theta_deg[j]:.1f} deg "
@@ -442,10 +453,10 @@ def validate(configs: List[Path] = typer.Argument(..., help="Crane YAML files to
 
 @app.command()
 def schema():
-    """Print the JSON Schema of the crane description (for editors)."""
-    from .config import CraneConfig
+    """Print the JSON Schema (draft 2020-12) of the crane description (for editors)."""
+    from .schema import crane_json_schema
 
-    typer.echo(json.dumps(CraneConfig.model_json_schema(), indent=2))
+    typer.echo(json.dumps(crane_json_schema(), indent=2, ensure_ascii=False))
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -1,4 +1,4 @@
-"""Issue 8, items 5 and 6 with real processes: one writer per --out, SIGTERM and SIGKILL with
+"""With real processes: one writer per --out, SIGTERM and SIGKILL with
 --jobs 2 leave no worker behind (the installed ``crane-chart`` script)."""
 from __future__ import annotations
 
