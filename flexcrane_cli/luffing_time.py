@@ -26,7 +26,7 @@ import numpy as np
 
 from .motion import MOTION_DIRECTION
 from .simulate import settings_from_config, simulate_batch
-from .tipping import FRAGILITY_N, min_reaction_beyond
+from .tipping import min_reaction_beyond
 
 KN = 1000.0
 _INSIDE = 1e-9  # rad: samples at rest at θ_R belong to the deciding part (round-off)
@@ -43,8 +43,8 @@ class SafeTimePoint:
     motion: str
     unsafe_s: float  # largest sampled T that violates the margin (nan: none)
     safe_s: float  # smallest sampled T above it that keeps the margin (inf: none)
-    fragile_plus_s: float = np.nan  # T at which h first falls to +2 kN (coming from long T)
-    fragile_minus_s: float = np.nan  # T at which h first falls to −2 kN
+    fragile_plus_s: float = np.nan  # T at which h first falls to +f·W (coming from long T)
+    fragile_minus_s: float = np.nan  # T at which h first falls to −f·W
     non_monotone: bool = False  # a safe sample lies below the bracket
     status: str = "ok"
     validity: str = ""
@@ -113,6 +113,10 @@ def safe_luffing_times(model, cfg, radii_m, loads_kN, direction: str = "up", mot
     for T in np.geomspace(sl.shortest_time_s, sl.longest_time_s, sl.scan_points):
         evaluate(float(T), list(range(len(pairs))))
     done: list[SafeTimePoint | None] = [None] * len(pairs)
+
+    def level(k):  # fragility band: ± the chart's fraction of the load weight
+        return cfg.chart.fragility_fraction_of_load * pairs[k][1] * KN
+
     for _ in range(max_rounds):
         proposals: dict[float, list[int]] = {}
         for k in range(len(pairs)):
@@ -121,12 +125,12 @@ def safe_luffing_times(model, cfg, radii_m, loads_kN, direction: str = "up", mot
             Ts, h = _sorted(samples[k])
             unsafe = np.nonzero(h < 0)[0]
             if len(unsafe) == 0 or unsafe[-1] == len(Ts) - 1:
-                done[k] = _point(pairs[k], model, direction, motion, Ts, h)
+                done[k] = _point(pairs[k], model, direction, motion, Ts, h, level(k))
                 continue
             j = unsafe[-1]
             lo, hi = Ts[j], Ts[j + 1]
             if hi / lo - 1 <= tol * (1 + 1e-9):
-                done[k] = _point(pairs[k], model, direction, motion, Ts, h)
+                done[k] = _point(pairs[k], model, direction, motion, Ts, h, level(k))
                 continue
             for T in _refinement_times(lo, hi, h[j], h[j + 1], tol):
                 proposals.setdefault(round(T, 9), []).append(k)
@@ -137,7 +141,7 @@ def safe_luffing_times(model, cfg, radii_m, loads_kN, direction: str = "up", mot
     for k in range(len(pairs)):
         if done[k] is None:  # not converged: the bracket as it stands
             Ts, h = _sorted(samples[k])
-            done[k] = _point(pairs[k], model, direction, motion, Ts, h)
+            done[k] = _point(pairs[k], model, direction, motion, Ts, h, level(k))
             done[k].status += "; bracket not converged"
     if with_validity:
         _add_validity(model, cfg, done)
@@ -162,7 +166,7 @@ def _refinement_times(lo, hi, h_lo, h_hi, tol):
     return out
 
 
-def _point(pair, model, direction, motion, Ts, h) -> SafeTimePoint:
+def _point(pair, model, direction, motion, Ts, h, level_N: float = 2000.0) -> SafeTimePoint:
     r, w = pair
     th = float(model.geometry.theta_at_radius(r))
     unsafe = np.nonzero(h < 0)[0]
@@ -180,8 +184,8 @@ def _point(pair, model, direction, motion, Ts, h) -> SafeTimePoint:
             p.non_monotone = True
             p.status = (f"not monotone in T: also safe at {Ts[below_safe[0]]:.3g} s but unsafe at "
                         f"{Ts[j]:.3g} s; reported conservatively")
-    p.fragile_plus_s = _fragility(Ts, h, FRAGILITY_N)
-    p.fragile_minus_s = _fragility(Ts, h, -FRAGILITY_N)
+    p.fragile_plus_s = _fragility(Ts, h, level_N)
+    p.fragile_minus_s = _fragility(Ts, h, -level_N)
     return p
 
 
@@ -239,6 +243,6 @@ def to_rows(model, cfg, points) -> list[dict]:
                          bracket_low_s=p.unsafe_s,
                          stroke_speed_mm_s=1e3 * stroke_speed_m_s(model, cfg, T) if finite else 0.0,
                          mean_boom_speed_deg_s=(hi - lo) / T if finite else 0.0,
-                         fragile_plus2kN_s=p.fragile_plus_s, fragile_minus2kN_s=p.fragile_minus_s,
+                         fragile_plus_s=p.fragile_plus_s, fragile_minus_s=p.fragile_minus_s,
                          non_monotone=p.non_monotone, status=p.status, validity=p.validity))
     return rows
