@@ -404,7 +404,7 @@ class SafeLuffing(_Model):
                                               "(valve opening time), s")
     shortest_time_s: Positive = Field(4.0, description="fastest full-range motion considered, s")
     longest_time_s: Positive = Field(300.0, description="slowest full-range motion considered, s")
-    scan_points: PositiveCount = Field(7, ge=3, description="geometric scan of motion times")
+    scan_points: PositiveCount = Field(7, description="geometric scan of motion times (at least 3)")
     time_tolerance_fraction: Positive = Field(0.02, lt=0.5, description="bracket on T, relative")
 
     @model_validator(mode="after")
@@ -418,6 +418,8 @@ def _check_safe_luffing(sl: "SafeLuffing") -> list[str]:
     if not sl.shortest_time_s > 2 * sl.ramp_s:
         out.append(f"safe_luffing.shortest_time_s: {_g(sl.shortest_time_s)}: must be longer "
                    f"than its two ramps of safe_luffing.ramp_s = {_g(sl.ramp_s)} s")
+    if sl.scan_points < 3:
+        out.append(f"safe_luffing.scan_points: {sl.scan_points}: must be at least 3")
     if not sl.longest_time_s > sl.shortest_time_s:
         out.append(f"safe_luffing.longest_time_s: {_g(sl.longest_time_s)}: must be longer "
                    f"than safe_luffing.shortest_time_s = {_g(sl.shortest_time_s)} s")
