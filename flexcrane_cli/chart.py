@@ -39,10 +39,12 @@ class ChartTask:
     # where progress events go: anything with ``put`` (a multiprocessing manager's queue reaches
     # worker processes); not part of the task's identity
     progress_queue: object = field(default=None, compare=False, repr=False)
+    motion: str = "full"  # motion definition (motion.MOTION_KINDS, docs/operator_motions.md)
 
     @property
     def label(self) -> str:
-        return f"{self.motion_time_s:g} s {self.direction}"
+        what = self.direction if self.motion == "full" else self.motion
+        return f"{self.motion_time_s:g} s {what}"
 
 
 _OVERRIDE_OPTIONS = {"motion.times_s": "--times", "motion.directions": "--directions",
@@ -70,12 +72,16 @@ def with_overrides(cfg, times_s=None, directions=None, radii_m=None, tolerance_k
         raise ConfigError(lines) from None
 
 
-def chart_tasks(cfg, rigid=False) -> list[ChartTask]:
-    """One task per motion time and direction of the config."""
+def chart_tasks(cfg, rigid=False, motion="full") -> list[ChartTask]:
+    """One task per motion time and direction of the config (an operator motion has one
+    direction of its own: from_radius up, to_radius and lmi_stop down)."""
+    from .motion import MOTION_DIRECTION
+
     data = cfg.model_dump(mode="json")
     radii = tuple(float(r) for r in cfg.chart.radii_m)
-    return [ChartTask(data, float(T), d, radii, float(cfg.chart.tolerance_kN), rigid)
-            for T in cfg.motion.times_s for d in cfg.motion.directions]
+    dirs = cfg.motion.directions if motion == "full" else [MOTION_DIRECTION[motion]]
+    return [ChartTask(data, float(T), d, radii, float(cfg.chart.tolerance_kN), rigid, motion=motion)
+            for T in cfg.motion.times_s for d in dirs]
 
 
 def run_task(task: ChartTask, progress=None) -> dict:
@@ -86,6 +92,10 @@ def run_task(task: ChartTask, progress=None) -> dict:
     task starts, after every batched integration and before the validity run."""
     from .config import parse_config
 
+    if task.motion != "full":
+        from .operator_chart import run_operator_task
+
+        return run_operator_task(task)
     t0 = time.perf_counter()
 
     def report(event, log=None):

@@ -157,6 +157,8 @@ def simulate(
         None, "--out", help="Output directory (default: out/<config name>-<direction>-<T>s, "
                             "with -rigid for a rigid boom: one folder per run)."),
     no_plots: bool = typer.Option(False, "--no-plots", help="Write history.csv only (no PNG figures)."),
+    motion: str = typer.Option("full", "--motion", help="full, from_radius, to_radius, lmi_stop (docs/operator_motions.md)."),
+    radius: Optional[float] = typer.Option(None, "--radius", help="Chart radius in m where an operator motion starts or stops."),
 ):
     """Simulate one luffing motion of the crane with a hook load.
 
@@ -206,12 +208,14 @@ def simulate(
         _bad("--ramp", ramp_s, f"ramps must be positive and their sum shorter than T = {time} s")
     if profile is not None and profile not in ("cycloidal", "trapezoidal"):
         _bad("--profile", profile, "allowed: cycloidal, trapezoidal")
+    op = _operator_options(cfg, motion, radius)
+    direction = op.pop("direction", direction)
     model = build_model(cfg, rigid=True if rigid else None)
     if out is None:
         out = default_simulate_dir(config, direction, time, model.rigid)
     ensure_writable_dir(out)
     settings = settings_from_config(cfg, motion_time_s=time, load_kN=load_kN, direction=direction,
-                                    ramp_s=ramp_s, **({"profile": profile} if profile else {}))
+                                    ramp_s=ramp_s, **({"profile": profile} if profile else {}), **op)
     _preflight(cfg, model, "--time", settings)
     with OutputLock(out):  # one writer per --out, taken before any work
         res = run(model, settings)
@@ -222,6 +226,9 @@ def simulate(
         points = boom_points(cfg.plots.stations, cfg.station_names_m(), model.boom.fe.s_nodes)
         meta = dict(load_kN=load_kN, motion_time_s=time, direction=direction, crane_name=cfg.name,
                     rigid=model.rigid, node_stations={p.node: _station_text(p) for p in points})
+        if motion != "full":
+            meta["direction"] = f"{direction} ({motion}, R = {radius:g} m)"
+
         with StagedOutput(out) as stage:
             stage.write_csv("history.csv", df)
             if not no_plots:
@@ -236,6 +243,26 @@ def simulate(
                 for name, fig in figs.items():
                     stage.save_figure(name, fig)
     _print_summary(res, out, cfg, plots=not no_plots, points=points)
+
+
+def _operator_options(cfg, motion: str, radius: Optional[float]) -> dict:
+    """Run-settings overrides of an operator motion at --radius (empty for the full motion)."""
+    from .kinematics import CraneGeometry
+    from .motion import MOTION_DIRECTION
+
+    _check_motion(motion)
+    if motion == "full":
+        if radius is not None:
+            _bad("--radius", radius, "only with an operator --motion (from_radius, to_radius, lmi_stop)")
+        return {}
+    geo = CraneGeometry.from_config(cfg)
+    lo, hi = cfg.motion.working_range_deg
+    r_lo, r_hi = (float(geo.radius_m(math.radians(a))) for a in (hi, lo))
+    if radius is None or not (math.isfinite(radius) and r_lo < radius < r_hi):
+        _bad("--radius", radius, f"--motion {motion} needs a radius inside the working range, "
+                                 f"{r_lo:.2f} < R < {r_hi:.2f} m")
+    return dict(motion_kind=motion, theta_chart_rad=float(geo.theta_at_radius(radius)),
+                direction=MOTION_DIRECTION[motion])
 
 
 def default_simulate_dir(config: Optional[Path], direction: str, time_s: float, rigid: bool) -> Path:
@@ -378,6 +405,11 @@ def sweep(
                                          "without --out nothing is written, --out DIR is refused."),
     quiet: bool = typer.Option(False, "--quiet", help="No progress or summary output (errors only)."),
     chart_scale: str = typer.Option("auto", "--chart-scale", help="Capacity axis of load_chart.png: auto, linear or log."),
+    motion: str = typer.Option("full", "--motion", help="Motion definition: full, from_radius, to_radius, lmi_stop (docs/operator_motions.md)."),
+    lmi: bool = typer.Option(False, "--lmi", help="Also write lmi_table.csv/png (cylinder pressures)."),
+    safe_luffing: bool = typer.Option(False, "--safe-luffing", help="Also write safe_luffing_time.csv/png."),
+    loads: Optional[str] = typer.Option(None, "--loads", help="Extra hook loads in kN for --safe-luffing, e.g. 40,60."),
+    report: bool = typer.Option(False, "--report", help="Also write report.html (self-contained)."),
 ):
     """Tipping-load charts: static, dynamic (per motion time and direction), envelope, rated.
 
@@ -412,6 +444,7 @@ def sweep(
     """
     from .sweep import run_sweep
 
+    _check_motion(motion)
     if tolerance_kN is not None and not (math.isfinite(tolerance_kN) and tolerance_kN > 0):
         _bad("--tolerance-kN", tolerance_kN, "must be a positive number of kN")
     if jobs is not None and jobs < 1:
@@ -421,8 +454,85 @@ def sweep(
     code = run_sweep(configs or [None], times=_csv_floats(times, "--times"),
                      directions=_directions(directions), radii=_csv_floats(radii, "--radii"),
                      tolerance_kN=tolerance_kN, jobs=jobs, rigid=rigid, out=out, check=check,
-                     quiet=quiet, echo=typer.echo, err=_err, chart_scale=chart_scale)
+                     quiet=quiet, echo=typer.echo, err=_err, chart_scale=chart_scale, motion=motion,
+                     lmi=lmi, safe_luffing=safe_luffing, loads_kN=_csv_floats(loads, "--loads"),
+                     report=report)
     raise typer.Exit(code)
+
+
+def _check_motion(motion: str) -> None:
+    from .motion import MOTION_KINDS
+
+    if motion not in MOTION_KINDS:
+        _bad("--motion", motion, f"allowed: {', '.join(MOTION_KINDS)}")
+
+
+@app.command("luffing-time")
+@guarded
+def luffing_time(
+    config: Optional[Path] = typer.Argument(None, help="Crane YAML (default: built-in COLES 930)."),
+    radii: Optional[str] = typer.Option(None, "--radii", help="Chart radii in m (default: config)."),
+    loads: Optional[str] = typer.Option(None, "--loads", help="Hook loads in kN besides the static chart's rated load."),
+    motion: str = typer.Option("full", "--motion", help="full, from_radius, to_radius, lmi_stop."),
+    directions: Optional[str] = typer.Option(None, "--directions", help="up,down for --motion full (default: config)."),
+    rigid: bool = typer.Option(False, "--rigid", help="Rigid boom."),
+    jobs: Optional[int] = typer.Option(None, "--jobs", help="Worker processes (default: all cores)."),
+    out: Path = typer.Option(Path("out/luffing_time"), "--out", help="Output directory."),
+):
+    """Shortest safe motion time (fastest luffing) per radius and load: safe_luffing_time.csv/png."""
+    from .chart import assemble_chart, with_overrides
+    from .extras import ExtrasError, safe_luffing_table
+    from .operator_figures import safe_luffing_figure
+    from .output import StagedOutput, ensure_writable_dir
+
+    _check_motion(motion)
+    if jobs is not None and jobs < 1:
+        _bad("--jobs", jobs, "must be at least 1")
+    cfg = with_overrides(load_config(config), directions=_directions(directions),
+                         radii_m=_csv_floats(radii, "--radii"))
+    ensure_writable_dir(out)
+    chart = assemble_chart(cfg, [])
+    try:
+        df = safe_luffing_table(cfg, chart, rigid, motion, _csv_floats(loads, "--loads"), jobs)
+    except ExtrasError as exc:
+        _err(str(exc))
+        raise typer.Exit(EXIT_FAILED)
+    sl = cfg.safe_luffing
+    fig = safe_luffing_figure(df, dict(crane_name=cfg.name, margin_kN=sl.margin_kN, ramp_s=sl.ramp_s,
+                                       shortest_time_s=sl.shortest_time_s,
+                                       longest_time_s=sl.longest_time_s))
+    with StagedOutput(out) as stage:
+        stage.write_csv("safe_luffing_time.csv", df, float_format="%.6g")
+        stage.save_figure("safe_luffing_time.png", fig)
+    typer.echo(f"{cfg.name}: shortest safe full-range motion time, F_A >= {sl.margin_kN:g} kN")
+    for _, r in df.iterrows():
+        typer.echo(f"  {r.motion:11s} {r.direction:4s} R = {r.radius_m:5.2f} m  W = {r.load_kN:8.2f} kN"
+                   f"  T >= {r.shortest_time_s:8.3g} s  {r.status}")
+    typer.echo(f"wrote {out}/safe_luffing_time.csv and safe_luffing_time.png")
+
+
+@app.command()
+@guarded
+def report(
+    folder: Path = typer.Argument(..., help="A chart folder (charts/<crane>) or a folder of them (charts/)."),
+    config: Optional[Path] = typer.Option(None, "--config", help="Crane YAML (default: the one named in the manifest)."),
+    no_checks: bool = typer.Option(False, "--no-checks", help="Do not run the quick self-checks."),
+):
+    """Write report.html per crane: inputs, rated chart, figures, validity, verification, provenance."""
+    from .report import ReportError, write_report
+
+    if not folder.is_dir():
+        _bad("FOLDER", str(folder), "must be an existing chart folder")
+    folders = [folder] if (folder / "manifest.json").is_file() else sorted(
+        p.parent for p in folder.glob("*/manifest.json"))
+    if not folders:
+        _bad("FOLDER", str(folder), "holds no manifest.json (run crane-chart sweep first)")
+    for f in folders:
+        try:
+            path = write_report(f, config_path=config, run_checks=not no_checks)
+        except ReportError as exc:
+            _bad("FOLDER", str(f), str(exc))
+        typer.echo(f"wrote {path}")
 
 
 def _directions(text: Optional[str]) -> Optional[list[str]]:

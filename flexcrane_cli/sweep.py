@@ -170,15 +170,18 @@ _NOT_INTO_REFERENCE = ("--out: {out!r}: is (or is inside) the --check reference 
 
 def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None, jobs=None,
               rigid=False, out=None, check=None, quiet=False, echo=print, err=print,
-              chart_scale="auto") -> int:
+              chart_scale="auto", motion="full", lmi=False, safe_luffing=False, loads_kN=None,
+              report=False) -> int:
     out_dir = resolve_out(out, check)
     lock = OutputLock(out_dir) if out_dir is not None else contextlib.nullcontext()
+    extras = dict(motion=motion, lmi=lmi, safe_luffing=safe_luffing, loads_kN=loads_kN,
+                  report=report)  # docs/operator_motions.md, lmi.md, safe_luffing.md, report.md
     with lock:
         return _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_dir,
-                           check, quiet, echo, err, chart_scale)
+                           check, quiet, echo, err, chart_scale, extras)
 
 
-def _prepare(path, name, times, directions, radii, tolerance_kN, rigid):
+def _prepare(path, name, times, directions, radii, tolerance_kN, rigid, motion="full"):
     """Read (once), validate and preflight one config: (cfg, tasks, sha256 of its bytes)."""
     from .checks import preflight
     from .model import build_model
@@ -194,11 +197,12 @@ def _prepare(path, name, times, directions, radii, tolerance_kN, rigid):
             raise
         raise ConfigError([f"--times (overrides {p})" if p.startswith("motion.times_s") else p
                            for p in exc.problems]) from None
-    return cfg, chart_tasks(cfg, rigid), hashlib.sha256(data).hexdigest()
+    return cfg, chart_tasks(cfg, rigid, motion), hashlib.sha256(data).hexdigest()
 
 
 def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_dir, check,
-                quiet, echo, err, chart_scale="auto") -> int:
+                quiet, echo, err, chart_scale="auto", extras=None) -> int:
+    extras = extras or dict(motion="full")
     t_start = time.perf_counter()
     ok = True
     crane = []  # (name, path, cfg, tasks, sha256)
@@ -209,7 +213,8 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
             if name in names:
                 raise ConfigError([f"two configs share the name '{name}' (output folder)"], str(path))
             names.add(name)
-            cfg, tasks, sha = _prepare(path, name, times, directions, radii, tolerance_kN, rigid)
+            cfg, tasks, sha = _prepare(path, name, times, directions, radii, tolerance_kN, rigid,
+                                       extras["motion"])
             if out_dir is not None and check is not None and (
                     _same_or_inside(out_dir / name, Path(check) / name)
                     or _same_or_inside(Path(check) / name, out_dir / name)):
@@ -274,7 +279,7 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
             continue
         try:
             ok &= _finish(name, path, cfg, tasks, sha, mine, rigid, out_dir, check, quiet, echo,
-                          err, t_start, chart_scale)
+                          err, t_start, chart_scale, extras, jobs)
         except (ConfigError, OutputError, SimulationError) as exc:
             _report(err, name, exc)
             ok = False
@@ -292,8 +297,10 @@ def _report(err, name, exc) -> None:
 
 
 def _finish(name, path, cfg, tasks, sha, mine, rigid, out_dir, check, quiet, echo, err,
-            t_start, chart_scale="auto") -> bool:
+            t_start, chart_scale="auto", extras=None, jobs=None) -> bool:
     """Assemble, verify, compare and write one config's chart; False if it failed or differs."""
+    extras = extras or dict(motion="full")
+    motion = extras["motion"]
     rows = [row for r in mine for row in r["rows"]]
     chart = assemble_chart(cfg, rows)
     verify_capacities(chart)
@@ -305,7 +312,8 @@ def _finish(name, path, cfg, tasks, sha, mine, rigid, out_dir, check, quiet, ech
         settings=dict(motion_times_s=sorted({t.motion_time_s for t in tasks}, reverse=True),
                       directions=sorted({t.direction for t in tasks}, reverse=True),
                       radii_m=list(tasks[0].radii_m), tolerance_kN=tasks[0].tolerance_kN,
-                      rigid=rigid, safety_factor=cfg.chart.safety_factor,
+                      rigid=rigid, motion_definition=motion,
+                      safety_factor=cfg.chart.safety_factor,
                       stability_percent=cfg.chart.stability_percent,
                       structural_limit_kN=cfg.chart.structural_limit_kN,
                       solver=cfg.solver.model_dump()),
@@ -314,19 +322,39 @@ def _finish(name, path, cfg, tasks, sha, mine, rigid, out_dir, check, quiet, ech
         largest_bracket_kN=float(brackets.max()) if len(brackets) else 0.0,
         tasks=[{k: r[k] for k in ("label", "n_simulations", "n_batches")} for r in mine])
     # wall times change on every run: kept out of the tracked manifest (README, "Load charts")
-    run_log = dict(crane=cfg.name, wall_time_s=round(time.perf_counter() - t_start, 2),
+    run_log = dict(crane=cfg.name, created_utc=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+                   wall_time_s=round(time.perf_counter() - t_start, 2),
                    tasks=[dict(label=r["label"], wall_s=round(r["wall_s"], 2)) for r in mine])
     ok = True
     if check is not None:
-        ok = _check_against(name, chart, Path(check) / name / "load_chart.csv",
+        ok = _check_against(name, chart, Path(check) / name / chart_file_name(motion, "csv"),
                             2 * tasks[0].tolerance_kN, echo, err,
                             cfg.chart.check_relative_tolerance)
     if out_dir is not None:
         target = out_dir / name
-        _write(target, chart, manifest, cfg, run_log, chart_scale)
-        _print_chart(echo, name, chart, manifest, f"wrote {target}/load_chart.csv, load_chart.png, "
-                     f"rated_chart.csv, rated_chart.png, manifest.json ({RUN_LOG_NAME}: timings, "
-                     f"untracked)", quiet, run_log)
+        tables = {}
+        if extras.get("lmi") or extras.get("safe_luffing"):  # computed before anything is written
+            from .extras import ExtrasError, compute_extras
+
+            try:
+                tables = compute_extras(cfg, chart, rigid, motion, extras["lmi"],
+                                        extras["safe_luffing"], extras["loads_kN"], jobs)
+            except ExtrasError as exc:
+                raise SimulationError(str(exc)) from None
+        _write(target, chart, manifest, cfg, run_log, chart_scale, motion, tables)
+        files = [chart_file_name(motion, "csv"), chart_file_name(motion, "png"),
+                 chart_file_name(motion, "csv", "rated_chart"),
+                 chart_file_name(motion, "png", "rated_chart"),
+                 chart_file_name(motion, "json", "manifest")]
+        files += [f"{k}.{ext}" for k in tables for ext in ("csv", "png")]
+        _print_chart(echo, name, chart, manifest, f"wrote {target}/{', '.join(files)} "
+                     f"({RUN_LOG_NAME}: timings, untracked)", quiet, run_log)
+        if extras.get("report"):
+            from .report import write_report
+
+            written = write_report(target, config_path=path)
+            if not quiet:
+                echo(f"  wrote {written}")
     else:
         _print_chart(echo, name, chart, manifest, "compared only (no --out: nothing written)", quiet,
                      run_log)
@@ -388,21 +416,27 @@ def flag_notes(cfg) -> dict[str, str]:
             "slack_rope": "rope tension ≤ 0"}
 
 
+def chart_file_name(motion: str, ext: str, stem: str = "load_chart") -> str:
+    """load_chart.csv for the paper's motion, load_chart_<motion>.csv for the others."""
+    return f"{stem}.{ext}" if motion == "full" else f"{stem}_{motion}.{ext}"
+
+
 def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg, run_log: dict,
-           chart_scale: str = "auto") -> None:
+           chart_scale: str = "auto", motion: str = "full", tables: dict | None = None) -> None:
     from .chart import STEP_RULE, rated_chart, rated_configurations, rating_basis
     from .plots import load_chart_figure, rated_chart_figure
 
     basis = rating_basis(cfg.chart)
     notes = flag_notes(cfg)
     plotted = chart.replace([np.inf, -np.inf], np.nan)
-    fig = load_chart_figure(plotted, dict(crane_name=cfg.name, rating_note=basis["text"],
+    crane = cfg.name if motion == "full" else f"{cfg.name} (motion: {motion})"
+    fig = load_chart_figure(plotted, dict(crane_name=crane, rating_note=basis["text"],
                                           rated_label=basis["envelope_label"],
                                           gravity_m_s2=cfg.gravity_m_s2, flag_notes=notes),
                             scale=chart_scale)
     table = rated_chart(plotted, cfg.gravity_m_s2, cfg.chart.structural_limit_kN)
     heads = {stem: text for stem, text, _ in rated_configurations(plotted)}
-    rated_fig = rated_chart_figure(table, dict(crane_name=cfg.name, rating_note=basis["text"],
+    rated_fig = rated_chart_figure(table, dict(crane_name=crane, rating_note=basis["text"],
                                                step_rule=STEP_RULE, configurations=heads,
                                                flag_notes=notes))
     header = [f"{cfg.name}: rated loads per radius (m) and configuration, in t (the mass whose "
@@ -414,11 +448,16 @@ def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg, run_log: dict
     text = "".join(f"# {line}\n" for line in header)
     text += table.to_csv(index=False, float_format="%.6g", lineterminator="\n")
     with ChartDirectoryUpdate(target) as stage:
-        stage.write_csv("load_chart.csv", chart, float_format="%.6g")
-        stage.save_figure("load_chart.png", fig)
-        stage.write_text("rated_chart.csv", text)
-        stage.save_figure("rated_chart.png", rated_fig)
-        stage.write_json("manifest.json", manifest | {"files_sha256": stage.staged_sha256()})
+        stage.write_csv(chart_file_name(motion, "csv"), chart, float_format="%.6g")
+        stage.save_figure(chart_file_name(motion, "png"), fig)
+        stage.write_text(chart_file_name(motion, "csv", "rated_chart"), text)
+        stage.save_figure(chart_file_name(motion, "png", "rated_chart"), rated_fig)
+        if tables:
+            from .extras import stage_extras
+
+            stage_extras(stage, tables)
+        stage.write_json(chart_file_name(motion, "json", "manifest"),
+                         manifest | {"files_sha256": stage.staged_sha256()})
         # after the manifest: its timings are not among the hashed, tracked files
         stage.write_json(RUN_LOG_NAME, run_log)
 
