@@ -179,6 +179,28 @@ class Points(_Model):
 
 class Chassis(_Model):
     weight_N: Positive = Field(description="F_C, weight of chassis + superstructure")
+    counterweight_N: NonNegative = Field(0.0, description="extra counterweight on the "
+                                         "superstructure (turns with it); adds to F_C")
+    counterweight_x_m: Optional[Number] = Field(None, description="x of the counterweight's "
+                                                "centre in the boom plane (at slew angle 0)")
+
+
+class Footprint(_Model):
+    """Outrigger footprint in plan and the slewing weight split (README "Slewing sectors").
+
+    Plan coordinates: x as in ``points`` (the boom plane at slew angle 0), y lateral (to the
+    left); the jack contacts lie at the height of ``points.jack_front_m``."""
+
+    jack_front_right_m: Point = Field(description="front right jack contact (x, y) in plan")
+    jack_front_left_m: Point = Field(description="front left jack contact (x, y) in plan")
+    jack_rear_left_m: Point = Field(description="rear left jack contact (x, y) in plan")
+    jack_rear_right_m: Point = Field(description="rear right jack contact (x, y) in plan")
+    slew_axis_y_m: Number = Field(0.0, description="y of the slew axis in plan (x: points.slew_axis_x_m)")
+    superstructure_weight_N: Positive = Field(description="part of chassis.weight_N that turns "
+                                              "with the slew angle (without the counterweight)")
+    superstructure_cg_x_m: Number = Field(description="x of its centre in the boom plane (at slew angle 0)")
+    carrier_cg_y_m: Number = Field(0.0, description="y of the carrier's centre in plan (its x "
+                                   "follows from chassis.weight_N at points.chassis_cg_x_m)")
 
 
 class Station(_Model):
@@ -341,6 +363,7 @@ class CraneConfig(_Model):
     solver: Solver = Solver()
     validity: Validity = Validity()
     chart: Chart
+    footprint: Optional[Footprint] = None
 
     @model_validator(mode="after")
     def _consistent(self):
@@ -565,6 +588,57 @@ def _check_crane(cfg: CraneConfig) -> list[str]:
                    f"cylinder.inner_diameter_m = {_g(cy.inner_diameter_m)} m (the piston runs "
                    f"inside the cylinder)")
     out.extend(_check_linkage(cfg))
+    out.extend(_check_counterweight(cfg))
+    if cfg.footprint is not None:
+        out.extend(_check_footprint(cfg))
+    return out
+
+
+def _check_counterweight(cfg: CraneConfig) -> list[str]:
+    c, p = cfg.chassis, cfg.points
+    if c.counterweight_N > 0 and c.counterweight_x_m is None:
+        return [f"chassis.counterweight_x_m: missing: needed with chassis.counterweight_N = "
+                f"{_g(c.counterweight_N)} (x of its centre in the boom plane, m)"]
+    if c.counterweight_N > 0:
+        x = (c.weight_N * p.chassis_cg_x_m + c.counterweight_N * c.counterweight_x_m) / \
+            (c.weight_N + c.counterweight_N)
+        rear, front = p.jack_rear_m[0], p.jack_front_m[0]
+        if not rear < x < front:
+            return [f"chassis.counterweight_x_m: {_g(c.counterweight_x_m)}: puts the centre of "
+                    f"chassis.weight_N + chassis.counterweight_N at x = {_d(x)} m, outside the "
+                    f"jacks ({_g(rear)} .. {_g(front)} m): the crane tips without a load"]
+    return []
+
+
+def _check_footprint(cfg: CraneConfig) -> list[str]:
+    """The four jacks form a convex polygon (front right, front left, rear left, rear right
+    anticlockwise in plan) around the slew axis and the carrier's centre."""
+    import numpy as np
+
+    from .slewing import footprint_from_config, support_edges  # local: needs a valid config
+
+    f, c = cfg.footprint, cfg.chassis
+    names = ("jack_front_right_m", "jack_front_left_m", "jack_rear_left_m", "jack_rear_right_m")
+    pts = [getattr(f, n) for n in names]
+    for i in range(4):
+        a, b, q = pts[i - 1], pts[i], pts[(i + 1) % 4]
+        turn = (b[0] - a[0]) * (q[1] - b[1]) - (b[1] - a[1]) * (q[0] - b[0])
+        if not turn > 0:
+            return [f"footprint.{names[i]}: {_show(list(b))}: the jacks must form a convex "
+                    f"polygon in the order front right, front left, rear left, rear right "
+                    f"(anticlockwise in plan, y to the left)"]
+    if not f.superstructure_weight_N < c.weight_N:
+        return [f"footprint.superstructure_weight_N: {_g(f.superstructure_weight_N)}: must be "
+                f"less than chassis.weight_N = {_g(c.weight_N)} N (the carrier keeps the rest)"]
+    fp = footprint_from_config(cfg)
+    edges = support_edges(fp.jacks_xy_m)
+    out = []
+    for what, key, xy in (("the slew axis", "footprint.slew_axis_y_m", fp.slew_axis_xy_m),
+                          ("the carrier's centre", "footprint.superstructure_cg_x_m",
+                           fp.carrier_cg_xy_m)):
+        if not ((np.asarray(xy) - edges.point_m) * edges.normal).sum(-1).max() < 0:
+            out.append(f"{key}: puts {what} at ({_d(xy[0])}, {_d(xy[1])}) m, outside the "
+                       f"jacks' polygon")
     return out
 
 

@@ -127,6 +127,10 @@ def build_model(cfg, rigid: bool | None = None) -> CraneModel:
     """Crane model from a validated :class:`~flexcrane_cli.config.CraneConfig`."""
     rigid = cfg.boom.rigid if rigid is None else rigid
     geom = CraneGeometry.from_config(cfg)
+    ch = cfg.chassis
+    if ch.counterweight_N > 0:  # the counterweight adds to F_C of eq. (21), at its own x
+        geom = replace(geom, chassis_cg_x=(ch.weight_N * geom.chassis_cg_x + ch.counterweight_N
+                                           * ch.counterweight_x_m) / (ch.weight_N + ch.counterweight_N))
     fe = assemble(BoomSpec.from_config(cfg))
     m = cfg.boom.modes
     counts = {} if rigid else {"axial": m.axial, "bending_foot_span": m.bending_foot_span,
@@ -147,6 +151,6 @@ def build_model(cfg, rigid: bool | None = None) -> CraneModel:
         name=cfg.name, gravity=cfg.gravity_m_s2, geometry=geom, boom=boom,
         bracket=bracket, bracket_angle_rad=math.atan2(dy, dx), piston=piston, cylinder=cylinder,
         oil_density=cy.oil_density_kg_m3, oil_area_m2=math.pi / 4 * cy.inner_diameter_m**2,
-        oil_radius_m=cy.inner_diameter_m / 2, chassis_weight_N=cfg.chassis.weight_N,
+        oil_radius_m=cy.inner_diameter_m / 2, chassis_weight_N=ch.weight_N + ch.counterweight_N,
         rope_initial_length_m=cfg.rope.initial_length_m,
         theta_range_rad=(math.radians(lo), math.radians(hi)), rigid=rigid)

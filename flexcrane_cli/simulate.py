@@ -137,7 +137,8 @@ def simulate(model: CraneModel, settings: RunSettings) -> SimulationResult:
     return simulate_batch(model, settings, [settings.load_kN])[0]
 
 
-def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only: bool = False):
+def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only: bool = False,
+                   chassis_moments_about=None):
     """The same motion for several hook loads, integrated together as one system.
 
     The loads share the prescribed drive; their equations are independent, so the batched
@@ -171,6 +172,10 @@ def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only
     # the drive is the same for every load: evaluate it once at the output steps
     th, thd, thdd = drive.boom(t_out)
     kin = (th, thd, thdd, *drive.rope(th, thd, thdd))
+    if chassis_moments_about is not None:  # slewing sectors: (t, θ, M (n_loads, n_points, nt))
+        M = np.array([chassis_moment_history(model, eom, t_out, xs[:, j], m_load[j],
+                                             chassis_moments_about, kin) for j in range(len(m_load))])
+        return t_out, th, M
     if jack_only:
         FA = np.array([jack_reaction_history(model, eom, t_out, xs[:, j], m_load[j], kin)
                        for j in range(len(m_load))])
@@ -246,6 +251,28 @@ def jack_reaction_history(model: CraneModel, eom: EquationsOfMotion, t, xs, load
     return jack_rear_from_invariants(model, p["theta"], p["theta_dot"], p["theta_ddot"],
                                      k["q"][:, :n], k["qd"][:, :n], k["qdd"][:, :n], k["load_r"],
                                      k["load_a"], float(load_mass))
+
+
+def chassis_moment_history(model: CraneModel, eom: EquationsOfMotion, t, xs, load_mass, points_m,
+                           kin=None) -> np.ndarray:
+    """Moment about each point P (boom plane) of the forces that the moving bodies exert on the
+    chassis at A0 and B0, (n_points, nt): M_P = Σ (r − P) × F = A F_A,P, with F_A,P the fast
+    path's jack reaction of a weightless chassis tipping about P, jack span A = 1 m
+    (d'Alembert about P, :func:`forces.jack_rear_from_invariants`)."""
+    from dataclasses import replace
+
+    k = _solved_kinematics(model, eom, t, xs, load_mass, kin)
+    n = model.boom.n_modes
+    p = k["parts"]
+    out = []
+    for P in np.atleast_2d(np.asarray(points_m, float)):
+        geo = replace(model.geometry, jack_front=(float(P[0]), float(P[1])),
+                      jack_rear=(float(P[0]) - 1.0, float(P[1])))
+        about = replace(model, geometry=geo, chassis_weight_N=0.0)
+        out.append(1.0 * jack_rear_from_invariants(
+            about, p["theta"], p["theta_dot"], p["theta_ddot"], k["q"][:, :n], k["qd"][:, :n],
+            k["qdd"][:, :n], k["load_r"], k["load_a"], float(load_mass)))
+    return np.array(out)
 
 
 def postprocess(model: CraneModel, settings: RunSettings, eom: EquationsOfMotion, t, xs,

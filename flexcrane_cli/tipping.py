@@ -139,7 +139,8 @@ def rigid_tipping_loads_kN(model: CraneModel, settings: RunSettings, radii_m,
 def dynamic_tipping_loads(model: CraneModel, settings: RunSettings, radii_m, tolerance_kN: float,
                           guess_kN, scan_factors=(0.6, 0.8, 0.9, 1.0, 1.1, 1.25),
                           max_load_kN: float | None = None, max_rounds: int = 40,
-                          batch_size: int = 128, log: SearchLog | None = None) -> list[ChartPoint]:
+                          batch_size: int = 128, log: SearchLog | None = None,
+                          g_of_loads=None) -> list[ChartPoint]:
     """Smallest W with g_R(W) ≤ 0 at each radius, to within ``tolerance_kN``.
 
     1. scan: loads around the guesses (the rigid chart), all radii sharing every simulation;
@@ -163,8 +164,9 @@ def dynamic_tipping_loads(model: CraneModel, settings: RunSettings, radii_m, tol
         loads = sorted({round(float(w), 9) for w in loads if w > 0} - set(samples))
         for k in range(0, len(loads), batch_size):
             chunk = loads[k:k + batch_size]
-            theta, FA = _jack_reactions(model, settings, chunk)
-            g = min_reaction_beyond(theta, FA, theta_R)
+            # g_of_loads(loads) -> g (n_loads, n_columns): another reaction (slewing sectors)
+            g = (g_of_loads(chunk) if g_of_loads is not None
+                 else min_reaction_beyond(*_jack_reactions(model, settings, chunk), theta_R))
             for w, gw in zip(chunk, g):
                 samples[w] = gw
             log.n_simulations += len(chunk)

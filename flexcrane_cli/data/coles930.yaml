@@ -95,3 +95,17 @@ chart:
   tolerance_kN: 0.1
   safety_factor: 1.5                  # manufacturer's note: allowable = tipping / 1.5
   structural_limit_kN: 98.1           # assumed: the rated capacity of the 10 t crane caps the rated load
+
+# Slewing sectors (crane-chart sweep --slew ...): the outrigger footprint in plan and the part
+# of the chassis weight that turns with the superstructure. All values here are assumptions
+# (the paper is planar: it gives the jack span A = 5.50 m, not the outrigger width or the
+# weight split). Plan: x as in points (the boom plane at slew angle 0), y lateral (left).
+footprint:
+  jack_front_right_m: [4.60, -2.05]   # assumed: outrigger width 4.10 m; x from points.jack_front_m
+  jack_front_left_m: [4.60, 2.05]     # assumed
+  jack_rear_left_m: [-0.90, 2.05]     # assumed; x from points.jack_rear_m
+  jack_rear_right_m: [-0.90, -2.05]   # assumed
+  slew_axis_y_m: 0.0                  # slew axis on the carrier's centre line
+  superstructure_weight_N: 80000.0    # assumed: turntable, cab, winch, counterweight (of the 200 kN)
+  superstructure_cg_x_m: 0.90         # assumed: 0.93 m behind the slew axis (carrier centre then 1.45 m)
+  carrier_cg_y_m: 0.0
