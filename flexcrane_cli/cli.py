@@ -5,6 +5,7 @@ from __future__ import annotations
 import functools
 import json
 import math
+import re
 import sys
 from pathlib import Path
 from typing import List, Optional
@@ -217,18 +218,28 @@ def sweep(
     out: Path = typer.Option(Path("charts"), "--out", help="Output directory; one folder per config."),
     check: Optional[Path] = typer.Option(None, "--check", help="Compare with stored artifacts in DIR; exit 1 beyond tolerance."),
     quiet: bool = typer.Option(False, "--quiet", help="No progress output."),
+    slew: Optional[str] = typer.Option(None, "--slew", help="Slewing sectors: front,rear,left,right,360, angles (90) or ranges (30:60) in deg; needs a footprint section."),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler", envvar="FLEXCRANE_SCHEDULER", help="Dask scheduler address, e.g. tcp://HOST:8786 (default: local process pool)."),
 ):
     """Tipping-load charts (static, dynamic per motion time and direction, envelope, rated)."""
+    from .executor_dask import ExecutorError
     from .sweep import run_sweep
 
     if tolerance_kN is not None and not (math.isfinite(tolerance_kN) and tolerance_kN > 0):
         _bad("--tolerance-kN", tolerance_kN, "must be a positive number of kN")
     if jobs is not None and jobs < 1:
         _bad("--jobs", jobs, "must be at least 1")
-    code = run_sweep(configs or [None], times=_csv_floats(times, "--times"),
-                     directions=_directions(directions), radii=_csv_floats(radii, "--radii"),
-                     tolerance_kN=tolerance_kN, jobs=jobs, rigid=rigid, out=out, check=check,
-                     quiet=quiet, echo=typer.echo, err=_err)
+    if scheduler is not None and not re.fullmatch(r"(tcp|tls|inproc|ucx|ws|wss)://\S+", scheduler):
+        _bad("--scheduler", scheduler, "expected a Dask scheduler address such as tcp://HOST:8786 "
+             "(also from FLEXCRANE_SCHEDULER)")
+    try:
+        code = run_sweep(configs or [None], times=_csv_floats(times, "--times"),
+                         directions=_directions(directions), radii=_csv_floats(radii, "--radii"),
+                         tolerance_kN=tolerance_kN, jobs=jobs, rigid=rigid, out=out, check=check,
+                         quiet=quiet, echo=typer.echo, err=_err, slew=slew, scheduler=scheduler or None)
+    except ExecutorError as exc:
+        _err(str(exc))
+        raise typer.Exit(EXIT_FAILED)
     raise typer.Exit(code)
 
 
@@ -245,16 +256,19 @@ def _directions(text: Optional[str]) -> Optional[list[str]]:
 @guarded
 def validate(configs: List[Path] = typer.Argument(..., help="Crane YAML files to check.")):
     """Check crane descriptions without simulating (exit 2 if any is invalid)."""
+    from .family import load_any
+
     bad = 0
     for path in configs:
         try:
-            cfg = load_config(path)
+            cranes = load_any(path)  # a crane, or every member of a family file
         except ConfigError as exc:
             bad += 1
             for line in str(exc).splitlines():
                 _err(line)
             continue
-        typer.echo(f"{path}: ok ({cfg.name})")
+        for name, cfg in cranes:
+            typer.echo(f"{path}: ok ({cfg.name})")
     if bad:
         raise typer.Exit(EXIT_BAD_INPUT)
 

@@ -620,13 +620,15 @@ def _check_footprint(cfg: CraneConfig) -> list[str]:
     f, c = cfg.footprint, cfg.chassis
     names = ("jack_front_right_m", "jack_front_left_m", "jack_rear_left_m", "jack_rear_right_m")
     pts = [getattr(f, n) for n in names]
+    bad = []
     for i in range(4):
         a, b, q = pts[i - 1], pts[i], pts[(i + 1) % 4]
         turn = (b[0] - a[0]) * (q[1] - b[1]) - (b[1] - a[1]) * (q[0] - b[0])
         if not turn > 0:
-            return [f"footprint.{names[i]}: {_show(list(b))}: the jacks must form a convex "
-                    f"polygon in the order front right, front left, rear left, rear right "
-                    f"(anticlockwise in plan, y to the left)"]
+            bad.append(f"footprint.{names[i]} = {_show(list(b))}")
+    if bad:
+        return [f"{', '.join(bad)}: the jacks must form a convex polygon in the order front "
+                f"right, front left, rear left, rear right (anticlockwise in plan, y to the left)"]
     if not f.superstructure_weight_N < c.weight_N:
         return [f"footprint.superstructure_weight_N: {_g(f.superstructure_weight_N)}: must be "
                 f"less than chassis.weight_N = {_g(c.weight_N)} N (the carrier keeps the rest)"]

@@ -45,7 +45,13 @@ class ProcessExecutor:
             pool.shutdown(wait=True, cancel_futures=True)
 
 
-def make_executor(jobs: int | None) -> Executor:
+def make_executor(jobs: int | None, scheduler: str | None = None) -> Executor:
+    """The local engine (serial for one job, else a process pool), or with a scheduler
+    address the Dask cluster there (:mod:`executor_dask`)."""
+    if scheduler:
+        from .executor_dask import DaskExecutor
+
+        return DaskExecutor(scheduler)
     return SerialExecutor() if jobs == 1 else ProcessExecutor(jobs)
 
 

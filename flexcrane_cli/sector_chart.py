@@ -185,8 +185,10 @@ def sector_chart_figure(df: pd.DataFrame, crane_name: str, rating_note: str):
         d = d.replace([np.inf, -np.inf], np.nan)
         lo, hi = d.slew_from_deg.iloc[0], d.slew_to_deg.iloc[0]
         span = f"{lo:.0f}°" if lo == hi else f"{lo:.0f}° to {hi:.0f}°"
-        line, = ax.plot(d.radius_m, d.tipping_load_kN, "o-", label=f"{name} ({span}): tipping")
-        ax.plot(d.radius_m, d.rated_load_kN, "--", color=line.get_color(), label=f"{name}: rated")
+        lw = max(1.0, 3.5 - 0.7 * k)  # later curves thinner: coinciding sectors stay visible
+        line, = ax.plot(d.radius_m, d.tipping_load_kN, "o-", lw=lw, ms=2 + lw,
+                        label=f"{name} ({span}): tipping")
+        ax.plot(d.radius_m, d.rated_load_kN, "--", lw=lw, color=line.get_color(), label=f"{name}: rated")
     ax.set_yscale("log")
     ax.set_xlabel("radius from the slew axis R (m)")
     ax.set_ylabel("hook load (kN)")
@@ -195,3 +197,58 @@ def sector_chart_figure(df: pd.DataFrame, crane_name: str, rating_note: str):
     ax.legend(fontsize=8)
     fig.tight_layout()
     return fig
+
+
+# --- glue for ``crane-chart sweep --slew`` (few lines in sweep.py call these) ----------------
+def sweep_tasks(cfg, slew: str | None, rigid: bool = False) -> list:
+    """The sector tasks of a config when ``--slew`` is given, else none."""
+    return [] if not slew else sector_tasks(cfg, slew, rigid)
+
+
+class TaskRunner:
+    """The executor's task function: sector tasks run here, chart tasks by ``fn`` (picklable)."""
+
+    def __init__(self, fn):
+        self.fn = fn
+
+    def __call__(self, task):
+        if not isinstance(task, SectorTask):
+            return self.fn(task)
+        from .simulate import SimulationError
+
+        try:
+            return task.run()
+        except SimulationError as exc:
+            return dict(kind="sector", error=str(exc), label=task.label)
+
+
+def split(results: list) -> tuple[list, list]:
+    """(chart results and failed sector results, successful sector results)."""
+    sec = [r for r in results if r.get("kind") == "sector" and "error" not in r]
+    return [r for r in results if not (r.get("kind") == "sector" and "error" not in r)], sec
+
+
+def split_tasks(all_tasks: list) -> tuple[list, list]:
+    return ([t for t in all_tasks if not isinstance(t, SectorTask)],
+            [t for t in all_tasks if isinstance(t, SectorTask)])
+
+
+def writer(cfg, stasks: list, results: list, manifest: dict):
+    """A function staging sector_chart.csv and sector_chart.png with the crane's chart (and
+    noting the sectors in the manifest), or None without sector tasks."""
+    if not stasks:
+        return None
+    df = assemble_sector_chart(cfg, stasks, [row for r in results for row in r["rows"]])
+    ch = cfg.chart
+    note = (f"rated = tipping x {ch.stability_percent:g} %" if ch.stability_percent is not None
+            else f"rated = tipping / {ch.safety_factor:g}")
+    manifest["slewing"] = dict(
+        sectors={n: [math.degrees(lo), math.degrees(hi)] for n, lo, hi in stasks[0].sectors},
+        n_simulations=sum(r["n_simulations"] for r in results),
+        tasks=[{k: r[k] for k in ("label", "n_simulations", "n_batches")} | {"wall_s": round(r["wall_s"], 2)}
+               for r in results])
+
+    def write(stage):
+        stage.write_csv("sector_chart.csv", df, float_format="%.6g")
+        stage.save_figure("sector_chart.png", sector_chart_figure(df, cfg.name, note))
+    return write

@@ -16,7 +16,7 @@ import pandas as pd
 
 from . import __version__
 from .chart import assemble_chart, chart_tasks, compare_charts, run_task_safely, with_overrides
-from .config import BUILTIN_NAME, ConfigError, config_name, load_config
+from .config import BUILTIN_NAME, ConfigError
 from .executor import make_executor
 from .output import OutputError, StagedOutput, ensure_writable_dir
 
@@ -59,20 +59,23 @@ class _Progress:
 
 
 def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None, jobs=None,
-              rigid=False, out=Path("charts"), check=None, quiet=False, echo=print, err=print) -> int:
+              rigid=False, out=Path("charts"), check=None, quiet=False, echo=print, err=print,
+              slew=None, scheduler=None) -> int:
+    from . import family, sector_chart
     t_start = time.perf_counter()
     ok = True
     crane = []  # (name, path, cfg, tasks)
     names = set()
-    for path in paths:
-        name = config_name(path)
+    inputs = family.sweep_inputs(paths)  # a family file: one input per member
+    for inp in inputs:
+        name, path = inp.name, inp.path
         try:
             if name in names:
                 raise ConfigError([f"two configs share the name '{name}' (output folder)"], str(path))
             names.add(name)
-            cfg = load_config(path)
+            cfg = inp.load()
             cfg = with_overrides(cfg, times, directions, radii, tolerance_kN)
-            tasks = chart_tasks(cfg, rigid)
+            tasks = chart_tasks(cfg, rigid) + sector_chart.sweep_tasks(cfg, slew, rigid)
             target = ensure_writable_dir(Path(out) / name)
         except (ConfigError, OutputError) as exc:
             for line in str(exc).splitlines():
@@ -85,11 +88,11 @@ def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None,
     flat = [(ci, t) for ci, c in enumerate(crane) for t in c[3]]
     # longest motions first: better balance over the workers
     order = sorted(range(len(flat)), key=lambda k: -flat[k][1].motion_time_s)
-    executor = make_executor(jobs)
+    executor = make_executor(jobs, scheduler)
     progress = _Progress(len(flat), quiet, echo)
     results = [None] * len(flat)
     try:
-        for k, res in executor.run(run_task_safely, [flat[i][1] for i in order]):
+        for k, res in executor.run(sector_chart.TaskRunner(run_task_safely), [flat[i][1] for i in order]):
             i = order[k]
             results[i] = res
             name = crane[flat[i][0]][0]
@@ -100,8 +103,11 @@ def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None,
                               f"({res['n_simulations']} simulations)")
     finally:
         progress.close()
+    charts = {}
     for ci, (name, path, cfg, tasks, target) in enumerate(crane):
         mine = [results[i] for i, (c, _) in enumerate(flat) if c == ci]
+        mine, sectors = sector_chart.split(mine)
+        tasks, sector_tasks = sector_chart.split_tasks(tasks)
         failed = [r for r in mine if "error" in r]
         if failed:
             for r in failed:
@@ -142,12 +148,15 @@ def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None,
                     ok = False
                 else:
                     echo(f"{name}: matches {stored_path}")
-        _write(target, chart, manifest, cfg)
+        _write(target, chart, manifest, cfg, sector_chart.writer(
+            cfg, sector_tasks, sectors, manifest))
         _print_chart(echo, name, chart, manifest, target, quiet)
+        charts[name] = (chart, cfg)
+    ok = family.write_family_summaries(out, inputs, charts, err) and ok
     return 0 if ok else 1
 
 
-def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg) -> None:
+def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg, extra=None) -> None:
     from .plots import load_chart_figure
 
     ch = cfg.chart
@@ -160,6 +169,8 @@ def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg) -> None:
     with StagedOutput(target) as stage:
         stage.write_csv("load_chart.csv", chart, float_format="%.6g")
         stage.save_figure("load_chart.png", fig)
+        if extra is not None:  # e.g. the slewing-sector chart, published with the others
+            extra(stage)
         stage.write_json("manifest.json", manifest)
 
 
