@@ -131,32 +131,33 @@ def expand_family(data: dict, source: str, base_dir: Path) -> tuple[str, list[Me
     for key, what in (("set", fixed), ("variations", variations), ("options", options)):
         if not isinstance(what, dict):
             bad(f"{key}: must be a mapping")
-    axes = []  # per axis: list of (label part, {key path: value}, {column: value})
+    axes = []  # per axis: (label part, {key path: value}, {summary column: value}, title part)
     for key, values in variations.items():
         if not isinstance(values, list) or not values:
             bad(f"variations.{key}: {values!r}: must be a non-empty list of values")
         leaf = str(key).split(".")[-1]
-        axes.append([(f"{leaf}-{_label_value(v)}", {key: v}, {key: v}) for v in values])
+        axes.append([(f"{leaf}-{_label_value(v)}", {key: v}, {key: v}, f"{leaf}={_label_value(v)}")
+                     for v in values])
     for group, opts in options.items():
         if not isinstance(opts, dict) or not opts or not all(isinstance(o, dict) for o in opts.values()):
             bad(f"options.{group}: must map option names to mappings of key path -> value")
-        axes.append([(f"{group}-{_label_value(str(o))}", dict(keys), {group: str(o)})
+        axes.append([(f"{group}-{_label_value(str(o))}", dict(keys), {group: str(o)}, f"{group}={o}")
                      for o, keys in opts.items()])
     if not axes:
         bad("variations: a family needs at least one variation (or options)")
     members = []
     for combo in itertools.product(*axes):
-        label = "_".join(part for part, _, _ in combo)
-        values = {k: v for _, _, cols in combo for k, v in cols.items()}
+        label = "_".join(part for part, _, _, _ in combo)
+        values = {k: v for _, _, cols, _ in combo for k, v in cols.items()}
         cfg_data = copy.deepcopy(base)
-        for keys in [fixed] + [k for _, k, _ in combo]:
+        for keys in [fixed] + [k for _, k, _, _ in combo]:
             for key, value in keys.items():
                 try:
                     set_key(cfg_data, str(key), copy.deepcopy(value))
                 except ValueError as exc:
                     bad(f"member {label}: {exc}")
         if isinstance(cfg_data.get("name"), str):
-            cfg_data["name"] = f"{cfg_data['name']} ({label})"
+            cfg_data["name"] = f"{cfg_data['name']} ({', '.join(t for *_, t in combo)})"
         try:
             cfg = parse_config(cfg_data)
         except ConfigError as exc:
