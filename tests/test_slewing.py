@@ -98,7 +98,7 @@ def test_static_side_edge_closed_form(cfg, model, fp, psi_deg):
     radii = np.array([6.0, 10.0, 14.0])
     tool = sl.static_sector_tipping_kN(model, fp, sl.Sector("a", psi, psi), geo_theta(model, radii))
     hand = [_hand_side_edge_tipping_kN(cfg, model, psi, R) for R in radii]
-    np.testing.assert_allclose(tool, hand, rtol=1e-3)
+    np.testing.assert_allclose(tool, hand, rtol=1e-9)  # two forms of the same closed form
 
 
 def geo_theta(model, radii):
