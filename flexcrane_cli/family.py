@@ -239,11 +239,13 @@ def family_figure(family: str, table: pd.DataFrame, members):
 
     fig = Figure(figsize=(11, 5))
     ax1, ax2 = fig.add_subplot(121), fig.add_subplot(122)
-    for label, _, chart, cfg in members:
+    last = [str(list(v.values())[-1]) for _, v, _, _ in members]  # last varied key: line style
+    styles = {v: ("-", "--", ":", "-.")[k % 4] for k, v in enumerate(dict.fromkeys(last))}
+    for (label, _, chart, cfg), ls in zip(members, (styles[v] for v in last)):
         env = chart[chart.curve == "envelope"].replace([np.inf, -np.inf], np.nan)
-        line, = ax1.plot(table.radius_m, table[label], "o-", ms=3, label=label)
-        ax2.plot(env.radius_m, env.tipping_load_kN.astype(float) / cfg.gravity_m_s2, "o-", ms=3,
-                 color=line.get_color())
+        line, = ax1.plot(table.radius_m, table[label], "o", ls=ls, ms=3, label=label)
+        ax2.plot(env.radius_m, env.tipping_load_kN.astype(float) / cfg.gravity_m_s2, "o", ls=ls,
+                 ms=3, color=line.get_color())
     ax1.set_title(f"{family}: rated load (envelope / safety factor, capped)")
     ax2.set_title("envelope tipping load")
     for ax in (ax1, ax2):
