@@ -625,20 +625,24 @@ def _check_footprint(cfg: CraneConfig) -> list[str]:
         a, b, q = pts[i - 1], pts[i], pts[(i + 1) % 4]
         turn = (b[0] - a[0]) * (q[1] - b[1]) - (b[1] - a[1]) * (q[0] - b[0])
         if not turn > 0:
-            bad.append(f"footprint.{names[i]} = {_show(list(b))}")
+            bad.append(f"footprint.{names[i]}: {_show(list(b))}: the jacks must form a convex "
+                       f"polygon in the order front right, front left, rear left, rear right "
+                       f"(anticlockwise in plan, y to the left): it turns the wrong way at this jack")
     if bad:
-        return [f"{', '.join(bad)}: the jacks must form a convex polygon in the order front "
-                f"right, front left, rear left, rear right (anticlockwise in plan, y to the left)"]
+        return bad
     if not f.superstructure_weight_N < c.weight_N:
         return [f"footprint.superstructure_weight_N: {_g(f.superstructure_weight_N)}: must be "
                 f"less than chassis.weight_N = {_g(c.weight_N)} N (the carrier keeps the rest)"]
-    fp = footprint_from_config(cfg)
-    edges = support_edges(fp.jacks_xy_m)
+    with np.errstate(all="ignore"):  # absurd coordinates are reported below, not warned about
+        fp = footprint_from_config(cfg)
+        edges = support_edges(fp.jacks_xy_m)
     out = []
     for what, key, xy in (("the slew axis", "footprint.slew_axis_y_m", fp.slew_axis_xy_m),
                           ("the carrier's centre", "footprint.superstructure_cg_x_m",
                            fp.carrier_cg_xy_m)):
-        if not ((np.asarray(xy) - edges.point_m) * edges.normal).sum(-1).max() < 0:
+        with np.errstate(all="ignore"):
+            outside = ((np.asarray(xy) - edges.point_m) * edges.normal).sum(-1)
+        if not (np.isfinite(outside).all() and outside.max() < 0):
             out.append(f"{key}: puts {what} at ({_d(xy[0])}, {_d(xy[1])}) m, outside the "
                        f"jacks' polygon")
     return out
