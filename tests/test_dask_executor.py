@@ -16,6 +16,7 @@ distributed = pytest.importorskip("distributed")
 REPO = Path(__file__).resolve().parents[1]
 FAMILY = REPO / "configs" / "coles930_family.yaml"
 SMALL = ["--rigid", "--times", "10", "--directions", "up", "--radii", "6,14", "--quiet"]
+FAMILY_ARGS = [*SMALL, "--slew", "front,360"]  # the sector tasks go through the engine too
 runner = CliRunner()
 
 
@@ -26,21 +27,22 @@ def _csvs(root: Path) -> dict:
 @pytest.fixture(scope="module")
 def local_family(tmp_path_factory):
     out = tmp_path_factory.mktemp("local")
-    res = runner.invoke(app, ["sweep", str(FAMILY), *SMALL, "--jobs", "2", "--out", str(out)])
+    res = runner.invoke(app, ["sweep", str(FAMILY), *FAMILY_ARGS, "--jobs", "2", "--out", str(out)])
     assert res.exit_code == 0, res.output
     return _csvs(out)
 
 
 @pytest.mark.parametrize("processes", [False, True])
 def test_family_on_local_cluster_is_byte_identical(local_family, tmp_path, processes):
-    """The 3 x 2 example family: every CSV (member charts, family summary) byte-identical."""
+    """The 3 x 2 example family: every CSV (member and sector charts, family summary)
+    byte-identical."""
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=processes,
                                   dashboard_address=None) as cluster:
-        res = runner.invoke(app, ["sweep", str(FAMILY), *SMALL, "--scheduler", cluster.scheduler_address,
+        res = runner.invoke(app, ["sweep", str(FAMILY), *FAMILY_ARGS, "--scheduler", cluster.scheduler_address,
                                   "--out", str(tmp_path)])
     assert res.exit_code == 0, res.output
     got = _csvs(tmp_path)
-    assert len(got) == 6 + 2 and got == local_family
+    assert len(got) == 6 * 2 + 2 and got == local_family
 
 
 def test_env_var_selects_the_cluster(tmp_path, monkeypatch):
