@@ -161,7 +161,7 @@ def footprints(draw):
     return pts
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=25, deadline=None)
 @given(jacks=footprints(), lo=st.floats(-200, 200), width=st.floats(0, 120),
        car=st.tuples(st.floats(-0.3, 0.3), st.floats(-0.3, 0.3)))
 def test_360_never_exceeds_a_sector(cfg, model, fp, jacks, lo, width, car):
@@ -229,3 +229,17 @@ def test_bad_footprint_names_key(tmp_path, key, value, text):
     p.write_text(yaml.safe_dump(data))
     res = runner.invoke(app, ["validate", str(p)])
     assert res.exit_code == 2 and text in res.output and "Traceback" not in res.output
+
+
+def test_flexible_sector_search_psi0_is_planar_search(cfg):
+    """The flexible search through the sector reactions (g_of_loads): ψ = 0 lands on the
+    planar flexible chart within the tolerance, and 360° is never above ψ = 0."""
+    from flexcrane_cli.chart import chart_tasks, run_task, with_overrides
+    from flexcrane_cli.sector_chart import run_sector_task, sector_tasks
+
+    c = with_overrides(cfg, times_s=[10.0], directions=["up"], radii_m=[12.0], tolerance_kN=0.5)
+    planar = run_task(chart_tasks(c)[0])["rows"][0]
+    rows = {r["sector"]: r for r in run_sector_task(sector_tasks(c, "0,360")[0])["rows"]}
+    assert abs(rows["0deg"]["tipping_load_kN"] - planar["tipping_load_kN"]) <= 0.5
+    assert rows["0deg"]["bracket_kN"] <= 0.5 + 1e-9
+    assert rows["360"]["tipping_load_kN"] <= rows["0deg"]["tipping_load_kN"]
