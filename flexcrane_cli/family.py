@@ -52,6 +52,7 @@ class SweepInput:
     load: object
     family: str | None = None
     values: dict = field(default_factory=dict)
+    error: ConfigError | None = None  # a family file that cannot be expanded
 
 
 def is_family(data) -> bool:
@@ -186,19 +187,13 @@ def sweep_inputs(paths) -> list[SweepInput]:
                 try:
                     fam, members = load_family(path)
                 except ConfigError as exc:
-                    out.append(SweepInput(config_name(path), path, _raiser(exc)))
+                    out.append(SweepInput(config_name(path), path, None, error=exc))
                     continue
                 out += [SweepInput(f"{fam}/{m.label}", path, (lambda c=m.cfg: c), fam, m.values)
                         for m in members]
                 continue
         out.append(SweepInput(config_name(path), path, (lambda p=path: load_config(p))))
     return out
-
-
-def _raiser(exc):
-    def load():
-        raise exc
-    return load
 
 
 def load_any(path) -> list[tuple[str, object]]:
