@@ -203,9 +203,10 @@ def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only
     k = 2 * (model.boom.n_modes + 1)
     per_batch = max(1, MAX_BATCH_STATE_VALUES // (len(t_out) * k))
     if len(loads_kN) > per_batch:  # bounded memory: split the batch
-        parts = [simulate_batch(model, settings, loads_kN[i:i + per_batch], jack_only)
+        parts = [simulate_batch(model, settings, loads_kN[i:i + per_batch], jack_only,
+                                chassis_moments_about)
                  for i in range(0, len(loads_kN), per_batch)]
-        if jack_only:
+        if jack_only or chassis_moments_about is not None:
             return parts[0][0], parts[0][1], np.concatenate([p[2] for p in parts])
         return [r for p in parts for r in p]
     mot, th0, _ = piston_motion(model, settings)
@@ -231,6 +232,7 @@ def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only
     if chassis_moments_about is not None:  # slewing sectors: (t, θ, M (n_loads, n_points, nt))
         M = np.array([chassis_moment_history(model, eom, t_out, xs[:, j], m_load[j],
                                              chassis_moments_about, kin) for j in range(len(m_load))])
+        _check_finite(model, t_out, th, M.reshape(-1, len(t_out)), what)  # F_A follows from M
         return t_out, th, M
     if jack_only:
         FA = np.array([jack_reaction_history(model, eom, t_out, xs[:, j], m_load[j], kin)

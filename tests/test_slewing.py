@@ -243,3 +243,16 @@ def test_flexible_sector_search_psi0_is_planar_search(cfg):
     assert abs(rows["0deg"]["tipping_load_kN"] - planar["tipping_load_kN"]) <= 0.5
     assert rows["0deg"]["bracket_kN"] <= 0.5 + 1e-9
     assert rows["360"]["tipping_load_kN"] <= rows["0deg"]["tipping_load_kN"]
+
+
+def test_chassis_moments_survive_batch_splitting(cfg, model, monkeypatch):
+    """Bounded-memory batches (simulate.MAX_BATCH_STATE_VALUES) give the same V, M_S."""
+    import flexcrane_cli.simulate as sim
+
+    rigid = model.as_rigid()
+    st_ = settings_from_config(cfg, motion_time_s=10.0, direction="up")
+    whole = slew_axis_loads(rigid, st_, [20.0, 40.0])
+    monkeypatch.setattr(sim, "MAX_BATCH_STATE_VALUES", 1)
+    split = slew_axis_loads(rigid, st_, [20.0, 40.0])
+    for a, b in zip(whole, split):
+        np.testing.assert_allclose(a, b, rtol=1e-6, atol=1e-3)
