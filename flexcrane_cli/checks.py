@@ -62,6 +62,10 @@ def preflight_problems(cfg, model) -> list[str]:
             output_times_s(model, st, key=f"motion.times_s[{i}]")
         except ConfigError as exc:
             problems.extend(exc.problems)
+    if not problems:  # the slewing data (README, Slewing sectors), once the crane stands
+        from .config import footprint_problems
+
+        problems.extend(footprint_problems(cfg))
     return problems
 
 

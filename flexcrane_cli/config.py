@@ -703,12 +703,8 @@ def _check_counterweight(cfg: CraneConfig) -> list[str]:
 
 def _check_footprint(cfg: CraneConfig) -> list[str]:
     """The four jacks form a convex polygon (front right, front left, rear left, rear right
-    anticlockwise in plan) around the slew axis and the carrier's centre."""
-    import numpy as np
-
-    from .slewing import footprint_from_config, support_edges  # local: needs a valid config
-
-    f, c = cfg.footprint, cfg.chassis
+    anticlockwise in plan)."""
+    f = cfg.footprint
     names = ("jack_front_right_m", "jack_front_left_m", "jack_rear_left_m", "jack_rear_right_m")
     pts = [getattr(f, n) for n in names]
     bad = []
@@ -719,8 +715,20 @@ def _check_footprint(cfg: CraneConfig) -> list[str]:
             bad.append(f"footprint.{names[i]}: {_show(list(b))}: the jacks must form a convex "
                        f"polygon in the order front right, front left, rear left, rear right "
                        f"(anticlockwise in plan, y to the left): it turns the wrong way at this jack")
-    if bad:
-        return bad
+    return bad
+
+
+def footprint_problems(cfg: CraneConfig) -> list[str]:
+    """Weights and positions of a (convex) footprint: the carrier keeps a positive weight, the
+    slew axis and the carrier's centre lie inside the jacks. Run before any work with the
+    other preflight checks (:mod:`checks`), after the unloaded-stability check."""
+    import numpy as np
+
+    from .slewing import footprint_from_config, support_edges
+
+    f, c = cfg.footprint, cfg.chassis
+    if f is None or _check_footprint(cfg):
+        return []
     if not f.superstructure_weight_N < c.weight_N:
         return [f"footprint.superstructure_weight_N: {_g(f.superstructure_weight_N)}: must be "
                 f"less than chassis.weight_N = {_g(c.weight_N)} N (the carrier keeps the rest)"]
