@@ -1,4 +1,4 @@
-"""Issue 8, item 5: a chart directory update is all-or-nothing at every step of the commit.
+"""A chart directory update is all-or-nothing at every step of the commit.
 
 Fault injection: the k-th rename/replace of an update (every k) is interrupted, either
 

@@ -1,4 +1,4 @@
-"""Issue 8, 'nothing wrong said, nothing lost': one CLI test per item of the issue.
+"""'Nothing wrong said, nothing lost': one CLI test per guarantee.
 
 Each test asserts the exit code, the one-line message naming the config key or CLI option, and
 that an earlier chart set in the output directory is byte-identical afterwards. Rigid booms and

@@ -1,7 +1,7 @@
 """The independent geometrically nonlinear reference (``tests/nonlinear_reference.py``): first
 validated itself (textbook beams, its own free vibration, mesh convergence, its linear switch
 against today's linear product), then it reproduces the issue's measurement of the linear product
-and finally it judges the product's second-order boom (issue 7; skipped while the product has no
+and finally it judges the product's second-order boom (skipped while the product has no
 ``boom.theory`` key).
 """
 from __future__ import annotations
@@ -339,7 +339,7 @@ def second_order_product():
 @needs_second_order
 @pytest.mark.parametrize("W", HEAVY_KN)
 def test_second_order_statics_and_frequency_match_the_reference(second_order_product, reference, W):
-    """Issue 7: static tip deflection and first loaded frequency of the second-order product at
+    """Static tip deflection and first loaded frequency of the second-order product at
     100 and 190 kN, 30–75°, within 2 % of the nonlinear reference."""
     from flexcrane_cli.dynamics import static_equilibrium
     from flexcrane_cli.modal import loaded_frequencies_Hz
@@ -357,7 +357,7 @@ def test_second_order_statics_and_frequency_match_the_reference(second_order_pro
 
 @needs_second_order
 def test_second_order_dynamic_run_matches_the_reference(second_order_product):
-    """Issue 7: heavy load (100 kN), up in 10 s: F_A of the second-order product within 2 % of
+    """Heavy load (100 kN), up in 10 s: F_A of the second-order product within 2 % of
     the load of the reference's F_A over the whole run."""
     cfg, model = second_order_product
     W = 100.0
