@@ -351,8 +351,11 @@ def validate(configs: List[Path] = typer.Argument(..., help="Crane YAML files to
             if _STATE["debug"]:
                 raise
             continue
-        for name, cfg in cranes:
-            typer.echo(f"{path}: ok ({cfg.name})")
+        if len(cranes) == 1:
+            typer.echo(f"{path}: ok ({cranes[0][1].name})")
+        else:  # a family file: one line for the file
+            typer.echo(f"{path}: ok (family of {len(cranes)} cranes: "
+                       f"{', '.join(n.split('/', 1)[-1] for n, _ in cranes)})")
     if bad:
         raise typer.Exit(EXIT_BAD_INPUT)
     if failed:

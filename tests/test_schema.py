@@ -17,7 +17,8 @@ from flexcrane_cli.config import ConfigError, parse_config
 from flexcrane_cli.schema import SCHEMA_DIALECT, crane_json_schema
 
 ROOT = Path(__file__).resolve().parents[1]
-SHIPPED = sorted((ROOT / "configs").glob("*.yaml")) + [ROOT / "flexcrane_cli/data/coles930.yaml"]
+SHIPPED = sorted(p for p in (ROOT / "configs").glob("*.yaml")  # crane files, not family files
+                 if "family" not in yaml.safe_load(p.read_text())) + [ROOT / "flexcrane_cli/data/coles930.yaml"]
 
 
 def _as_json(path: Path):
