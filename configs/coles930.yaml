@@ -101,6 +101,9 @@ chart:
   safety_factor: 1.5                  # manufacturer's note: allowable = tipping / 1.5
   structural_limit_kN: 98.1           # assumed: the rated capacity of the 10 t crane caps the rated load
 
+plots:                                # what `simulate` plots (README, "Plotted boom points")
+  stations: [G, 10.75, tip]           # the paper's nodes 3, 8, 13: G, middle of G-C, tip C
+
 # Slewing sectors (crane-chart sweep --slew ...): the outrigger footprint in plan and the part
 # of the chassis weight that turns with the superstructure. All values here are assumptions
 # (the paper is planar: it gives the jack span A = 5.50 m, not the outrigger width or the

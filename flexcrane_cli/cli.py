@@ -18,8 +18,26 @@ import typer
 from . import __version__
 from .config import ConfigError, load_config
 
-app = typer.Typer(add_completion=False, no_args_is_help=True,
-                  help="Tipping-load charts of mobile cranes with flexible booms.")
+# plain (click) help: laid out like a manual page, flags shown as flags
+app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
+                  help="""Tipping-load charts of mobile cranes with flexible booms.
+
+A crane is described in YAML (configs/coles930.yaml; the same COLES 930 is built in and used
+when no CONFIG is given). Units: m, kg, N, kN for loads, s, degrees. Run 'crane-chart COMMAND
+--help' for what a command writes, its defaults and an example.
+
+\b
+Exit codes (every command):
+  0    done
+  1    a numerical failure or a --check difference (the message says what to try)
+  2    bad input: one line per problem, naming the option or config key (no traceback)
+  130  interrupted (Ctrl-C); no partial output is written
+
+\b
+Example:
+  crane-chart validate configs/coles930.yaml
+  crane-chart sweep configs/coles930.yaml        # writes charts/coles930/
+""")
 
 _STATE = {"debug": False}
 EXIT_BAD_INPUT = 2
@@ -130,18 +148,46 @@ def _preflight(cfg, model, time_key: Optional[str] = None, settings=None) -> Non
 @guarded
 def simulate(
     config: Optional[Path] = typer.Argument(None, help="Crane YAML (default: built-in COLES 930)."),
-    time: float = typer.Option(10.0, "--time", "-T", help="Motion time T in s."),
-    load: float = typer.Option(None, "--load", help="Hook load in kN (default: config's hook_load_kN)."),
-    direction: str = typer.Option("up", "--direction", help="up or down."),
-    rigid: bool = typer.Option(False, "--rigid", help="Rigid boom (no modal coordinates)."),
-    ramp: Optional[float] = typer.Option(None, "--ramp", help="Ramp length in s (default: config rule)."),
-    profile: Optional[str] = typer.Option(None, "--profile", help="cycloidal or trapezoidal."),
+    time: float = typer.Option(10.0, "--time", "-T", help="Motion time T in s (> 0)."),
+    load: float = typer.Option(None, "--load", help="Hook load in kN (> 0; default: the config's motion.hook_load_kN)."),
+    direction: str = typer.Option("up", "--direction", help="Luffing direction: up or down."),
+    rigid: bool = typer.Option(False, "--rigid", help="Rigid boom (no modal coordinates); default: the config's boom.rigid."),
+    ramp: Optional[float] = typer.Option(None, "--ramp", help="Length of each speed ramp in s (default: the config's ramp rule)."),
+    profile: Optional[str] = typer.Option(None, "--profile", help="Speed profile: cycloidal or trapezoidal (default: motion.profile)."),
     out: Optional[Path] = typer.Option(
         None, "--out", help="Output directory (default: out/<config name>-<direction>-<T>s, "
                             "with -rigid for a rigid boom: one folder per run)."),
-    no_plots: bool = typer.Option(False, "--no-plots", help="Write history.csv only."),
+    no_plots: bool = typer.Option(False, "--no-plots", help="Write history.csv only (no PNG figures)."),
 ):
-    """Simulate one luffing motion; write history.csv and the paper's plots."""
+    """Simulate one luffing motion of the crane with a hook load.
+
+    The boom luffs over the config's motion.working_range_deg (up: from the first angle to the
+    second) in --time seconds with the prescribed piston speed (cycloidal or trapezoidal
+    ramps); the crane tips where the rear jack force F_A <= 0.
+
+    \b
+    Writes into the output directory (all files or none):
+      history.csv         time history, SI units in the column names: t_s, theta_deg,
+                          radius_m, piston_force_N, F_A_N, defl_node<j>_s<s>m_m (transverse
+                          deflection of node j at s m from A0), quasi_static_defl_...,
+                          swing_deg, rope_tension_N, eta<k>, flag_<validity limit>
+      piston_force.png    piston force [kN] vs boom angle
+      deflections.png     deflections [mm] at the config's plots.stations
+      tip_response.png    tip deflection, its spectrum and spectrogram (dynamic part) with the
+                          loaded-crane frequencies of 'modes'
+      tipping.png         F_A [kN] vs boom angle with the tipping region
+    (--no-plots: history.csv only.) A summary (peak piston force, minimum F_A, tipping angle,
+    plotted boom points) is printed.
+
+    \b
+    Defaults: CONFIG = the built-in COLES 930; --load = motion.hook_load_kN; --ramp from
+    motion.ramp_s_by_time (else motion.ramp_fraction_of_time x T); --profile = motion.profile.
+    Exit codes: 0 done, 1 numerical failure, 2 bad option or config, 130 interrupted.
+
+    \b
+    Example:
+      crane-chart simulate configs/coles930.yaml --time 10 --load 32.4 --direction up
+    """
     from .model import build_model
     from .output import OutputLock, StagedOutput, ensure_writable_dir
     from .simulate import settings_from_config, simulate as run
@@ -170,18 +216,27 @@ def simulate(
     _preflight(cfg, model, "--time", settings)
     with OutputLock(out):  # one writer per --out, taken before any work
         res = run(model, settings)
-        df = res.to_dataframe()
+        from .boom_points import boom_points
+        from .response import history_table
+
+        df = history_table(res, model)
+        points = boom_points(cfg.plots.stations, cfg.station_names_m(), model.boom.fe.s_nodes)
         meta = dict(load_kN=load_kN, motion_time_s=time, direction=direction, crane_name=cfg.name,
-                    rigid=model.rigid)
+                    rigid=model.rigid, node_stations={p.node: _station_text(p) for p in points})
         with StagedOutput(out) as stage:
             stage.write_csv("history.csv", df)
             if not no_plots:
+                import numpy as np
+
+                from .modal import loaded_frequency_table
                 from .plots import history_figures
 
-                figs = history_figures(df, meta)
+                lo, hi = cfg.motion.working_range_deg
+                modes_table = loaded_frequency_table(model, load_kN, np.linspace(lo, hi, 31))
+                figs = history_figures(df, meta, nodes=[p.node for p in points], modes=modes_table)
                 for name, fig in figs.items():
                     stage.save_figure(name, fig)
-    _print_summary(res, out, cfg, plots=not no_plots)
+    _print_summary(res, out, cfg, plots=not no_plots, points=points)
 
 
 def default_simulate_dir(config: Optional[Path], direction: str, time_s: float, rigid: bool) -> Path:
@@ -191,7 +246,16 @@ def default_simulate_dir(config: Optional[Path], direction: str, time_s: float, 
     return Path("out") / f"{config_name(config)}-{direction}-{time_s:g}s{'-rigid' if rigid else ''}"
 
 
-def _print_summary(res, out: Path, cfg, plots: bool = True) -> None:
+def _station_text(point) -> str:
+    """Legend text of a plotted boom point: its station name, or what it is nearest to."""
+    if abs(point.node_m - point.station_m) < 0.005 and not point.station[:1].isdigit():
+        return point.station
+    if point.station[:1].isdigit():
+        return f"nearest to {point.station_m:.2f} m"
+    return f"nearest to {point.station}, {point.station_m:.2f} m"
+
+
+def _print_summary(res, out: Path, cfg, plots: bool = True, points=()) -> None:
     import numpy as np
 
     s = res.settings
@@ -210,6 +274,9 @@ def _print_summary(res, out: Path, cfg, plots: bool = True) -> None:
     else:
         echo("  stable: F_A > 0 throughout the motion")
     echo(f"  tip deflection     {1e3 * np.abs(res.node_deflection_m[:, -1]).max():10.1f} mm (max)")
+    if points:
+        echo("  plotted boom points: " + ", ".join(f"node {p.node} (s = {p.node_m:.2f} m, {p.station})"
+                                                for p in points))
     echo(f"  load swing         {np.degrees(np.abs(res.swing_rad)).max():10.2f} deg (max)")
     echo(f"  {res.n_rhs} right-hand-side evaluations")
     for w in res.warnings:
@@ -221,11 +288,28 @@ def _print_summary(res, out: Path, cfg, plots: bool = True) -> None:
 @guarded
 def modes(
     config: Optional[Path] = typer.Argument(None, help="Crane YAML (default: built-in COLES 930)."),
-    load: Optional[float] = typer.Option(None, "--load", help="Hook load in kN for the loaded crane."),
-    step_deg: float = typer.Option(15.0, "--step-deg", help="Boom angle step of the loaded table."),
+    load: Optional[float] = typer.Option(None, "--load", help="Hook load in kN of the loaded crane (default: motion.hook_load_kN)."),
+    step_deg: float = typer.Option(15.0, "--step-deg", help="Boom-angle step of loaded_modes.csv in deg."),
     out: Path = typer.Option(Path("out/modes"), "--out", help="Output directory."),
 ):
-    """Natural frequencies of the boom (full FE and reduced) and of the loaded crane."""
+    """Natural frequencies of the boom alone and of the loaded crane at rest.
+
+    \b
+    Writes into --out DIR and prints:
+      boom_modes.csv      per mode family (axial; bending of the foot span A0-A; bending of
+                          the tip span A-C): full-FE frequencies [Hz] and the reduced set's
+      loaded_modes.csv    theta_deg, radius_m, f1_Hz, f2_Hz, ... of the crane with the hook
+                          load at rest, every --step-deg over motion.working_range_deg
+                          (f1: the load swing; the others: boom modes)
+
+    \b
+    Defaults: CONFIG = the built-in COLES 930; --load = motion.hook_load_kN.
+    Exit codes: 0 done, 2 bad option or config.
+
+    \b
+    Example:
+      crane-chart modes configs/coles930.yaml --load 32.4 --step-deg 5 --out out/modes
+    """
     import numpy as np
 
     from .modal import boom_frequency_table, loaded_frequency_table
@@ -280,19 +364,50 @@ def sweep(
     times: Optional[str] = typer.Option(None, "--times", help="Motion times in s, e.g. 30,10 (default: config)."),
     directions: Optional[str] = typer.Option(None, "--directions", help="up,down (default: config)."),
     radii: Optional[str] = typer.Option(None, "--radii", help="Chart radii in m, e.g. 4,6,8 (default: config)."),
-    tolerance_kN: Optional[float] = typer.Option(None, "--tolerance-kN", help="Bisection tolerance (default: config)."),
+    tolerance_kN: Optional[float] = typer.Option(None, "--tolerance-kN", help="Width in kN of the final bracket of each tipping load (default: chart.tolerance_kN)."),
     jobs: Optional[int] = typer.Option(None, "--jobs", help="Worker processes (default: all cores)."),
-    rigid: bool = typer.Option(False, "--rigid", help="Rigid boom."),
+    rigid: bool = typer.Option(False, "--rigid", help="Rigid boom (the exact rigid chart, fast)."),
     out: Optional[Path] = typer.Option(None, "--out", help="Output directory; one folder per config "
                                        "(default: charts; with --check: none, compare only)."),
     check: Optional[Path] = typer.Option(None, "--check", help="Compare with the stored charts in DIR; "
                                          "exit 1 beyond tolerance. A check never writes into DIR: "
                                          "without --out nothing is written, --out DIR is refused."),
-    quiet: bool = typer.Option(False, "--quiet", help="No progress output."),
+    quiet: bool = typer.Option(False, "--quiet", help="No progress or summary output (errors only)."),
+    chart_scale: str = typer.Option("auto", "--chart-scale", help="Capacity axis of load_chart.png: auto, linear or log."),
     slew: Optional[str] = typer.Option(None, "--slew", help="Slewing sectors: front,rear,left,right,360, angles (90) or ranges (30:60) in deg; needs a footprint section."),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", envvar="FLEXCRANE_SCHEDULER", help="Dask scheduler address, e.g. tcp://HOST:8786 (default: local process pool)."),
 ):
-    """Tipping-load charts (static, dynamic per motion time and direction, envelope, rated)."""
+    """Tipping-load charts: static, dynamic (per motion time and direction), envelope, rated.
+
+    For every config, every motion time and direction of the config (or of --times and
+    --directions) and every chart radius: the smallest hook load that tips the crane, to
+    within --tolerance-kN; the envelope is the lowest of all; rated loads follow the config's
+    rating basis (chart.safety_factor or chart.stability_percent, capped at
+    chart.structural_limit_kN). Progress is printed per batch of simulations (--quiet: none).
+
+    \b
+    Writes into --out DIR/<config file name>/ (all files or none, per config):
+      load_chart.csv      one row per curve and radius: tipping_load_kN, rated_load_kN,
+                          governing curve, bracket, fragility, validity flags, rating basis
+      load_chart.png      capacity [kN, t] vs radius [m], flagged points marked
+      rated_chart.csv     manufacturers' form: radius rows x configurations, t and kN,
+                          step rule; '#' header lines give the basis (read with comment='#')
+      rated_chart.png     the same as a printed table
+      manifest.json       config hash, settings, rating basis, simulation counts
+      run_log.json        wall times (ignored by git: the tracked files stay reproducible)
+
+    \b
+    Defaults: CONFIG = the built-in COLES 930; times, directions, radii and tolerance from the
+    config's motion and chart sections; --jobs = all cores; --out = charts (with --check and
+    no --out: compare only, nothing written).
+    Exit codes: 0 every chart made (and matching with --check); 1 a chart failed or differs
+    from --check DIR beyond max(2 x tolerance, 0.5 %); 2 bad input; 130 interrupted.
+
+    \b
+    Example:
+      crane-chart sweep configs/coles930.yaml --jobs 2
+      crane-chart sweep configs/*.yaml --out artifacts --check charts --quiet
+    """
     from .executor_dask import ExecutorError
     from .sweep import run_sweep
 
@@ -300,6 +415,8 @@ def sweep(
         _bad("--tolerance-kN", tolerance_kN, "must be a positive number of kN")
     if jobs is not None and jobs < 1:
         _bad("--jobs", jobs, "must be at least 1")
+    if chart_scale not in ("auto", "linear", "log"):
+        _bad("--chart-scale", chart_scale, "allowed: auto, linear, log")
     if scheduler is not None and not re.fullmatch(r"(tcp|tls|inproc|ucx|ws|wss)://\S+", scheduler):
         _bad("--scheduler", scheduler, "expected a Dask scheduler address such as tcp://HOST:8786 "
              "(also from FLEXCRANE_SCHEDULER)")
@@ -307,7 +424,8 @@ def sweep(
         code = run_sweep(configs or [None], times=_csv_floats(times, "--times"),
                          directions=_directions(directions), radii=_csv_floats(radii, "--radii"),
                          tolerance_kN=tolerance_kN, jobs=jobs, rigid=rigid, out=out, check=check,
-                         quiet=quiet, echo=typer.echo, err=_err, slew=slew, scheduler=scheduler or None)
+                         quiet=quiet, echo=typer.echo, err=_err, chart_scale=chart_scale,
+                         slew=slew, scheduler=scheduler or None)
     except ExecutorError as exc:
         _err(str(exc))
         raise typer.Exit(EXIT_FAILED)
@@ -326,7 +444,16 @@ def _directions(text: Optional[str]) -> Optional[list[str]]:
 @app.command()
 @guarded
 def validate(configs: List[Path] = typer.Argument(..., help="Crane YAML files to check.")):
-    """Check crane descriptions without simulating (exit 2 if any is invalid)."""
+    """Check crane descriptions without simulating.
+
+    Prints 'FILE: ok (crane name)' per valid file and one line per problem otherwise, naming
+    the config key, the value and what is allowed. Writes nothing.
+
+    \b
+    Exit codes: 0 all valid, 2 any invalid, 1 a file could not be checked (internal error).
+    Example:
+      crane-chart validate configs/*.yaml
+    """
     from .checks import preflight_problems
     from .family import load_any
     from .model import build_model
@@ -364,7 +491,15 @@ def validate(configs: List[Path] = typer.Argument(..., help="Crane YAML files to
 
 @app.command()
 def schema():
-    """Print the JSON Schema (draft 2020-12) of the crane description (for editors)."""
+    """Print the JSON Schema (draft 2020-12) of the crane description (for editors and validators).
+
+    Writes the schema to standard output; nothing else.
+
+    \b
+    Exit codes: 0.
+    Example:
+      crane-chart schema > crane.schema.json
+    """
     from .schema import crane_json_schema
 
     typer.echo(json.dumps(crane_json_schema(), indent=2, ensure_ascii=False))

@@ -16,13 +16,15 @@ import math
 import re
 from importlib import resources
 from pathlib import Path
-from typing import Annotated, Literal, Optional
+from typing import Annotated, Literal, Optional, Union
 
 import annotated_types as at
 import yaml
 from pydantic import (BaseModel, BeforeValidator, ConfigDict, Field, ValidationError,
                       model_validator)
 from pydantic_core import PydanticCustomError
+
+from .boom_points import DEFAULT_STATIONS, named_stations_m
 
 BUILTIN_NAME = "coles930"
 
@@ -402,11 +404,44 @@ class Chart(_Model):
     check_relative_tolerance: Number = Field(
         0.005, gt=0, lt=1, description="--check: allowed difference max(2 x tolerance_kN, this "
                                        "fraction x the stored load)")
-    safety_factor: Optional[Number] = Field(1.5, gt=1.0)
-    stability_percent: Optional[Number] = Field(None, gt=0, le=100)
-    structural_limit_kN: Optional[Positive] = None
+    safety_factor: Optional[Number] = Field(
+        None, gt=1.0, description="rating basis (give this or stability_percent): rated load = "
+                                  "tipping load / safety_factor")
+    stability_percent: Optional[Number] = Field(
+        None, gt=0, le=100, description="rating basis (give this or safety_factor): rated load = "
+                                        "tipping load x stability_percent / 100")
+    structural_limit_kN: Optional[Positive] = Field(
+        None, description="cap of every rated load (the crane's structural rating), kN")
     manufacturer_kN: Optional[dict[Positive, Positive]] = Field(
-        None, description="manufacturer's chart: radius (m) -> allowable load (kN)")
+        None, description="manufacturer's chart: radius (m) -> allowable load (kN), drawn beside "
+                          "the results and compared in load_chart.csv")
+
+    @model_validator(mode="after")
+    def _single_rating_basis(self):
+        _raise_problems(_check_rating_basis, self, "chart")
+        return self
+
+
+def _to_station(v):
+    """A plotted station: a distance from A0 in m, or a station name (checked against the boom)."""
+    if isinstance(v, str) and v.strip():
+        return v.strip()
+    if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v):
+        return float(v)
+    raise PydanticCustomError("cfg_station", "expected a distance from A0 in m or a station name")
+
+
+PlotStation = Annotated[Union[float, str], BeforeValidator(_to_station), _Kind("station")]
+
+
+class Plots(_Model):
+    """What `simulate` plots (README, "Plotted boom points")."""
+
+    stations: list[PlotStation] = Field(
+        default_factory=lambda: list(DEFAULT_STATIONS), min_length=1,
+        description="boom points whose deflections are plotted: distances from A0 in m or names "
+                    "(boom.stations names, A, foot_span_mid, tip_span_mid, mid, tip); each is "
+                    "shown at the nearest mesh node")
 
 
 class CraneConfig(_Model):
@@ -423,12 +458,24 @@ class CraneConfig(_Model):
     solver: Solver = Solver()
     validity: Validity = Validity()
     chart: Chart
+    plots: Plots = Plots()
     footprint: Optional[Footprint] = None
 
     @model_validator(mode="after")
     def _consistent(self):
         _raise_problems(_check_crane, self, "config")
         return self
+
+    @model_validator(mode="after")
+    def _plots_consistent(self):
+        _raise_problems(_check_plots, self, "plots")
+        return self
+
+    def station_names_m(self) -> dict[str, float]:
+        """Every station name a plotted point may use -> s in m (:mod:`boom_points`)."""
+        b = self.boom
+        return named_stations_m(b.length_m, b.bracket_station_m,
+                                [(st.name, st.s_m) for st in b.stations])
 
     # derived quantities -------------------------------------------------------------------
     def breakpoints_m(self) -> list[float]:
@@ -779,6 +826,36 @@ def footprint_problems(cfg: CraneConfig) -> list[str]:
     return out
 
 
+def _check_rating_basis(ch: Chart) -> list[str]:
+    """Exactly one rating basis: chart.safety_factor XOR chart.stability_percent."""
+    f, p = ch.safety_factor, ch.stability_percent
+    if f is not None and p is not None:
+        return [f"chart.safety_factor: {_g(f)}: give either chart.safety_factor or "
+                f"chart.stability_percent (= {_g(p)}), not both: the rating basis must be single"]
+    if f is None and p is None:
+        given = "null" if "safety_factor" in ch.model_fields_set else "missing required key"
+        return [f"chart.safety_factor: {given}; the rating basis is either "
+                "chart.safety_factor (rated = tipping load / factor, > 1) or "
+                "chart.stability_percent (rated = tipping load x percent / 100, in (0, 100])"]
+    return []
+
+
+def _check_plots(cfg: CraneConfig) -> list[str]:
+    """plots.stations: known names, distances on the boom."""
+    out: list[str] = []
+    names = cfg.station_names_m()
+    L = cfg.boom.length_m
+    for i, spec in enumerate(cfg.plots.stations):
+        key = f"plots.stations[{i}]"
+        if isinstance(spec, str) and spec not in names:
+            out.append(f"{key}: {spec!r}: unknown station; use a distance from A0 in m or one of "
+                       f"{', '.join(names)}")
+        elif isinstance(spec, float) and not -STATION_TOL_M <= spec <= L + STATION_TOL_M:
+            out.append(f"{key}: {_g(spec)}: outside the boom; must be in [0, boom.length_m = "
+                       f"{_g(L)}] m")
+    return out
+
+
 def _check_linkage(cfg: CraneConfig) -> list[str]:
     """Stroke, dead point and radii over the working range, guarded against overflow."""
     import numpy as np
@@ -859,7 +936,8 @@ def check_consistency(cfg: CraneConfig) -> list[str]:
     out: list[str] = []
     for check, obj in ((_check_points, cfg.points), (_check_boom, cfg.boom),
                        (_check_piston, cfg.piston), (_check_cylinder, cfg.cylinder),
-                       (_check_motion, cfg.motion), (_check_crane, cfg)):
+                       (_check_motion, cfg.motion), (_check_crane, cfg), (_check_plots, cfg),
+                       (_check_rating_basis, cfg.chart)):
         out.extend(check(obj))
     return out
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
@@ -38,6 +38,8 @@ class SectorTask:
     tolerance_kN: float
     rigid: bool
     sectors: tuple  # ((name, lo_rad, hi_rad), ...)
+    tag: str = ""  # as chart.ChartTask (the sweep sets them; sector tasks report no batch events)
+    progress_queue: object = field(default=None, compare=False, repr=False)
 
     @property
     def label(self) -> str:

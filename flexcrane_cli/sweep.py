@@ -18,18 +18,22 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import os
+import queue
 import sys
+import threading
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from . import __version__
-from .chart import assemble_chart, chart_tasks, compare_charts, run_task_safely, with_overrides
-from .config import (BUILTIN_NAME, ConfigError, check_output_name, load_config,
+from .chart import (assemble_chart, chart_tasks, compare_charts, rating_basis, run_task_safely,
+                    with_overrides)
+from .config import (BUILTIN_NAME, ConfigError, check_output_name, config_name, load_config,
                      read_config_bytes)
-from .executor import make_executor
+from .executor import ProcessExecutor, make_executor
 from .output import ChartDirectoryUpdate, OutputError, OutputLock
 from .simulate import SimulationError
 
@@ -37,33 +41,109 @@ DEFAULT_OUT = Path("charts")
 CAPACITY_CURVES = ("static", "dynamic", "envelope")
 REFERENCE_COLUMNS = ("curve", "direction", "motion_time_s", "radius_m", "tipping_load_kN",
                      "rated_load_kN")
+#: Wall times of a sweep: written next to the manifest, ignored by git (.gitignore).
+RUN_LOG_NAME = "run_log.json"
 
 
 class _Progress:
-    """A rich progress bar on a terminal; plain log lines otherwise or when quiet."""
+    """Sweep progress from the first second: a line (or a rich bar row) per chart curve when it
+    starts, after every batched integration inside it and when it is done.
+
+    Events come from the workers through a queue (:func:`chart.run_task`); :meth:`event` and
+    :meth:`step` may be called from different threads."""
 
     def __init__(self, total: int, quiet: bool, echo):
         self.quiet, self.echo, self.total, self.done = quiet, echo, total, 0
         self.bar = None
+        self.rows = {}
+        self.lock = threading.Lock()
         if not quiet and sys.stderr.isatty():
             from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
             self.bar = Progress(TextColumn("{task.description}"), BarColumn(),
-                                TextColumn("{task.completed}/{task.total}"), TimeElapsedColumn(),
+                                TextColumn("{task.fields[count]}"), TimeElapsedColumn(),
                                 transient=True)
             self.bar.start()
-            self.task = self.bar.add_task("load charts", total=total)
+            self.task = self.bar.add_task("load charts (curves done)", total=total, count=f"0/{total}")
 
-    def step(self, text: str):
-        self.done += 1
-        if self.bar is not None:
-            self.bar.update(self.task, advance=1, description=text)
-        elif not self.quiet:
-            self.echo(f"[{self.done}/{self.total}] {text}")
+    def event(self, ev: dict) -> None:
+        """One progress event of a running chart curve."""
+        if self.quiet:
+            return
+        name = f"{ev['tag']}: {ev['label']}"
+        if ev["event"] == "start":
+            what = "started"
+        elif ev["event"] == "batch":
+            what = (f"batch {ev['n_batches']} done, {ev['n_simulations']} simulations, "
+                    f"{ev['elapsed_s']:.1f} s")
+        else:
+            what = f"checking model validity at the chart loads, {ev['elapsed_s']:.1f} s"
+        with self.lock:
+            if self.bar is not None:
+                if name not in self.rows:
+                    self.rows[name] = self.bar.add_task(name, total=None, count="")
+                self.bar.update(self.rows[name], description=f"{name}: {what}")
+            else:
+                self.echo(f"  {name}: {what}")
+
+    def step(self, text: str, name: str | None = None):
+        with self.lock:
+            self.done += 1
+            if self.bar is not None:
+                self.bar.update(self.task, advance=1, count=f"{self.done}/{self.total}")
+                if name in self.rows:
+                    self.bar.remove_task(self.rows.pop(name))
+            elif not self.quiet:
+                self.echo(f"[{self.done}/{self.total}] {text}")
 
     def close(self):
         if self.bar is not None:
             self.bar.stop()
+
+
+def _progress_server_init(parent_pid: int) -> None:
+    """In the progress queue's server process: leave Ctrl-C to the sweep, and exit when the
+    sweep process is gone (a SIGKILL runs no finaliser), so it never outlives the run."""
+    import os
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+    def watchdog():
+        while os.getppid() == parent_pid:
+            time.sleep(0.5)
+        os._exit(0)
+
+    threading.Thread(target=watchdog, daemon=True, name="parent-watchdog").start()
+
+
+def _progress_channel(executor, n_tasks: int):
+    """A queue the tasks can put progress events in, and its closer: a multiprocessing
+    manager's queue when the tasks run in worker processes, an in-process queue otherwise."""
+    if isinstance(executor, ProcessExecutor) and executor.jobs > 1 and n_tasks > 1:
+        import os
+        from multiprocessing.managers import SyncManager
+
+        manager = SyncManager()
+        manager.start(_progress_server_init, (os.getpid(),))
+        return manager.Queue(), manager.shutdown
+    return queue.Queue(), lambda: None
+
+
+def _pump(q, progress: _Progress) -> None:
+    """Forward progress events until the None sentinel (or until the queue is gone)."""
+    while True:
+        try:
+            ev = q.get()
+        except Exception:  # the manager went away (Ctrl-C): nothing more to show
+            return
+        if ev is None:
+            return
+        try:
+            progress.event(ev)
+        except Exception:  # progress output must never break a sweep
+            pass
 
 
 def _same_or_inside(a: Path, b: Path) -> bool:
@@ -90,12 +170,12 @@ _NOT_INTO_REFERENCE = ("--out: {out!r}: is (or is inside) the --check reference 
 
 def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None, jobs=None,
               rigid=False, out=None, check=None, quiet=False, echo=print, err=print,
-              slew=None, scheduler=None) -> int:
+              chart_scale="auto", slew=None, scheduler=None) -> int:
     out_dir = resolve_out(out, check)
     lock = OutputLock(out_dir) if out_dir is not None else contextlib.nullcontext()
     with lock:
         return _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_dir,
-                           check, quiet, echo, err, slew, scheduler)
+                           check, quiet, echo, err, chart_scale, slew, scheduler)
 
 
 def _prepare(inp, name, times, directions, radii, tolerance_kN, rigid, slew=None):
@@ -123,7 +203,7 @@ def _prepare(inp, name, times, directions, radii, tolerance_kN, rigid, slew=None
 
 
 def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_dir, check,
-                quiet, echo, err, slew=None, scheduler=None) -> int:
+                quiet, echo, err, chart_scale="auto", slew=None, scheduler=None) -> int:
     from . import family, sector_chart
 
     t_start = time.perf_counter()
@@ -163,20 +243,38 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
     order = sorted(range(len(flat)), key=lambda k: -flat[k][1].motion_time_s)
     executor = make_executor(jobs, scheduler)
     progress = _Progress(len(flat), quiet, echo)
+    if not quiet:
+        n_workers = getattr(executor, "jobs", 1)
+        for name, _, _, tasks, _ in crane:
+            echo(f"{name}: {len(tasks)} chart curves ({', '.join(t.label for t in tasks)}) on "
+                 f"{min(n_workers, len(flat))} worker process(es)")
     results = [None] * len(flat)
+    # per-batch progress events need a queue the workers reach; not on a Dask cluster
+    q, close_channel = (_progress_channel(executor, len(flat)) if not (quiet or scheduler)
+                        else (None, lambda: None))
+    pump = threading.Thread(target=_pump, args=(q, progress), daemon=True) if q is not None else None
+    if pump is not None:
+        pump.start()
     try:
-        with contextlib.closing(executor.run(sector_chart.TaskRunner(run_task_safely),
-                                             [flat[i][1] for i in order])) as it:
+        todo = [replace(flat[i][1], tag=crane[flat[i][0]][0], progress_queue=q) for i in order]
+        with contextlib.closing(executor.run(sector_chart.TaskRunner(run_task_safely), todo)) as it:
             for k, res in it:
                 i = order[k]
                 results[i] = res
                 name = crane[flat[i][0]][0]
                 if "error" in res:
-                    progress.step(f"{name}: {res['label']} FAILED")
+                    progress.step(f"{name}: {res['label']} FAILED", f"{name}: {res['label']}")
                 else:
                     progress.step(f"{name}: {res['label']} done in {res['wall_s']:.1f} s "
-                                  f"({res['n_simulations']} simulations)")
+                                  f"({res['n_simulations']} simulations)", f"{name}: {res['label']}")
     finally:
+        if pump is not None:
+            try:
+                q.put(None)
+            except Exception:
+                pass
+            pump.join(timeout=5)
+        close_channel()
         progress.close()
     charts = {}
     for ci, (name, path, cfg, tasks, sha) in enumerate(crane):
@@ -191,7 +289,7 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
         try:
             tasks, stasks = sector_chart.split_tasks(tasks)
             done, chart = _finish(name, path, cfg, tasks, sha, mine, rigid, out_dir, check, quiet,
-                                  echo, err, t_start, (stasks, sectors))
+                                  echo, err, t_start, chart_scale, (stasks, sectors))
             ok &= done
             charts[name] = (chart, cfg)
         except (ConfigError, OutputError, SimulationError) as exc:
@@ -213,10 +311,9 @@ def _report(err, name, exc) -> None:
 
 
 def _finish(name, path, cfg, tasks, sha, mine, rigid, out_dir, check, quiet, echo, err,
-            t_start, sectors=((), ())) -> tuple[bool, pd.DataFrame]:
+            t_start, chart_scale="auto", sectors=((), ())) -> tuple[bool, pd.DataFrame]:
     """Assemble, verify, compare and write one config's chart; (False if it failed or differs,
-    the chart).
-    ``sectors``: (sector tasks, their results) for the slewing-sector chart."""
+    the chart). ``sectors``: (sector tasks, their results) for the slewing-sector chart."""
     from .sector_chart import writer
 
     rows = [row for r in mine for row in r["rows"]]
@@ -234,10 +331,13 @@ def _finish(name, path, cfg, tasks, sha, mine, rigid, out_dir, check, quiet, ech
                       stability_percent=cfg.chart.stability_percent,
                       structural_limit_kN=cfg.chart.structural_limit_kN,
                       solver=cfg.solver.model_dump()),
-        n_simulations=n_sims, wall_time_s=round(time.perf_counter() - t_start, 2),
+        rating_basis={k: v for k, v in rating_basis(cfg.chart).items() if k != "envelope_label"},
+        n_simulations=n_sims,
         largest_bracket_kN=float(brackets.max()) if len(brackets) else 0.0,
-        tasks=[{k: r[k] for k in ("label", "n_simulations", "n_batches")} | {"wall_s": round(r["wall_s"], 2)}
-               for r in mine])
+        tasks=[{k: r[k] for k in ("label", "n_simulations", "n_batches")} for r in mine])
+    # wall times change on every run: kept out of the tracked manifest (README, "Load charts")
+    run_log = dict(crane=cfg.name, wall_time_s=round(time.perf_counter() - t_start, 2),
+                   tasks=[dict(label=r["label"], wall_s=round(r["wall_s"], 2)) for r in mine])
     ok = True
     if check is not None:
         ok = _check_against(name, chart, Path(check) / name / "load_chart.csv",
@@ -245,11 +345,13 @@ def _finish(name, path, cfg, tasks, sha, mine, rigid, out_dir, check, quiet, ech
                             cfg.chart.check_relative_tolerance)
     if out_dir is not None:
         target = out_dir / name
-        _write(target, chart, manifest, cfg, writer(cfg, *sectors, manifest))
+        _write(target, chart, manifest, cfg, run_log, chart_scale, writer(cfg, *sectors, manifest))
         _print_chart(echo, name, chart, manifest, f"wrote {target}/load_chart.csv, load_chart.png, "
-                     f"manifest.json", quiet)
+                     f"rated_chart.csv, rated_chart.png, manifest.json ({RUN_LOG_NAME}: timings, "
+                     f"untracked)", quiet, run_log)
     else:
-        _print_chart(echo, name, chart, manifest, "compared only (no --out: nothing written)", quiet)
+        _print_chart(echo, name, chart, manifest, "compared only (no --out: nothing written)", quiet,
+                     run_log)
     return ok, chart
 
 
@@ -300,25 +402,52 @@ def _check_against(name, chart, stored_path, tolerance_kN, echo, err, rel_tol=0.
     return True
 
 
-def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg, extra=None) -> None:
-    from .plots import load_chart_figure
+def flag_notes(cfg) -> dict[str, str]:
+    """What each model-validity flag of the chart means, with the config's limits."""
+    v = cfg.validity
+    return {"large_deflection": f"tip deflection > {v.max_tip_deflection_fraction:.0%} of the boom",
+            "large_swing": f"load swing > {v.max_swing_deg:g}°",
+            "slack_rope": "rope tension ≤ 0"}
 
-    ch = cfg.chart
-    note = (f"tipping load x {ch.stability_percent:g} %" if ch.stability_percent is not None
-            else f"tipping load / {ch.safety_factor:g}")
-    if ch.structural_limit_kN is not None:
-        note += f", max {ch.structural_limit_kN:g} kN"
-    fig = load_chart_figure(chart.replace([np.inf, -np.inf], np.nan),
-                            dict(crane_name=cfg.name, rating_note=note))
+
+def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg, run_log: dict,
+           chart_scale: str = "auto", extra=None) -> None:
+    from .chart import STEP_RULE, rated_chart, rated_configurations, rating_basis
+    from .plots import load_chart_figure, rated_chart_figure
+
+    basis = rating_basis(cfg.chart)
+    notes = flag_notes(cfg)
+    plotted = chart.replace([np.inf, -np.inf], np.nan)
+    fig = load_chart_figure(plotted, dict(crane_name=cfg.name, rating_note=basis["text"],
+                                          rated_label=basis["envelope_label"],
+                                          gravity_m_s2=cfg.gravity_m_s2, flag_notes=notes),
+                            scale=chart_scale)
+    table = rated_chart(plotted, cfg.gravity_m_s2, cfg.chart.structural_limit_kN)
+    heads = {stem: text for stem, text, _ in rated_configurations(plotted)}
+    rated_fig = rated_chart_figure(table, dict(crane_name=cfg.name, rating_note=basis["text"],
+                                               step_rule=STEP_RULE, configurations=heads,
+                                               flag_notes=notes))
+    header = [f"{cfg.name}: rated loads per radius (m) and configuration, in t (the mass whose "
+              f"weight is the rated load, g = {cfg.gravity_m_s2:g} m/s^2) and kN",
+              f"rating basis: {basis['text']}", STEP_RULE,
+              "configurations: " + "; ".join(f"{k} = {v}" for k, v in heads.items()),
+              "flags: model-validity flags of the chart points behind the values: "
+              + "; ".join(f"{k} = {v}" for k, v in notes.items())]
+    text = "".join(f"# {line}\n" for line in header)
+    text += table.to_csv(index=False, float_format="%.6g", lineterminator="\n")
     with ChartDirectoryUpdate(target) as stage:
         stage.write_csv("load_chart.csv", chart, float_format="%.6g")
         stage.save_figure("load_chart.png", fig)
+        stage.write_text("rated_chart.csv", text)
+        stage.save_figure("rated_chart.png", rated_fig)
         if extra is not None:  # e.g. the slewing-sector chart, published with the others
             extra(stage)
         stage.write_json("manifest.json", manifest | {"files_sha256": stage.staged_sha256()})
+        # after the manifest: its timings are not among the hashed, tracked files
+        stage.write_json(RUN_LOG_NAME, run_log)
 
 
-def _print_chart(echo, name, chart, manifest, wrote, quiet):
+def _print_chart(echo, name, chart, manifest, wrote, quiet, run_log):
     if quiet:
         return
     env = chart[chart.curve == "envelope"]
@@ -326,4 +455,4 @@ def _print_chart(echo, name, chart, manifest, wrote, quiet):
     echo("  radius_m  tipping_kN  rated_kN  governing")
     for _, r in env.iterrows():
         echo(f"  {r.radius_m:8.2f}  {r.tipping_load_kN:10.2f}  {r.rated_load_kN:8.2f}  {r.governing_curve}")
-    echo(f"  {manifest['n_simulations']} simulations, {manifest['wall_time_s']:.1f} s; {wrote}")
+    echo(f"  {manifest['n_simulations']} simulations, {run_log['wall_time_s']:.1f} s; {wrote}")
