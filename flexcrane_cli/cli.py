@@ -292,7 +292,9 @@ def modes(
     step_deg: float = typer.Option(15.0, "--step-deg", help="Boom-angle step of loaded_modes.csv in deg."),
     out: Path = typer.Option(Path("out/modes"), "--out", help="Output directory."),
 ):
-    """Natural frequencies of the boom alone and of the loaded crane at rest.
+    """Natural frequencies of the boom alone and of the loaded crane at rest, with the boom's
+    buckling load factor at each angle (for boom.theory second_order the stressed frequencies
+    about the sagged equilibrium).
 
     \b
     Writes into --out DIR and prints:
@@ -300,7 +302,9 @@ def modes(
                           the tip span A-C): full-FE frequencies [Hz] and the reduced set's
       loaded_modes.csv    theta_deg, radius_m, f1_Hz, f2_Hz, ... of the crane with the hook
                           load at rest, every --step-deg over motion.working_range_deg
-                          (f1: the load swing; the others: boom modes)
+                          (f1: the load swing; the others: boom modes),
+                          buckling_load_factor (lambda_cr of the boom's axial force
+                          at rest) and buckling_ratio = 1/lambda_cr
 
     \b
     Defaults: CONFIG = the built-in COLES 930; --load = motion.hook_load_kN.
@@ -340,7 +344,8 @@ def modes(
         stage.write_csv("loaded_modes.csv", loaded)
     typer.echo(f"{cfg.name}: boom alone (fixed-interface modes, full FE vs reduced set)")
     typer.echo(boom.to_string(index=False, float_format=lambda v: f"{v:9.3f}"))
-    typer.echo(f"\nloaded crane at rest, hook load {load_kN:g} kN")
+    typer.echo(f"\nloaded crane at rest, hook load {load_kN:g} kN (boom theory "
+               f"{cfg.boom.theory}; buckling_load_factor = λ_cr of the boom's axial force at rest)")
     typer.echo(loaded.to_string(index=False, float_format=lambda v: f"{v:9.3f}"))
     typer.echo(f"\nwrote {out}/boom_modes.csv and {out}/loaded_modes.csv")
 

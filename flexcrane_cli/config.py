@@ -261,6 +261,8 @@ class Modes(_Model):
     bending_foot_span: Count = Field(ge=0,
                                     description="bending modes of A0-A (A0 hinged, A clamped)")
     bending_tip_span: Count = Field(ge=0, description="bending modes of A-C (A clamped, C free)")
+    tip_force_correction: Flag = Field(
+        True, description="second_order only: add the static correction mode of the tip force")
 
 
 class Boom(_Model):
@@ -280,6 +282,9 @@ class Boom(_Model):
     damping_ratio: Number = Field(ge=0, lt=1, description="Rayleigh damping ratio at the two "
                                                           "lowest frequencies of the boom alone")
     rigid: Flag = False
+    theory: _choice("linear", "second_order") = Field(
+        "second_order", description="linear: the paper's small-deflection boom; second_order: "
+                                    "geometric stiffness and foreshortening kinematics")
 
     @model_validator(mode="after")
     def _consistent(self):
@@ -388,6 +393,7 @@ class Validity(_Model):
 
     max_swing_deg: Positive = 10.0
     max_tip_deflection_fraction: Positive = Field(0.02, lt=1)
+    max_buckling_ratio: Positive = Field(0.3, lt=1, description="axial force state / critical (1/λ_cr)")
 
 
 class Chart(_Model):

@@ -42,7 +42,7 @@ def test_family_on_local_cluster_is_byte_identical(local_family, tmp_path, proce
                                   "--out", str(tmp_path)])
     assert res.exit_code == 0, res.output
     got = _csvs(tmp_path)
-    assert len(got) == 6 * 2 + 2 and got == local_family
+    assert sum(k.endswith("sector_chart.csv") for k in got) == 6 and got == local_family
 
 
 def test_env_var_selects_the_cluster(tmp_path, monkeypatch):
