@@ -6,6 +6,7 @@ import functools
 import json
 import math
 import os
+import re
 import signal
 import sys
 import threading
@@ -410,6 +411,8 @@ def sweep(
     safe_luffing: bool = typer.Option(False, "--safe-luffing", help="Also write safe_luffing_time.csv/png."),
     loads: Optional[str] = typer.Option(None, "--loads", help="Extra hook loads in kN for --safe-luffing, e.g. 40,60."),
     report: bool = typer.Option(False, "--report", help="Also write report.html (self-contained)."),
+    slew: Optional[str] = typer.Option(None, "--slew", help="Slewing sectors: front,rear,left,right,360, angles (90) or ranges (30:60) in deg; needs a footprint section."),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler", envvar="FLEXCRANE_SCHEDULER", help="Dask scheduler address, e.g. tcp://HOST:8786 (default: local process pool)."),
 ):
     """Tipping-load charts: static, dynamic (per motion time and direction), envelope, rated.
 
@@ -442,6 +445,7 @@ def sweep(
       crane-chart sweep configs/coles930.yaml --jobs 2
       crane-chart sweep configs/*.yaml --out artifacts --check charts --quiet
     """
+    from .executor_dask import ExecutorError
     from .sweep import run_sweep
 
     _check_motion(motion)
@@ -451,12 +455,20 @@ def sweep(
         _bad("--jobs", jobs, "must be at least 1")
     if chart_scale not in ("auto", "linear", "log"):
         _bad("--chart-scale", chart_scale, "allowed: auto, linear, log")
-    code = run_sweep(configs or [None], times=_csv_floats(times, "--times"),
-                     directions=_directions(directions), radii=_csv_floats(radii, "--radii"),
-                     tolerance_kN=tolerance_kN, jobs=jobs, rigid=rigid, out=out, check=check,
-                     quiet=quiet, echo=typer.echo, err=_err, chart_scale=chart_scale, motion=motion,
-                     lmi=lmi, safe_luffing=safe_luffing, loads_kN=_csv_floats(loads, "--loads"),
-                     report=report)
+    if scheduler is not None and not re.fullmatch(r"(tcp|tls|inproc|ucx|ws|wss)://\S+", scheduler):
+        _bad("--scheduler", scheduler, "expected a Dask scheduler address such as tcp://HOST:8786 "
+             "(also from FLEXCRANE_SCHEDULER)")
+    try:
+        code = run_sweep(configs or [None], times=_csv_floats(times, "--times"),
+                         directions=_directions(directions), radii=_csv_floats(radii, "--radii"),
+                         tolerance_kN=tolerance_kN, jobs=jobs, rigid=rigid, out=out, check=check,
+                         quiet=quiet, echo=typer.echo, err=_err, chart_scale=chart_scale,
+                         motion=motion, lmi=lmi, safe_luffing=safe_luffing,
+                         loads_kN=_csv_floats(loads, "--loads"), report=report,
+                         slew=slew, scheduler=scheduler or None)
+    except ExecutorError as exc:
+        _err(str(exc))
+        raise typer.Exit(EXIT_FAILED)
     raise typer.Exit(code)
 
 
@@ -558,15 +570,18 @@ def validate(configs: List[Path] = typer.Argument(..., help="Crane YAML files to
       crane-chart validate configs/*.yaml
     """
     from .checks import preflight_problems
+    from .family import load_any
     from .model import build_model
 
     bad = failed = 0
     for path in configs:
         try:
-            cfg = load_config(path)
-            problems = preflight_problems(cfg, build_model(cfg))
-            if problems:
-                raise ConfigError(problems, str(path))
+            cranes = load_any(path)  # a crane, or every member of a family file
+            for name, cfg in cranes:
+                problems = preflight_problems(cfg, build_model(cfg))
+                if problems:
+                    raise ConfigError([f"{name}: {p}" if len(cranes) > 1 else p for p in problems],
+                                      str(path))
         except ConfigError as exc:
             bad += 1
             for line in str(exc).splitlines():
@@ -578,7 +593,11 @@ def validate(configs: List[Path] = typer.Argument(..., help="Crane YAML files to
             if _STATE["debug"]:
                 raise
             continue
-        typer.echo(f"{path}: ok ({cfg.name})")
+        if len(cranes) == 1:
+            typer.echo(f"{path}: ok ({cranes[0][1].name})")
+        else:  # a family file: one line for the file
+            typer.echo(f"{path}: ok (family of {len(cranes)} cranes: "
+                       f"{', '.join(n.split('/', 1)[-1] for n, _ in cranes)})")
     if bad:
         raise typer.Exit(EXIT_BAD_INPUT)
     if failed:

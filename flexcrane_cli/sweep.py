@@ -171,24 +171,28 @@ _NOT_INTO_REFERENCE = ("--out: {out!r}: is (or is inside) the --check reference 
 def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None, jobs=None,
               rigid=False, out=None, check=None, quiet=False, echo=print, err=print,
               chart_scale="auto", motion="full", lmi=False, safe_luffing=False, loads_kN=None,
-              report=False) -> int:
+              report=False, slew=None, scheduler=None) -> int:
     out_dir = resolve_out(out, check)
     lock = OutputLock(out_dir) if out_dir is not None else contextlib.nullcontext()
     extras = dict(motion=motion, lmi=lmi, safe_luffing=safe_luffing, loads_kN=loads_kN,
                   report=report)  # docs/operator_motions.md, lmi.md, safe_luffing.md, report.md
     with lock:
         return _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_dir,
-                           check, quiet, echo, err, chart_scale, extras)
+                           check, quiet, echo, err, chart_scale, extras, slew, scheduler)
 
 
-def _prepare(path, name, times, directions, radii, tolerance_kN, rigid, motion="full"):
-    """Read (once), validate and preflight one config: (cfg, tasks, sha256 of its bytes)."""
+def _prepare(inp, name, times, directions, radii, tolerance_kN, rigid, slew=None, motion="full"):
+    """Read (once), validate and preflight one config (or family member, :mod:`family`):
+    (cfg, tasks, sha256 of its bytes)."""
     from .checks import preflight
     from .model import build_model
+    from .sector_chart import sweep_tasks
 
-    check_output_name(name, path)
+    path = inp.path
+    for part in name.split("/"):  # a family member: <family>/<member>
+        check_output_name(part, path)
     data = read_config_bytes(path)
-    cfg = load_config(path, data)
+    cfg = load_config(path, data) if inp.family is None else inp.load()
     cfg = with_overrides(cfg, times, directions, radii, tolerance_kN)
     try:
         preflight(cfg, build_model(cfg, rigid=True if rigid else None))
@@ -197,23 +201,31 @@ def _prepare(path, name, times, directions, radii, tolerance_kN, rigid, motion="
             raise
         raise ConfigError([f"--times (overrides {p})" if p.startswith("motion.times_s") else p
                            for p in exc.problems]) from None
-    return cfg, chart_tasks(cfg, rigid, motion), hashlib.sha256(data).hexdigest()
+    tasks = chart_tasks(cfg, rigid, motion)
+    if motion == "full":  # slewing sectors of the paper's motion
+        tasks += sweep_tasks(cfg, slew, rigid)
+    return cfg, tasks, hashlib.sha256(data).hexdigest()
 
 
 def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_dir, check,
-                quiet, echo, err, chart_scale="auto", extras=None) -> int:
+                quiet, echo, err, chart_scale="auto", extras=None, slew=None, scheduler=None) -> int:
     extras = extras or dict(motion="full")
+    from . import family, sector_chart
+
     t_start = time.perf_counter()
     ok = True
     crane = []  # (name, path, cfg, tasks, sha256)
     names = set()
-    for path in paths:
-        name = config_name(path)
+    inputs = family.sweep_inputs(paths)  # a family file: one input per member
+    for inp in inputs:
+        name, path = inp.name, inp.path
         try:
             if name in names:
                 raise ConfigError([f"two configs share the name '{name}' (output folder)"], str(path))
             names.add(name)
-            cfg, tasks, sha = _prepare(path, name, times, directions, radii, tolerance_kN, rigid,
+            if inp.error is not None:  # a family file that cannot be expanded
+                raise inp.error
+            cfg, tasks, sha = _prepare(inp, name, times, directions, radii, tolerance_kN, rigid, slew,
                                        extras["motion"])
             if out_dir is not None and check is not None and (
                     _same_or_inside(out_dir / name, Path(check) / name)
@@ -236,7 +248,7 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
     flat = [(ci, t) for ci, c in enumerate(crane) for t in c[3]]
     # longest motions first: better balance over the workers
     order = sorted(range(len(flat)), key=lambda k: -flat[k][1].motion_time_s)
-    executor = make_executor(jobs)
+    executor = make_executor(jobs, scheduler)
     progress = _Progress(len(flat), quiet, echo)
     if not quiet:
         n_workers = getattr(executor, "jobs", 1)
@@ -244,13 +256,15 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
             echo(f"{name}: {len(tasks)} chart curves ({', '.join(t.label for t in tasks)}) on "
                  f"{min(n_workers, len(flat))} worker process(es)")
     results = [None] * len(flat)
-    q, close_channel = _progress_channel(executor, len(flat)) if not quiet else (None, lambda: None)
+    # per-batch progress events need a queue the workers reach; not on a Dask cluster
+    q, close_channel = (_progress_channel(executor, len(flat)) if not (quiet or scheduler)
+                        else (None, lambda: None))
     pump = threading.Thread(target=_pump, args=(q, progress), daemon=True) if q is not None else None
     if pump is not None:
         pump.start()
     try:
         todo = [replace(flat[i][1], tag=crane[flat[i][0]][0], progress_queue=q) for i in order]
-        with contextlib.closing(executor.run(run_task_safely, todo)) as it:
+        with contextlib.closing(executor.run(sector_chart.TaskRunner(run_task_safely), todo)) as it:
             for k, res in it:
                 i = order[k]
                 results[i] = res
@@ -269,8 +283,10 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
             pump.join(timeout=5)
         close_channel()
         progress.close()
+    charts = {}
     for ci, (name, path, cfg, tasks, sha) in enumerate(crane):
         mine = [results[i] for i, (c, _) in enumerate(flat) if c == ci]
+        mine, sectors = sector_chart.split(mine)
         failed = [r for r in mine if "error" in r]
         if failed:
             for r in failed:
@@ -278,8 +294,12 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
             ok = False
             continue
         try:
-            ok &= _finish(name, path, cfg, tasks, sha, mine, rigid, out_dir, check, quiet, echo,
-                          err, t_start, chart_scale, extras, jobs)
+            tasks, stasks = sector_chart.split_tasks(tasks)
+            done, chart = _finish(name, path, cfg, tasks, sha, mine, rigid, out_dir, check, quiet,
+                                  echo, err, t_start, chart_scale, (stasks, sectors),
+                                  extras, jobs)
+            ok &= done
+            charts[name] = (chart, cfg)
         except (ConfigError, OutputError, SimulationError) as exc:
             _report(err, name, exc)
             ok = False
@@ -288,6 +308,8 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
         except Exception as exc:  # a bug for this config only: report it, go on
             err(f"{name}: internal error: {type(exc).__name__}: {exc}")
             ok = False
+    if out_dir is not None:
+        ok = family.write_family_summaries(out_dir, inputs, charts, err) and ok
     return 0 if ok else 1
 
 
@@ -297,8 +319,12 @@ def _report(err, name, exc) -> None:
 
 
 def _finish(name, path, cfg, tasks, sha, mine, rigid, out_dir, check, quiet, echo, err,
-            t_start, chart_scale="auto", extras=None, jobs=None) -> bool:
-    """Assemble, verify, compare and write one config's chart; False if it failed or differs."""
+            t_start, chart_scale="auto", sectors=((), ()), extras=None,
+            jobs=None) -> tuple[bool, pd.DataFrame]:
+    """Assemble, verify, compare and write one config's chart; (False if it failed or differs,
+    the chart). ``sectors``: (sector tasks, their results) for the slewing-sector chart."""
+    from .sector_chart import writer
+
     extras = extras or dict(motion="full")
     motion = extras["motion"]
     rows = [row for r in mine for row in r["rows"]]
@@ -341,7 +367,8 @@ def _finish(name, path, cfg, tasks, sha, mine, rigid, out_dir, check, quiet, ech
                                         extras["safe_luffing"], extras["loads_kN"], jobs)
             except ExtrasError as exc:
                 raise SimulationError(str(exc)) from None
-        _write(target, chart, manifest, cfg, run_log, chart_scale, motion, tables)
+        _write(target, chart, manifest, cfg, run_log, chart_scale, motion, tables,
+               writer(cfg, *sectors, manifest))
         files = [chart_file_name(motion, "csv"), chart_file_name(motion, "png"),
                  chart_file_name(motion, "csv", "rated_chart"),
                  chart_file_name(motion, "png", "rated_chart"),
@@ -358,7 +385,7 @@ def _finish(name, path, cfg, tasks, sha, mine, rigid, out_dir, check, quiet, ech
     else:
         _print_chart(echo, name, chart, manifest, "compared only (no --out: nothing written)", quiet,
                      run_log)
-    return ok
+    return ok, chart
 
 
 def verify_capacities(chart: pd.DataFrame) -> None:
@@ -422,7 +449,8 @@ def chart_file_name(motion: str, ext: str, stem: str = "load_chart") -> str:
 
 
 def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg, run_log: dict,
-           chart_scale: str = "auto", motion: str = "full", tables: dict | None = None) -> None:
+           chart_scale: str = "auto", motion: str = "full", tables: dict | None = None,
+           extra=None) -> None:
     from .chart import STEP_RULE, rated_chart, rated_configurations, rating_basis
     from .plots import load_chart_figure, rated_chart_figure
 
@@ -456,6 +484,8 @@ def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg, run_log: dict
             from .extras import stage_extras
 
             stage_extras(stage, tables)
+        if extra is not None:  # e.g. the slewing-sector chart, published with the others
+            extra(stage)
         stage.write_json(chart_file_name(motion, "json", "manifest"),
                          manifest | {"files_sha256": stage.staged_sha256()})
         # after the manifest: its timings are not among the hashed, tracked files
