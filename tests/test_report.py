@@ -92,7 +92,7 @@ def test_report_content(chart_dir):
     # every figure of the folder, embedded and decodable
     pngs = sorted(f.name for f in chart_dir.glob("*.png"))
     assert pngs == ["lmi_table.png", "load_chart.png", "load_chart_to_radius.png",
-                    "safe_luffing_time.png"]
+                    "rated_chart.png", "rated_chart_to_radius.png", "safe_luffing_time.png"]
     assert sorted(i["alt"] for i in p.images) == pngs
     for img in p.images:
         assert img["src"].startswith("data:image/png;base64,")
