@@ -6,9 +6,6 @@ Thin glue: the physics is in :mod:`luffing_time` and :mod:`lmi`, the figures in
 """
 from __future__ import annotations
 
-from pathlib import Path
-
-import numpy as np
 import pandas as pd
 
 from .motion import MOTION_DIRECTION

@@ -254,7 +254,6 @@ def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only
     k = 2 * (n + 1)
     x0 = np.zeros((len(m_load), k))
     x0[:, :n] = static_equilibrium(model, th0, m_load)
-    T = t_out[-1]  # the motion, plus the dwell of an operator motion
     nt = len(t_out)
     if len(loads_kN) == 1:
         what = replace(settings, load_kN=loads_kN[0]).label()

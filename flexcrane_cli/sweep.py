@@ -31,7 +31,7 @@ import pandas as pd
 from . import __version__
 from .chart import (assemble_chart, chart_tasks, compare_charts, rating_basis, run_task_safely,
                     with_overrides)
-from .config import (BUILTIN_NAME, ConfigError, check_output_name, config_name, load_config,
+from .config import (BUILTIN_NAME, ConfigError, check_output_name, load_config,
                      read_config_bytes)
 from .executor import ProcessExecutor, make_executor
 from .output import ChartDirectoryUpdate, OutputError, OutputLock
