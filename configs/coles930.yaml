@@ -98,7 +98,7 @@ validity:                             # runs beyond these limits are flagged (do
 chart:
   radii_m: [4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17]
   tolerance_kN: 0.1                   # final bracket width of each dynamic tipping load
-  scan_factors_of_rigid: [0.6, 0.8, 0.9, 1.0, 1.1, 1.25]   # first scan, x the rigid chart
+  scan_factors_of_rigid: [0.97, 1.03]  # first scan, x the first guess (rigid chart x static sag ratio)
   fragility_fraction_of_load: 0.05    # fragility band: loads where min F_A = +/-5 % of W
   check_relative_tolerance: 0.005     # --check: max(2 x tolerance_kN, 0.5 % of the stored load)
   safety_factor: 1.5                  # manufacturer's note: allowable = tipping / 1.5

@@ -91,7 +91,7 @@ validity:
 chart:
   radii_m: [12, 17, 22]
   tolerance_kN: 0.5
-  scan_factors_of_rigid: [0.6, 0.8, 0.9, 1.0, 1.1, 1.25]
+  scan_factors_of_rigid: [0.97, 1.03]
   fragility_fraction_of_load: 0.05
   check_relative_tolerance: 0.005
   safety_factor: 1.5

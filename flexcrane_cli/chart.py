@@ -15,8 +15,8 @@ import pandas as pd
 
 from .model import build_model
 from .simulate import settings_from_config, simulate_batch
-from .tipping import (SearchLog, dynamic_tipping_loads, rated_load_kN, rigid_tipping_loads_kN,
-                      static_tipping_load_N)
+from .tipping import (SearchLog, dynamic_tipping_loads, first_guess_kN, rated_load_kN,
+                      rigid_tipping_loads_kN, static_tipping_load_N)
 
 COLUMNS = ["curve", "direction", "motion_time_s", "radius_m", "theta_deg", "tipping_load_kN",
            "rated_load_kN", "governing_curve", "bracket_kN", "fragile_plus_kN",
@@ -122,6 +122,7 @@ def run_task(task: ChartTask, progress=None) -> dict:
         loads, brackets = guess, np.zeros_like(guess)
         fr_p = fr_m = np.full_like(guess, np.nan)
     else:
+        guess = first_guess_kN(model, guess, model.geometry.theta_at_radius(radii))
         points = dynamic_tipping_loads(model, st, radii, task.tolerance_kN, guess,
                                        scan_factors=tuple(cfg.chart.scan_factors_of_rigid),
                                        fragility_fraction=cfg.chart.fragility_fraction_of_load,

@@ -402,8 +402,9 @@ class Chart(_Model):
     tolerance_kN: Positive = Field(
         description="final bracket width of each dynamic tipping load (kN)")
     scan_factors_of_rigid: list[Positive] = Field(
-        [0.6, 0.8, 0.9, 1.0, 1.1, 1.25], min_length=1,
-        description="first scan of the flexible search: loads = these factors x the rigid chart")
+        [0.97, 1.03], min_length=1,
+        description="first scan of the flexible search: loads = these factors x the first guess "
+                    "(the rigid chart x the static sag ratio)")
     fragility_fraction_of_load: Number = Field(
         0.05, gt=0, lt=1, description="the fragility band reports the loads at which the lowest "
                                       "jack reaction is +/- this fraction of the load's weight")

@@ -22,6 +22,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .dynamics import static_equilibrium
+from .forces import jack_rear_from_invariants
+from .kinematics import rot
 from .model import CraneModel
 from .simulate import RunSettings, simulate_batch
 
@@ -50,6 +53,75 @@ def static_tipping_load_N(model: CraneModel, theta) -> np.ndarray:
     moment += model.oil_density * model.oil_area_m2 * head * (geo.B0[0] + head / 2 * ex - xB)
     x_tip = geo.A0[0] + geo.tip_station * np.cos(theta)
     return (model.chassis_weight_N * geo.arm_chassis_m - g * moment) / (x_tip - xB)
+
+
+def jack_reaction_at_rest_N(model: CraneModel, theta: float, loads_kN) -> np.ndarray:
+    """F_A of the crane at rest at boom angle θ with the boom in static equilibrium (sagged
+    under its weight and the hook load, rope vertical; docs/model.md §6.2), per load (kN).
+
+    The sag η(W) is :func:`dynamics.static_equilibrium` (second order: P-δ-amplified, with the
+    tip's foreshortening); F_A is d'Alembert's moment balance (eq. 21) with every velocity and
+    acceleration zero, the load hanging below the sagged tip."""
+    loads = np.atleast_1d(np.asarray(loads_kN, float))
+    m_load = loads * 1e3 / model.gravity
+    eta = static_equilibrium(model, theta, m_load)  # (n_loads, n)
+    b = model.boom
+    out = np.empty(len(loads))
+    zero = np.zeros(1)
+    for k, (m, e) in enumerate(zip(m_load, eta)):
+        q_tip = np.array([model.geometry.tip_station, 0.0]) + b.phi_tip @ e
+        if b.second_order and b.n_modes:
+            q_tip[0] -= 0.5 * e @ b.fs_tip @ e
+        tip = np.asarray(model.geometry.A0) + rot(np.array([theta]))[0] @ q_tip
+        out[k] = jack_rear_from_invariants(model, np.array([theta]), zero, zero, e[None],
+                                           np.zeros_like(e)[None], np.zeros_like(e)[None],
+                                           tip[None], np.zeros((1, 2)), float(m))[0]
+    return out
+
+
+def static_tipping_load_sagged_N(model: CraneModel, theta) -> np.ndarray:
+    """Static tipping load of the crane with the boom sagged at rest (F_A = 0 in
+    :func:`jack_reaction_at_rest_N`; equals :func:`static_tipping_load_N` for a rigid boom).
+
+    The sag moves the tip outwards, so this is below the rigid closed form (second-order
+    statics: the sag grows with the load). Root by Brent's method on [W_rigid / 4, 4 W_rigid];
+    NaN where F_A does not change sign there."""
+    from scipy.optimize import brentq
+
+    theta = np.atleast_1d(np.asarray(theta, float))
+    rigid_N = static_tipping_load_N(model, theta)
+    out = np.full(len(theta), np.nan)
+    for i, (th, w) in enumerate(zip(theta, rigid_N)):
+        if not (np.isfinite(w) and w > 0):
+            continue
+
+        def f(w_kN):
+            return float(jack_reaction_at_rest_N(model, th, [w_kN])[0])
+
+        a, c = 0.25 * w / 1e3, 4.0 * w / 1e3
+        fa, fc = f(a), f(c)
+        if np.isfinite(fa) and np.isfinite(fc) and fa > 0 >= fc:
+            out[i] = 1e3 * brentq(f, a, c, xtol=1e-9 * w / 1e3, rtol=1e-12)
+    return out
+
+
+def first_guess_kN(model: CraneModel, rigid_dynamic_kN, theta_R) -> np.ndarray:
+    """The flexible search's first guess: the exact rigid dynamic chart scaled by the ratio of
+    the sagged to the rigid static tipping load at each radius (docs/model.md §6.4).
+
+    The rigid chart is exact for a rigid boom; the flexible boom's difference is the static sag
+    (second-order P-δ: the tip moves outwards under the load) plus the boom's dynamics, which
+    this leaves out. Rigid boom, or a radius where either static load is not finite: the
+    rigid value unchanged."""
+    guess = np.asarray(rigid_dynamic_kN, float).copy()
+    if model.rigid or model.boom.n_modes == 0:
+        return guess
+    rigid_N = static_tipping_load_N(model, theta_R)
+    sagged_N = static_tipping_load_sagged_N(model, theta_R)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = sagged_N / rigid_N
+    usable = np.isfinite(ratio) & (ratio > 0)
+    return np.where(usable, guess * np.where(usable, ratio, 1.0), guess)
 
 
 def min_reaction_beyond(theta, F_A, theta_R) -> np.ndarray:
@@ -148,23 +220,23 @@ def rigid_tipping_loads_kN(model: CraneModel, settings: RunSettings, radii_m,
     return out
 
 
+DEFAULT_SCAN_FACTORS = (0.97, 1.03)
+
+
 def dynamic_tipping_loads(model: CraneModel, settings: RunSettings, radii_m, tolerance_kN: float,
-                          guess_kN, scan_factors=(0.6, 0.8, 0.9, 1.0, 1.1, 1.25),
+                          guess_kN, scan_factors=DEFAULT_SCAN_FACTORS,
                           fragility_fraction: float = 0.05,
                           max_load_kN: float | None = None, max_rounds: int = 40,
                           batch_size: int = 128, log: SearchLog | None = None,
                           g_of_loads=None) -> list[ChartPoint]:
-    """Smallest W with g_R(W) ≤ 0 at each radius, to within ``tolerance_kN``.
+    """Smallest W with g_R(W) ≤ 0 at each radius, to within ``tolerance_kN``
+    (docs/model.md §6.3–6.4).
 
-    ``scan_factors`` (chart.scan_factors_of_rigid) and ``fragility_fraction``
-    (chart.fragility_fraction_of_load) come from the config (docs/model.md §6).
-
-    1. scan: loads around the guesses (the rigid chart), all radii sharing every simulation;
-       a radius without a finite positive guess starts from its static tipping load;
-    2. per radius the bracket is [largest sampled W below the smallest tipping sample, that
-       sample]; extend it down or up when no sample tips or the lowest one does;
-    3. refine: per round and radius, two loads around the secant root of the bracket (g is close
-       to affine in W), clipped inside it, until every bracket is ≤ the tolerance.
+    ``guess_kN``: the first guess per radius (the chart uses :func:`first_guess_kN`); a radius
+    without a finite positive guess starts from its static tipping load. ``scan_factors``
+    (chart.scan_factors_of_rigid) and ``fragility_fraction`` (chart.fragility_fraction_of_load)
+    come from the config. ``g_of_loads(loads) -> g (n_loads, n_columns)`` replaces the jack
+    reaction (slewing sectors); the search itself is :func:`bracket_search`.
     """
     log = log or SearchLog()
     radii_m = np.asarray(radii_m, float)
@@ -176,58 +248,105 @@ def dynamic_tipping_loads(model: CraneModel, settings: RunSettings, radii_m, tol
         usable = np.isfinite(static_kN) & (static_kN > 0)
         fallback = np.where(usable, static_kN, model.chassis_weight_N / 1e3)
         guess = np.where(finite, guess, fallback)
+    if g_of_loads is None:
+        def g_of_loads(loads):
+            return min_reaction_beyond(*_jack_reactions(model, settings, loads), theta_R)
+    brackets = bracket_search(g_of_loads, guess, tolerance_kN, scan_factors, fragility_fraction,
+                              max_load_kN, max_rounds, batch_size, log)
+    return [ChartPoint(r, th, *b) for r, th, b in zip(radii_m, theta_R, brackets)]
+
+
+def bracket_search(g_of_loads, guess_kN, tolerance_kN: float, scan_factors=DEFAULT_SCAN_FACTORS,
+                   fragility_fraction: float = 0.05, max_load_kN: float | None = None,
+                   max_rounds: int = 40, batch_size: int = 128,
+                   log: SearchLog | None = None) -> list[tuple]:
+    """Per column i the bracket [lo, hi] of the smallest sampled load that tips,
+    g_i(lo) > 0 ≥ g_i(hi), hi − lo ≤ ``tolerance_kN`` (docs/model.md §6.4); pure search logic:
+    ``g_of_loads(loads) -> (n_loads, n_columns)`` is the only physics, every sample is shared
+    by all columns.
+
+    1. scan: ``guess × scan_factors`` per column;
+    2. the bracket of a column is [largest sampled W below its smallest tipping sample, that
+       sample]. Not bracketed yet: a secant step from the two sampled loads nearest the
+       missing side (at most ×0.5 down, ×1.5 up), sampled at the step × ``scan_factors``;
+    3. refine: per round, the two loads ±0.45 tol around the regula-falsi root of the bracket
+       (g is nearly affine over a bracket, so these usually close it at once); only when the
+       bracket did not at least halve since the last round, also its midpoint (guaranteed
+       progress, and a sample inside a sawtooth of g).
+
+    4. fragility (:func:`fragility_loads`) from the samples; when none reaches −f·W, one more
+       load 1.5 f·W beyond the bracket on its secant.
+
+    Returns (lo, hi, fragile_plus, fragile_minus) per column; hi = inf when nothing tips up to
+    ``max_load_kN`` (default 20 × the largest guess), lo = 0 when the smallest load tips.
+    """
+    log = log or SearchLog()
+    guess = np.asarray(guess_kN, float)
+    factors = np.asarray(scan_factors, float)
     cap = max_load_kN if max_load_kN is not None else 20.0 * guess.max()
     floor = 1e-3 * max(tolerance_kN, 1e-3)
     samples = log.samples
+    n_col = len(guess)
 
     def evaluate(loads):
         loads = sorted({round(float(w), 9) for w in loads if w > 0} - set(samples))
         for k in range(0, len(loads), batch_size):
             chunk = loads[k:k + batch_size]
-            # g_of_loads(loads) -> g (n_loads, n_columns): another reaction (slewing sectors)
-            g = (g_of_loads(chunk) if g_of_loads is not None
-                 else min_reaction_beyond(*_jack_reactions(model, settings, chunk), theta_R))
-            for w, gw in zip(chunk, g):
+            for w, gw in zip(chunk, np.asarray(g_of_loads(chunk), float)):
                 samples[w] = gw
             log.batch_done(len(chunk))
 
-    evaluate([gi * f for gi in guess for f in scan_factors])
-    points: list[ChartPoint | None] = [None] * len(radii_m)
+    evaluate([min(gi * f, cap) for gi in guess for f in factors])
+    done: list[tuple | None] = [None] * n_col
+    last_width = np.full(n_col, np.inf)
+    probed = np.zeros(n_col, bool)  # fragility probe asked for (at most once per column)
     for _ in range(max_rounds):
         proposals = []
         W = np.array(sorted(samples))
-        G = np.array([samples[w] for w in W])  # (nW, nr)
-        for i in range(len(radii_m)):
+        G = np.array([samples[w] for w in W])  # (nW, n_col)
+        for i in range(n_col):
+            if done[i] is not None:
+                continue
             j = _first_tipping(G[:, i])
             if j is None:
                 if W[-1] >= cap:
-                    points[i] = ChartPoint(radii_m[i], theta_R[i], W[-1], np.inf)
+                    done[i] = (W[-1], np.inf, np.nan, np.nan)
                 else:
-                    proposals.append(min(W[-1] * 1.5, cap))
+                    step = _secant_step(W[-2:], G[-2:, i], W[-1], min(1.5 * W[-1], cap), up=True)
+                    proposals += _around(step, factors, W[-1], min(1.5 * W[-1], cap))
                 continue
             if j == 0:
                 if W[0] <= floor:
-                    points[i] = ChartPoint(radii_m[i], theta_R[i], 0.0, W[0])
+                    done[i] = (0.0, W[0], np.nan, np.nan)
                 else:
-                    proposals.append(max(W[0] * 0.5, floor))
+                    step = _secant_step(W[:2], G[:2, i], max(0.5 * W[0], floor), W[0], up=False)
+                    proposals += _around(step, factors, max(0.5 * W[0], floor), W[0])
                 continue
             lo, hi = W[j - 1], W[j]
-            if hi - lo <= tolerance_kN * (1 + 1e-9):
-                points[i] = _with_fragility(ChartPoint(radii_m[i], theta_R[i], lo, hi), W, G[:, i],
-                                            fragility_fraction)
+            width = hi - lo
+            if width <= tolerance_kN * (1 + 1e-9):
+                mid = 0.5 * (lo + hi)
+                plus, minus = fragility_loads(W, G[:, i], mid, fragility_fraction)
+                slope = (G[j, i] - G[j - 1, i]) / width  # N per kN
+                if np.isnan(minus) and not probed[i] and slope < 0 and hi < cap:
+                    # no sample reaches −f·W yet: one load beyond it on the bracket's secant
+                    probed[i] = True
+                    proposals.append(min(hi - 1.5e3 * fragility_fraction * mid / slope, cap))
+                    continue
+                done[i] = (lo, hi, plus, minus)
                 continue
-            proposals.extend(_refinement_loads(lo, hi, G[j - 1, i], G[j, i], tolerance_kN))
+            proposals += _refinement_loads(lo, hi, G[j - 1, i], G[j, i], tolerance_kN,
+                                           split=width > 0.5 * last_width[i])
+            last_width[i] = width
         if not proposals:
             break
         evaluate(proposals)
     W = np.array(sorted(samples))
-    for i, p in enumerate(points):
-        if p is None:  # not converged in max_rounds: report the bracket as it stands
+    for i in range(n_col):
+        if done[i] is None:  # not converged in max_rounds: report the bracket as it stands
             j = _first_tipping(np.array([samples[w][i] for w in W]))
-            hi = W[j] if j is not None else np.inf
-            lo = W[j - 1] if j else 0.0
-            points[i] = ChartPoint(radii_m[i], theta_R[i], lo, hi)
-    return points
+            done[i] = (W[j - 1] if j else 0.0, W[j] if j is not None else np.inf, np.nan, np.nan)
+    return done
 
 
 def _first_tipping(g) -> int | None:
@@ -236,33 +355,59 @@ def _first_tipping(g) -> int | None:
     return int(tips[0]) if len(tips) else None
 
 
-def _refinement_loads(lo, hi, g_lo, g_hi, tol, n_split=4):
-    """Loads to sample in a bracket: two around the secant root (g is close to affine in W,
-    so these usually close the bracket at once) and an even split of the bracket (which
-    guarantees progress and samples a sawtooth of g inside it)."""
+def _secant_step(W2, g2, lo, hi, up: bool) -> float:
+    """Root of the secant through two samples, kept in [lo, hi]; the far end of [lo, hi]
+    (``hi`` going up, ``lo`` going down: the largest allowed step) when the secant is not
+    usable (one sample, g not falling with W)."""
+    far = hi if up else lo
+    if len(W2) < 2 or not np.all(np.isfinite(g2)) or W2[1] == W2[0]:
+        return far
+    slope = (g2[1] - g2[0]) / (W2[1] - W2[0])
+    if not slope < 0:
+        return far
+    root = W2[-1] - g2[-1] / slope
+    return float(min(max(root, lo), hi))
+
+
+def _around(step, factors, lo, hi) -> list[float]:
+    """The scan pattern ``step × factors`` restricted to the open interval (lo, hi) still
+    unknown; the step itself if no factor lands there."""
+    pts = [step * f for f in factors if lo < step * f < hi]
+    return pts or [min(max(step, lo), hi)]
+
+
+def _refinement_loads(lo, hi, g_lo, g_hi, tol, split=False):
+    """Loads to sample in a bracket: the two ±0.45 tol around the regula-falsi root (they
+    close the bracket when the root is within 0.45 tol of it), kept inside the bracket; with
+    ``split`` its midpoint as well (halves the bracket whatever g does)."""
     width = hi - lo
     root = lo + width * g_lo / (g_lo - g_hi)
     inner = (lo + 0.02 * width, hi - 0.02 * width)
     pts = [min(max(root + d, inner[0]), inner[1]) for d in (-0.45 * tol, 0.45 * tol)]
-    if width > 2 * tol:
-        pts += list(lo + width * np.arange(1, n_split) / n_split)
+    if split:
+        pts.append(lo + 0.5 * width)
     return pts
 
 
-def _with_fragility(p: ChartPoint, W, g, fraction: float) -> ChartPoint:
-    """Loads where g first falls to +f·W and to −f·W, W the tipping load's weight (linear
-    between samples): far apart = a flat, fragile root."""
-    level_N = fraction * p.tipping_load_kN * 1e3
-    for level, attr in ((level_N, "fragile_plus_kN"), (-level_N, "fragile_minus_kN")):
+def fragility_loads(W, g, tipping_kN: float, fraction: float) -> tuple[float, float]:
+    """Loads where g first falls to +f·W_tip and to −f·W_tip (linear between the samples;
+    NaN when no sample reaches the level): far apart = a flat, fragile root."""
+    level_N = fraction * tipping_kN * 1e3
+    out = []
+    for level in (level_N, -level_N):
         below = np.nonzero(g <= level)[0]
         if len(below) == 0:
+            out.append(np.nan)
             continue
         j = below[0]
-        if j == 0:
-            val = W[0]
-        else:
-            val = W[j - 1] + (W[j] - W[j - 1]) * (g[j - 1] - level) / (g[j - 1] - g[j])
-        setattr(p, attr, float(val))
+        out.append(float(W[0] if j == 0 else
+                         W[j - 1] + (W[j] - W[j - 1]) * (g[j - 1] - level) / (g[j - 1] - g[j])))
+    return out[0], out[1]
+
+
+def _with_fragility(p: ChartPoint, W, g, fraction: float) -> ChartPoint:
+    """The point with its fragility band (:func:`fragility_loads`)."""
+    p.fragile_plus_kN, p.fragile_minus_kN = fragility_loads(W, g, p.tipping_load_kN, fraction)
     return p
 
 
