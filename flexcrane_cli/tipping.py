@@ -269,13 +269,14 @@ def bracket_search(g_of_loads, guess_kN, tolerance_kN: float, scan_factors=DEFAU
     2. the bracket of a column is [largest sampled W below its smallest tipping sample, that
        sample]. Not bracketed yet: a secant step from the two sampled loads nearest the
        missing side (at most ×0.5 down, ×1.5 up), sampled at the step × ``scan_factors``;
-    3. refine: per round, the two loads ±0.45 tol around the regula-falsi root of the bracket
-       (g is nearly affine over a bracket, so these usually close it at once); only when the
+    3. refine: per round, the two loads ±0.45 tol around the root estimated in the bracket
+       (:func:`_root_estimate`: quadratic through the bracket and its nearest sample, else
+       regula falsi; g is smooth over a bracket, so these usually close it); only when the
        bracket did not at least halve since the last round, also its midpoint (guaranteed
        progress, and a sample inside a sawtooth of g).
 
-    4. fragility (:func:`fragility_loads`) from the samples; when none reaches −f·W, one more
-       load 1.5 f·W beyond the bracket on its secant.
+    4. fragility (:func:`fragility_loads`) from the samples, with an extra load per band end
+       where no sample lies close outside it (:func:`_fragility_probes`; at most 2 rounds).
 
     Returns (lo, hi, fragile_plus, fragile_minus) per column; hi = inf when nothing tips up to
     ``max_load_kN`` (default 20 × the largest guess), lo = 0 when the smallest load tips.
@@ -299,7 +300,7 @@ def bracket_search(g_of_loads, guess_kN, tolerance_kN: float, scan_factors=DEFAU
     evaluate([min(gi * f, cap) for gi in guess for f in factors])
     done: list[tuple | None] = [None] * n_col
     last_width = np.full(n_col, np.inf)
-    probed = np.zeros(n_col, bool)  # fragility probe asked for (at most once per column)
+    probed = np.zeros(n_col, int)  # rounds of fragility probes (at most 2 per column)
     for _ in range(max_rounds):
         proposals = []
         W = np.array(sorted(samples))
@@ -325,17 +326,16 @@ def bracket_search(g_of_loads, guess_kN, tolerance_kN: float, scan_factors=DEFAU
             lo, hi = W[j - 1], W[j]
             width = hi - lo
             if width <= tolerance_kN * (1 + 1e-9):
-                mid = 0.5 * (lo + hi)
-                plus, minus = fragility_loads(W, G[:, i], mid, fragility_fraction)
-                slope = (G[j, i] - G[j - 1, i]) / width  # N per kN
-                if np.isnan(minus) and not probed[i] and slope < 0 and hi < cap:
-                    # no sample reaches −f·W yet: one load beyond it on the bracket's secant
-                    probed[i] = True
-                    proposals.append(min(hi - 1.5e3 * fragility_fraction * mid / slope, cap))
+                probes = [] if probed[i] >= 2 else _fragility_probes(W, G[:, i], lo, hi,
+                                                                         fragility_fraction, cap)
+                probed[i] += 1
+                if probes:
+                    proposals += probes
                     continue
-                done[i] = (lo, hi, plus, minus)
+                done[i] = (lo, hi, *fragility_loads(W, G[:, i], 0.5 * (lo + hi),
+                                                    fragility_fraction))
                 continue
-            proposals += _refinement_loads(lo, hi, G[j - 1, i], G[j, i], tolerance_kN,
+            proposals += _refinement_loads(lo, hi, _root_estimate(W, G[:, i], j), tolerance_kN,
                                            split=width > 0.5 * last_width[i])
             last_width[i] = width
         if not proposals:
@@ -376,17 +376,63 @@ def _around(step, factors, lo, hi) -> list[float]:
     return pts or [min(max(step, lo), hi)]
 
 
-def _refinement_loads(lo, hi, g_lo, g_hi, tol, split=False):
-    """Loads to sample in a bracket: the two ±0.45 tol around the regula-falsi root (they
-    close the bracket when the root is within 0.45 tol of it), kept inside the bracket; with
-    ``split`` its midpoint as well (halves the bracket whatever g does)."""
+def _root_estimate(W, g, j) -> float:
+    """Root of g in the bracket [W[j−1], W[j]]: the quadratic through the bracket ends and
+    the nearest sample outside it (within 10 % of the bracket's load), when that quadratic has
+    exactly one root in the bracket (smooth g: error O(h³)); else regula falsi."""
+    lo, hi, g_lo, g_hi = W[j - 1], W[j], g[j - 1], g[j]
+    secant = lo + (hi - lo) * g_lo / (g_lo - g_hi)
+    near = [k for k in (j - 2, j + 1) if 0 <= k < len(W) and abs(W[k] - 0.5 * (lo + hi)) < 0.1 * hi]
+    if not near:
+        return secant
+    k = min(near, key=lambda k: min(abs(W[k] - lo), abs(W[k] - hi)))
+    x, y = np.array([lo, hi, W[k]]), np.array([g_lo, g_hi, g[k]])
+    if not np.all(np.isfinite(y)):
+        return secant
+    coef = np.polyfit(x - lo, y, 2)
+    roots = np.roots(coef) + lo if coef[0] != 0 else np.array([secant])
+    inside = [r.real for r in np.atleast_1d(roots) if abs(r.imag) < 1e-12 and lo < r.real < hi]
+    return inside[0] if len(inside) == 1 else secant
+
+
+def _refinement_loads(lo, hi, root, tol, split=False):
+    """Loads to sample in a bracket: the two ±0.45 tol around the estimated root (they close
+    the bracket when the root is within 0.45 tol of the estimate), kept inside the bracket;
+    with ``split`` its midpoint as well (halves the bracket whatever g does)."""
     width = hi - lo
-    root = lo + width * g_lo / (g_lo - g_hi)
     inner = (lo + 0.02 * width, hi - 0.02 * width)
     pts = [min(max(root + d, inner[0]), inner[1]) for d in (-0.45 * tol, 0.45 * tol)]
     if split:
         pts.append(lo + 0.5 * width)
     return pts
+
+
+def _fragility_probes(W, g, lo, hi, fraction: float, cap: float) -> list[float]:
+    """Loads that let :func:`fragility_loads` interpolate each band end between near samples.
+
+    The band half-width is estimated as f·W_tip / |slope| with the secant of g across the
+    samples nearest to ±10 % of the bracket (the bracket's own ends are too close for a
+    slope). A band end is "missing" when no sample on its outer side lies within 2 half-widths
+    of the bracket: +f·W needs a sample below with g > +f·W, −f·W one above with g ≤ −f·W.
+    The probe sits 1.5 half-widths out (exactly the band end's outer neighbour if g is affine).
+    """
+    mid = 0.5 * (lo + hi)
+    level = fraction * mid * 1e3
+    near = (W >= 0.9 * mid) & (W <= 1.1 * mid)
+    a, b = np.nonzero(near & (W <= lo))[0], np.nonzero(near & (W >= hi))[0]
+    ia = a[0] if len(a) else np.searchsorted(W, lo)
+    ib = b[-1] if len(b) else np.searchsorted(W, hi)
+    if W[ib] <= W[ia] or not g[ib] < g[ia]:
+        return []
+    half = level / ((g[ia] - g[ib]) / (W[ib] - W[ia]))  # kN
+    out = []
+    below = W < lo
+    if not np.any(below & (W >= mid - 2 * half) & (g > level)):
+        out.append(mid - 1.5 * half)
+    above = W > hi
+    if not np.any(above & (W <= mid + 2 * half) & (g <= -level)):
+        out.append(min(mid + 1.5 * half, cap))
+    return [w for w in out if w > 0]
 
 
 def fragility_loads(W, g, tipping_kN: float, fraction: float) -> tuple[float, float]:

@@ -1,0 +1,151 @@
+"""The chart search (docs/model.md §6.4): bracket semantics on synthetic g(W), the first guess,
+and the COLES 930 chart reproduced with few simulations."""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from flexcrane_cli.tipping import SearchLog, bracket_search
+
+TOL = 0.1  # kN
+
+
+def _counted(g):
+    """g(W) for arrays of loads, as the search's g_of_loads (n_loads, n_columns)."""
+    def g_of_loads(loads):
+        return np.array([g(w) for w in loads])
+    return g_of_loads
+
+
+def _check_semantics(g, brackets, samples, tol=TOL):
+    """The chart point's definition: g(lo) > 0 ≥ g(hi), hi − lo ≤ tol, and no sampled load
+    below hi tips (the bracket is the one below the lowest sampled W that tips)."""
+    W = np.array(sorted(samples))
+    G = np.array([samples[w] for w in W])
+    for i, (lo, hi, plus, minus) in enumerate(brackets):
+        assert 0 < hi - lo <= tol * (1 + 1e-9)
+        assert g(lo)[i] > 0 >= g(hi)[i]
+        assert np.all(G[W < hi, i] > 0)
+
+
+def test_non_affine_g_with_far_off_guesses():
+    """g curved (quadratic) in W, a single root per column; guesses 0.3×, 1× and 3× the root:
+    the bracket holds the root, in few evaluations (the secant steps, not ×0.5 / ×1.5)."""
+    roots = np.array([40.0, 120.0, 400.0])
+
+    def g(w):
+        return 300.0 * (roots - w) * (1.0 + w / roots)  # N; falls with w, curved
+
+    for factor in (0.3, 1.0, 3.0):
+        log = SearchLog()
+        out = bracket_search(_counted(g), factor * roots, TOL, (0.97, 1.03), log=log)
+        _check_semantics(g, out, log.samples)
+        for (lo, hi, _, _), r in zip(out, roots):
+            assert lo < r <= hi
+        # measured: 20 (1×), 30 (0.3×, 3×) loads for the three columns
+        assert log.n_simulations <= (24 if factor == 1.0 else 40)
+
+
+def _sawtooth_g(roots, slope=300.0, amplitude=900.0, period=1.7):
+    """g = slope (W0 − W) + amplitude · sawtooth(W / period): several roots within
+    ±amplitude/slope of W0 (a sawtooth with jumps from −A to +A)."""
+    def g(w):
+        saw = 2.0 * ((w / period) % 1.0) - 1.0
+        return slope * (roots - w) + amplitude * saw
+    return g
+
+
+@pytest.mark.parametrize("offset", [-0.05, 0.0, 0.08])
+def test_sawtooth_g_keeps_the_bracket_semantics(offset):
+    """A non-monotone, discontinuous g (several roots per column): every bracket still straddles
+    a true sign change, within the tolerance, below every sampled load that tips; the midpoint
+    safeguard makes it converge (without it the regula-falsi pair stalls on the jumps)."""
+    roots = np.array([55.0, 81.3, 150.0, 233.0])
+    g = _sawtooth_g(roots)
+    log = SearchLog()
+    out = bracket_search(_counted(g), roots * (1 + offset), TOL, (0.97, 1.03), log=log,
+                         max_rounds=25)
+    _check_semantics(g, out, log.samples)
+
+
+def test_lowest_sampled_tip_decides():
+    """g tips in a dip [60, 62] kN below the main root 80 kN; once the scan has a load in the
+    dip, the chart point is the dip's lower edge (the smallest W with g ≤ 0), not 80 kN."""
+    def g(w):
+        base = 300.0 * (80.0 - np.asarray(w))
+        dip = np.where((w >= 60.0) & (w <= 62.0), -8000.0, 0.0)
+        return np.atleast_1d(base + dip)
+
+    log = SearchLog()
+    out = bracket_search(_counted(g), np.array([61.0 / 0.97]), TOL, (0.97, 1.03), log=log)
+    _check_semantics(g, out, log.samples)
+    lo, hi = out[0][:2]
+    assert lo < 60.0 <= hi
+
+
+def test_fragility_band_of_an_affine_g():
+    """g = k (W0 − W): the band is W0 ∓ f·W_tip/k in closed form; the probe beyond the
+    bracket supplies the −f·W sample the search would otherwise lack."""
+    W0, k, f = 80.0, 300.0, 0.05
+
+    def g(w):
+        return np.atleast_1d(k * (W0 - w))
+
+    log = SearchLog()
+    lo, hi, plus, minus = bracket_search(_counted(g), np.array([W0]), TOL, (0.97, 1.03), f,
+                                         log=log)[0]
+    half = f * 0.5 * (lo + hi) * 1e3 / k
+    assert plus == pytest.approx(W0 - half, rel=1e-9)
+    assert minus == pytest.approx(W0 + half, rel=1e-9)
+
+
+def test_sagged_static_tipping_load(cfg, model):
+    """The first guess's static sag correction against the test's own statics (the deflected
+    crane's moment balance of tests/test_dynamics, brentq, which leaves out the foreshortening):
+    linear boom 1e-8; second order within 0.1 % (measured 0.06 % at 6 m: the foreshortening
+    moves the masses back, of a 9 % sag effect); a rigid boom gives the closed form exactly;
+    the sag lowers the load (the tip moves out)."""
+    from flexcrane_cli.config import parse_config
+    from flexcrane_cli.model import build_model
+    from flexcrane_cli.tipping import static_tipping_load_N, static_tipping_load_sagged_N
+    from tests.test_tipping import _static_flexible_tipping_load_kN
+
+    data = cfg.model_dump(mode="json")
+    data["boom"]["theory"] = "linear"
+    linear = build_model(parse_config(data))
+    theta = model.geometry.theta_at_radius(np.array([6.0, 12.0, 17.0]))
+    for m, rtol in ((linear, 1e-8), (model, 1e-3)):
+        sagged = static_tipping_load_sagged_N(m, theta) / 1e3
+        reference = np.array([_static_flexible_tipping_load_kN(m, th) for th in theta])
+        np.testing.assert_allclose(sagged, reference, rtol=rtol)
+        assert np.all(sagged < static_tipping_load_N(m, theta) / 1e3)
+    rigid = model.as_rigid()
+    np.testing.assert_allclose(static_tipping_load_sagged_N(rigid, theta),
+                               static_tipping_load_N(rigid, theta), rtol=1e-9)
+
+
+def test_search_reproduces_the_repository_chart_with_few_simulations(cfg, model):
+    """T = 10 s up (the most dynamic curve: rigid guess 9–15 % off), 3 radii: the search with
+    the config's scan factors and the sag-corrected guess reproduces charts/coles930 within the
+    tolerance, with at most 40 simulations (measured: 30; the scan of the earlier search, 6 factors, alone
+    was 18)."""
+    from pathlib import Path
+
+    from flexcrane_cli.simulate import settings_from_config
+    from flexcrane_cli.tipping import dynamic_tipping_loads, first_guess_kN, rigid_tipping_loads_kN
+
+    radii = np.array([8.0, 12.0, 16.0])
+    st = settings_from_config(cfg, motion_time_s=10.0, direction="up")
+    log = SearchLog()
+    guess = first_guess_kN(model, rigid_tipping_loads_kN(model, st, radii, log),
+                           model.geometry.theta_at_radius(radii))
+    pts = dynamic_tipping_loads(model, st, radii, cfg.chart.tolerance_kN, guess,
+                                scan_factors=tuple(cfg.chart.scan_factors_of_rigid), log=log)
+    chart = pd.read_csv(Path(__file__).resolve().parents[1] / "charts/coles930/load_chart.csv")
+    stored = chart[(chart.curve == "dynamic") & (chart.direction == "up")
+                   & (chart.motion_time_s == 10)].set_index("radius_m").tipping_load_kN
+    for p in pts:
+        assert p.bracket_kN <= cfg.chart.tolerance_kN + 1e-9
+        assert abs(p.tipping_load_kN - stored[p.radius_m]) <= cfg.chart.tolerance_kN
+    assert log.n_simulations <= 40
