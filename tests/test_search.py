@@ -69,6 +69,23 @@ def test_sawtooth_g_keeps_the_bracket_semantics(offset):
     _check_semantics(g, out, log.samples)
 
 
+def test_kinked_g_converges_by_the_midpoint_safeguard():
+    """g steep below the root and flat above it (a kink): the regula-falsi/quadratic estimate
+    sits near the flat end and its pair creeps by 0.45 tol a round; the midpoint added when a
+    bracket fails to halve closes it within the rounds allowed."""
+    roots = np.array([70.0, 140.0])
+
+    def g(w):
+        d = roots - w
+        return np.where(d > 0, 3e4 * d, 3.0 * d)  # N
+
+    log = SearchLog()
+    out = bracket_search(_counted(g), roots, TOL, (0.97, 1.03), log=log, max_rounds=25)
+    _check_semantics(g, out, log.samples)
+    for (lo, hi, _, _), r in zip(out, roots):
+        assert lo < r <= hi
+
+
 def test_lowest_sampled_tip_decides():
     """g tips in a dip [60, 62] kN below the main root 80 kN; once the scan has a load in the
     dip, the chart point is the dip's lower edge (the smallest W with g ≤ 0), not 80 kN."""
@@ -123,29 +140,37 @@ def test_sagged_static_tipping_load(cfg, model):
     rigid = model.as_rigid()
     np.testing.assert_allclose(static_tipping_load_sagged_N(rigid, theta),
                                static_tipping_load_N(rigid, theta), rtol=1e-9)
+    # bookkeeping: the first guess is the rigid value × sagged / rigid static
+    from flexcrane_cli.tipping import first_guess_kN
+
+    rigid_static_kN = static_tipping_load_N(model, theta) / 1e3
+    np.testing.assert_allclose(first_guess_kN(model, rigid_static_kN, theta),
+                               static_tipping_load_sagged_N(model, theta) / 1e3, rtol=1e-12)
 
 
 def test_search_reproduces_the_repository_chart_with_few_simulations(cfg, model):
-    """T = 10 s up (the most dynamic curve: rigid guess 9–15 % off), 3 radii: the search with
-    the config's scan factors and the sag-corrected guess reproduces charts/coles930 within the
-    tolerance, with at most 40 simulations (measured: 30; the scan of the earlier search, 6 factors, alone
-    was 18)."""
+    """T = 10 s down, 6, 10 and 14 m (at 6 m the rigid guess is 2.8× the flexible chart, the
+    sag-corrected one still 1.8×): the search with the config's scan factors reproduces
+    charts/coles930 within the tolerance, with at most 33 simulations (measured: 25 with the
+    two rigid runs; the earlier search, 6 scan factors, spent 18 on its first scan alone)."""
     from pathlib import Path
 
     from flexcrane_cli.simulate import settings_from_config
     from flexcrane_cli.tipping import dynamic_tipping_loads, first_guess_kN, rigid_tipping_loads_kN
 
-    radii = np.array([8.0, 12.0, 16.0])
-    st = settings_from_config(cfg, motion_time_s=10.0, direction="up")
+    radii = np.array([6.0, 10.0, 14.0])
+    st = settings_from_config(cfg, motion_time_s=10.0, direction="down")
     log = SearchLog()
     guess = first_guess_kN(model, rigid_tipping_loads_kN(model, st, radii, log),
                            model.geometry.theta_at_radius(radii))
     pts = dynamic_tipping_loads(model, st, radii, cfg.chart.tolerance_kN, guess,
-                                scan_factors=tuple(cfg.chart.scan_factors_of_rigid), log=log)
+                                scan_factors=tuple(cfg.chart.scan_factors_of_rigid),
+                                fragility_fraction=cfg.chart.fragility_fraction_of_load, log=log)
     chart = pd.read_csv(Path(__file__).resolve().parents[1] / "charts/coles930/load_chart.csv")
-    stored = chart[(chart.curve == "dynamic") & (chart.direction == "up")
-                   & (chart.motion_time_s == 10)].set_index("radius_m").tipping_load_kN
+    stored = chart[(chart.curve == "dynamic") & (chart.direction == "down")
+                   & (chart.motion_time_s == 10)].set_index("radius_m")
     for p in pts:
         assert p.bracket_kN <= cfg.chart.tolerance_kN + 1e-9
-        assert abs(p.tipping_load_kN - stored[p.radius_m]) <= cfg.chart.tolerance_kN
-    assert log.n_simulations <= 40
+        assert abs(p.tipping_load_kN - stored.tipping_load_kN[p.radius_m]) <= cfg.chart.tolerance_kN
+        assert p.fragile_plus_kN < p.lo_kN < p.hi_kN < p.fragile_minus_kN
+    assert log.n_simulations <= 33

@@ -163,7 +163,8 @@ def test_search_starts_from_static_without_a_rigid_guess(cfg, model):
     p = dynamic_tipping_loads(rigid, st, radii, 0.1, np.array([np.inf]), log=log)[0]
     assert p.lo_kN < exact <= p.hi_kN and p.bracket_kN <= 0.1 + 1e-9
     static_kN = static_tipping_load_N(rigid, rigid.geometry.theta_at_radius(14.0))[0] / 1e3
-    assert min(log.samples) == pytest.approx(0.97 * static_kN, rel=1e-6)  # the first scan (default factors)
+    scanned = np.array(sorted(log.samples))
+    assert np.abs(scanned - 0.97 * static_kN).min() < 1e-6 * static_kN  # the first scan (default factors)
 
 
 def test_chart_passes_the_config_search_constants(cfg, monkeypatch):
