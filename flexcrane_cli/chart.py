@@ -47,6 +47,10 @@ class ChartTask:
         return f"{self.motion_time_s:g} s {what}"
 
 
+#: Full runs (every history column) integrated together by the validity check: bounds its
+#: memory whatever the number of radii (each full result holds ~60 columns × every step).
+VALIDITY_BATCH_LOADS = 8
+
 _OVERRIDE_OPTIONS = {"motion.times_s": "--times", "motion.directions": "--directions",
                      "chart.radii_m": "--radii", "chart.tolerance_kN": "--tolerance-kN"}
 
@@ -148,18 +152,26 @@ def run_task(task: ChartTask, progress=None) -> dict:
 def _validity_at(model, settings, loads_kN, theta_R) -> list[str]:
     """Model-validity flags of the run at each chart load, over the part of the motion that
     decides the chart point (θ ≥ θ_R): 'ok' or the flags that fired."""
-    finite = [w for w in loads_kN if np.isfinite(w) and w > 0]
+    finite = sorted({float(w) for w in loads_kN if np.isfinite(w) and w > 0})
     if not finite:
         return ["no tipping found"] * len(loads_kN)
-    res = {r.settings.load_kN: r for r in simulate_batch(model, settings, sorted(set(finite)))}
+    theta_of = {}  # load -> the θ_R of its radii
+    for w, thr in zip(loads_kN, theta_R):
+        if np.isfinite(w) and w > 0:
+            theta_of.setdefault(float(w), []).append(thr)
+    fired = {}  # (load, θ_R) -> flags; each batch's full results are dropped after use
+    for chunk in np.array_split(finite, -(-len(finite) // VALIDITY_BATCH_LOADS)):
+        for r in simulate_batch(model, settings, [float(w) for w in chunk]):
+            w = r.settings.load_kN
+            for thr in theta_of[w]:
+                part = r.theta >= thr
+                fired[w, thr] = [k for k, v in r.flags.items() if v[part].any()]
     out = []
     for w, thr in zip(loads_kN, theta_R):
         if not (np.isfinite(w) and w > 0):
             out.append("no tipping found")
             continue
-        r = res[float(w)]
-        part = r.theta >= thr
-        flags = [k for k, v in r.flags.items() if v[part].any()]
+        flags = fired[float(w), thr]
         out.append("ok" if not flags else "+".join(flags))
     return out
 

@@ -221,13 +221,16 @@ def rigid_tipping_loads_kN(model: CraneModel, settings: RunSettings, radii_m,
 
 
 DEFAULT_SCAN_FACTORS = (0.97, 1.03)
+#: Loads integrated together at most (one batch): bounds the memory of a search whatever the
+#: number of radii (a batch holds every load's states at every output step).
+BATCH_LOADS = 32
 
 
 def dynamic_tipping_loads(model: CraneModel, settings: RunSettings, radii_m, tolerance_kN: float,
                           guess_kN, scan_factors=DEFAULT_SCAN_FACTORS,
                           fragility_fraction: float = 0.05,
                           max_load_kN: float | None = None, max_rounds: int = 40,
-                          batch_size: int = 128, log: SearchLog | None = None,
+                          batch_size: int = BATCH_LOADS, log: SearchLog | None = None,
                           g_of_loads=None) -> list[ChartPoint]:
     """Smallest W with g_R(W) ≤ 0 at each radius, to within ``tolerance_kN``
     (docs/model.md §6.3–6.4).
@@ -258,7 +261,7 @@ def dynamic_tipping_loads(model: CraneModel, settings: RunSettings, radii_m, tol
 
 def bracket_search(g_of_loads, guess_kN, tolerance_kN: float, scan_factors=DEFAULT_SCAN_FACTORS,
                    fragility_fraction: float = 0.05, max_load_kN: float | None = None,
-                   max_rounds: int = 40, batch_size: int = 128,
+                   max_rounds: int = 40, batch_size: int = BATCH_LOADS,
                    log: SearchLog | None = None) -> list[tuple]:
     """Per column i the bracket [lo, hi] of the smallest sampled load that tips,
     g_i(lo) > 0 ≥ g_i(hi), hi − lo ≤ ``tolerance_kN`` (docs/model.md §6.4); pure search logic:
@@ -291,8 +294,8 @@ def bracket_search(g_of_loads, guess_kN, tolerance_kN: float, scan_factors=DEFAU
 
     def evaluate(loads):
         loads = sorted({round(float(w), 9) for w in loads if w > 0} - set(samples))
-        for k in range(0, len(loads), batch_size):
-            chunk = loads[k:k + batch_size]
+        for chunk in np.array_split(loads, -(-len(loads) // batch_size)) if loads else []:
+            chunk = [float(w) for w in chunk]
             for w, gw in zip(chunk, np.asarray(g_of_loads(chunk), float)):
                 samples[w] = gw
             log.batch_done(len(chunk))
