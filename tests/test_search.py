@@ -174,3 +174,40 @@ def test_search_reproduces_the_repository_chart_with_few_simulations(cfg, model)
         assert abs(p.tipping_load_kN - stored.tipping_load_kN[p.radius_m]) <= cfg.chart.tolerance_kN
         assert p.fragile_plus_kN < p.lo_kN < p.hi_kN < p.fragile_minus_kN
     assert log.n_simulations <= 33
+
+
+def test_batches_are_bounded_whatever_the_number_of_radii(monkeypatch):
+    """Bookkeeping for the memory bound (README "Fewer simulations"): the search integrates at
+    most tipping.BATCH_LOADS loads at once and the validity check at most
+    chart.VALIDITY_BATCH_LOADS full runs, however many radii; the flags still reach every
+    radius."""
+    from types import SimpleNamespace
+
+    import flexcrane_cli.chart as chart
+    from flexcrane_cli.tipping import BATCH_LOADS
+
+    sizes = []
+
+    def g_of_loads(loads):
+        sizes.append(len(loads))
+        return np.array([300.0 * (roots - w) for w in loads])
+
+    roots = np.linspace(40.0, 400.0, 120)
+    bracket_search(g_of_loads, roots, TOL, (0.97, 1.03))
+    assert max(sizes) <= BATCH_LOADS and sizes[0] > 0.75 * BATCH_LOADS  # split evenly
+
+    runs = []
+
+    def fake_batch(model, settings, loads):
+        runs.append(len(loads))
+        theta = np.linspace(0.0, 1.0, 11)
+        return [SimpleNamespace(settings=SimpleNamespace(load_kN=w), theta=theta,
+                                flags=dict(large_swing=theta < 0.3))
+                for w in loads]
+
+    monkeypatch.setattr(chart, "simulate_batch", fake_batch)
+    loads = np.arange(1.0, 51.0)
+    theta_R = np.where(loads % 3 == 0, 0.9, 0.2)  # the flag fires below θ = 0.3 only
+    flags = chart._validity_at(None, None, loads, theta_R)
+    assert max(runs) <= chart.VALIDITY_BATCH_LOADS and sum(runs) == len(loads)
+    assert flags == ["ok" if t == 0.9 else "large_swing" for t in theta_R]
