@@ -382,6 +382,7 @@ class Motion(_Model):
 
 class Solver(_Model):
     method: _choice("Radau", "BDF", "LSODA", "RK45", "DOP853") = "Radau"
+    engine: _choice("compiled", "scipy") = "compiled"
     rtol: Number = Field(1e-5, gt=0, lt=1)
     atol: Number = Field(1e-7, gt=0)
     output_step_s: Positive = 0.01

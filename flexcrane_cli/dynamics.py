@@ -115,12 +115,23 @@ class EquationsOfMotion:
                 m=b.fe.cloud_m, s=b.fe.cloud_s, px=b.phi_cloud[:, 0, :], py=b.phi_cloud[:, 1, :],
                 Gc=b.fs_cloud.reshape(ng * self.n, self.n), ng=ng,
                 Myy=np.einsum("g,gi,gj->ij", b.fe.cloud_m, b.phi_cloud[:, 1], b.phi_cloud[:, 1]))
-            self._poly = _second_order_operator(b, self.tip0[0])
-            self._poly_single = _second_order_operator(b, self.tip0[0], float(self.load_mass[0]))
+            self._poly = self.polynomial_operator()
+            self._poly_single_op = None  # built on first use (scipy engine, one hook load)
             self._BC = b.phi_tip.copy()  # work array: B_C of the single-load right-hand side
             self._py_tip = np.outer(b.phi_tip[1], b.phi_tip[1])
             self._v = np.ones(2 * self.n + 1)  # work arrays of the single-load right-hand side
             self._rhs2 = np.empty((self.n, 2))
+
+    def polynomial_operator(self):
+        """The boom's terms as one operator on monomials (:func:`_second_order_operator`),
+        without the hook load; for ``boom.theory = linear`` the foreshortening tensors are
+        zero and it holds the linear equations (the compiled engine's input)."""
+        b = self.model.boom
+        key = ("polynomial_operator", float(self.tip0[0]))
+        cache = b.__dict__.setdefault("_operator_cache", {})
+        if key not in cache:
+            cache[key] = _second_order_operator(b, self.tip0[0])
+        return cache[key]
 
     def accelerations(self, t, q, qd, load_mass=None, kin=None):
         """(η̈, φ̈) and intermediate kinematics for coordinates q = (η, φ), speeds qd.
@@ -232,7 +243,10 @@ class EquationsOfMotion:
         mL = float(self.load_mass[0])
         th, thd, thdd, ell, elld, elldd = self.drive.at(t)
         sth, cth = math.sin(th), math.cos(th)
-        P = self._poly_single
+        if self._poly_single_op is None:
+            self._poly_single_op = _second_order_operator(self.model.boom, self.tip0[0],
+                                                          float(self.load_mass[0]))
+        P = self._poly_single_op
         nf = P.n_force_rows
         v = self._v
         v[:n] = x[:n]
@@ -524,7 +538,7 @@ def _second_order_operator(b, tip_x0: float, tip_load_kg: float = 0.0):
            const(np.array([tip_x0])) + lin(pc[:1], Se) - 0.5 * quad(GC[None], Se, Se),
            lin(pc[1:], Se), lin(pc[:1], Sd) - quad(GC[None], Se, Sd), lin(pc[1:], Sd),
            quad(GC[None], Sd, Sd)]
-    W = np.concatenate([x.reshape(len(x), -1) for x in groups + [mass] + tip])
+    W = np.concatenate([x.reshape(len(x), nv ** 3) for x in groups + [mass] + tip])
     # keep the monomials that occur (W is sparse): z_k = v[a_k] v[b_k] v[c_k]
     used = np.flatnonzero(np.any(W != 0.0, axis=0))
     abc = np.array(np.unravel_index(used, (nv, nv, nv)))

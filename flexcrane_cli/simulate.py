@@ -11,8 +11,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.integrate import solve_ivp
-
 from .dynamics import Drive, EquationsOfMotion, static_equilibrium
 from .forces import (jack_rear_dalembert, jack_rear_eq21, jack_rear_from_invariants,
                      joint_forces, moving_masses)
@@ -91,6 +89,7 @@ class RunSettings:
     atol: float = 1e-9
     output_step_s: float = 0.01
     method: str = "Radau"
+    engine: str = "compiled"  # Radau: "compiled" (compiled_radau) or "scipy" (solve_ivp)
     max_drift_m: float = 1e-8
     max_swing_deg: float = 10.0  # validity of the rigid-rope, small-swing model
     max_tip_deflection_fraction: float = 0.02
@@ -113,7 +112,7 @@ def settings_from_config(cfg, **overrides) -> RunSettings:
     base = dict(motion_time_s=T, load_kN=cfg.motion.hook_load_kN, direction="up",
                 ramp_s=cfg.ramp_s(T), profile=cfg.motion.profile, rtol=cfg.solver.rtol,
                 atol=cfg.solver.atol, output_step_s=cfg.solver.output_step_s,
-                method=cfg.solver.method,
+                method=cfg.solver.method, engine=cfg.solver.engine,
                 max_drift_m=cfg.solver.max_drift_m, max_swing_deg=cfg.validity.max_swing_deg,
                 max_tip_deflection_fraction=cfg.validity.max_tip_deflection_fraction,
                 max_buckling_ratio=cfg.validity.max_buckling_ratio)
@@ -265,6 +264,17 @@ def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only
     # the drive is the same for every load: evaluate it once at the output steps
     th, thd, thdd = drive.boom(t_out)
     kin = (th, thd, thdd, *drive.rope(th, thd, thdd))
+    compiled = settings.method == "Radau" and settings.engine == "compiled"
+    if compiled and (jack_only or chassis_moments_about is not None):
+        H = _resultant_moments(model, eom, t_out, xs, m_load, chassis_moments_about)
+        if chassis_moments_about is None:  # d'Alembert about the tipping edge (eq. 21)
+            geo = model.geometry
+            FA = (model.chassis_weight_N * geo.arm_chassis_m - H[:, 0]) / geo.arm_jacks_m
+            _check_finite(model, t_out, th, FA, what)
+            return t_out, th, FA
+        M = -H
+        _check_finite(model, t_out, th, M.reshape(-1, len(t_out)), what)
+        return t_out, th, M
     if chassis_moments_about is not None:  # slewing sectors: (t, θ, M (n_loads, n_points, nt))
         M = np.array([chassis_moment_history(model, eom, t_out, xs[:, j], m_load[j],
                                              chassis_moments_about, kin) for j in range(len(m_load))])
@@ -279,6 +289,41 @@ def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only
            for j, w in enumerate(loads_kN)]
     _check_finite(model, t_out, th, np.array([r.F_A_N for r in res]), what)
     return res
+
+
+def _resultant_moments(model: CraneModel, eom: EquationsOfMotion, t, xs, load_mass,
+                       points_m=None) -> np.ndarray:
+    """Moment H_P of all inertia and weight forces about each point P, (n_loads, n_points, nt):
+    the compiled twin of :func:`jack_reaction_history` / :func:`chassis_moment_history`
+    (the same mass points; H_P = H_O − P × F). Default P: the tipping edge (front jacks)."""
+    from .compiled_rhs import geometry_parameters, load_resultants, sparse_operator, work_size
+
+    b = model.boom
+    n = b.n_modes
+    op = eom.polynomial_operator()
+    ptr, col, val, ia, ib, ic = sparse_operator(op)
+    ng = len(b.fe.cloud_m)
+    fs = b.fs_cloud if b.fs_cloud is not None else np.zeros((ng, n, n))
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        R = load_resultants(np.ascontiguousarray(xs, float), np.asarray(t, float),
+                            np.asarray(load_mass, float), drive_parameters_of(eom), ptr, col, val,
+                            ia, ib, ic, np.ascontiguousarray(b.phi_tip, float), n,
+                            float(model.gravity), np.empty(work_size(op, n)),
+                            geometry_parameters(model), np.asarray(b.fe.cloud_s, float),
+                            np.asarray(b.fe.cloud_m, float),
+                            np.ascontiguousarray(b.phi_cloud, float),
+                            np.ascontiguousarray(fs, float))
+    P = (np.atleast_2d(np.asarray(points_m, float)) if points_m is not None
+         else np.atleast_2d(np.asarray(model.geometry.jack_front, float)))
+    F, H_O = R[..., :2], R[..., 2]  # (nt, loads, 2), (nt, loads)
+    H = H_O[None] - (P[:, 0, None, None] * F[None, ..., 1] - P[:, 1, None, None] * F[None, ..., 0])
+    return np.transpose(H, (2, 0, 1))  # (loads, points, nt)
+
+
+def drive_parameters_of(eom: EquationsOfMotion) -> np.ndarray:
+    from .compiled_rhs import drive_parameters
+
+    return drive_parameters(eom.drive)
 
 
 def _check_finite(model: CraneModel, t, theta, F_A, what: str) -> None:
@@ -297,7 +342,54 @@ def _check_finite(model: CraneModel, t, theta, F_A, what: str) -> None:
 
 
 def _integrate(eom: EquationsOfMotion, x0, breakpoints, t_out, settings: RunSettings, what: str):
-    """Integrate segment by segment between the profile's breakpoints; states at t_out."""
+    """Integrate segment by segment between the profile's breakpoints; states at t_out.
+
+    ``solver.engine = compiled`` with ``solver.method = Radau``: the compiled Radau IIA
+    (:mod:`compiled_radau`), every hook load on its own steps; otherwise scipy's solve_ivp."""
+    if settings.method == "Radau" and settings.engine == "compiled":
+        return _integrate_compiled(eom, x0, breakpoints, t_out, settings, what)
+    return _integrate_scipy(eom, x0, breakpoints, t_out, settings, what)
+
+
+def _integrate_compiled(eom: EquationsOfMotion, x0, breakpoints, t_out, settings: RunSettings,
+                        what: str):
+    """:func:`_integrate` with the compiled Radau IIA (README "Speed")."""
+    from .compiled_radau import OK, TOO_SMALL_STEP, integrate_rows
+    from .compiled_rhs import sparse_operator, work_size
+
+    model = eom.model
+    n = model.boom.n_modes
+    op = eom.polynomial_operator()
+    ptr, col, val, ia, ib, ic = sparse_operator(op)
+    rows = len(eom.load_mass)
+    X0 = np.ascontiguousarray(np.reshape(x0, (rows, 2 * (n + 1))), float)
+    bp = np.array(sorted(set(float(b) for b in breakpoints)), float)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        xs, nfev, status, t_fail = integrate_rows(
+            X0, np.asarray(eom.load_mass, float), bp, np.asarray(t_out, float),
+            float(settings.rtol), float(settings.atol), drive_parameters_of(eom), ptr, col, val,
+            ia, ib, ic, np.ascontiguousarray(model.boom.phi_tip, float), n, float(model.gravity),
+            work_size(op, n))
+    bad = np.flatnonzero(status != OK)
+    if len(bad):
+        r = int(bad[0])
+        th = float(eom.drive.boom(np.array(t_fail[r]))[0])
+        reason = ("step size became too small" if status[r] == TOO_SMALL_STEP
+                  else "non-finite state")
+        raise SimulationError(
+            f"integration failed ({what}) at t = {t_fail[r]:.3f} s, theta = "
+            f"{math.degrees(th):.2f} deg: {reason}; try a smaller solver.rtol, "
+            f"solver.engine: scipy, another solver.method, or a longer motion time")
+    eom.n_eval += int(nfev.sum())
+    eom.n_steps = int(nfev.sum())
+    return xs.reshape(len(t_out), -1)
+
+
+def _integrate_scipy(eom: EquationsOfMotion, x0, breakpoints, t_out, settings: RunSettings,
+                     what: str):
+    """:func:`_integrate` with scipy's solve_ivp."""
+    from scipy.integrate import solve_ivp
+
     xs = np.empty((len(t_out), len(x0)))
     x = x0
     n_steps = 0
