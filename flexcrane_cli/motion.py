@@ -53,9 +53,12 @@ def trapezoidal_unit(t, t1: float, t2: float, t3: float):
 
 
 def _scalar_unit(profile: str, t: float, t1: float, t2: float, t3: float):
-    """Scalar twin of the unit profiles (same formulas, math instead of numpy)."""
-    t = min(max(t, 0.0), t3)
+    """Scalar twin of the unit profiles (same formulas, math instead of numpy); at rest from
+    t3 on (an operator motion's dwell: the trapezoid's deceleration has ended)."""
     d = t3 - t2
+    if profile != "cycloidal" and t >= t3:
+        return t2 - t1 / 2 + d / 2, 0.0, 0.0
+    t = min(max(t, 0.0), t3)
     if profile == "cycloidal":
         if t <= t1:
             w = TWO_PI / t1

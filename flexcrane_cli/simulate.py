@@ -89,7 +89,7 @@ class RunSettings:
     atol: float = 1e-9
     output_step_s: float = 0.01
     method: str = "Radau"
-    engine: str = "compiled"  # Radau: "compiled" (compiled_radau) or "scipy" (solve_ivp)
+    engine: str = "compiled"  # Radau: "compiled" (module compiled) or "scipy" (solve_ivp)
     max_drift_m: float = 1e-8
     max_swing_deg: float = 10.0  # validity of the rigid-rope, small-swing model
     max_tip_deflection_fraction: float = 0.02
@@ -296,7 +296,7 @@ def _resultant_moments(model: CraneModel, eom: EquationsOfMotion, t, xs, load_ma
     """Moment H_P of all inertia and weight forces about each point P, (n_loads, n_points, nt):
     the compiled twin of :func:`jack_reaction_history` / :func:`chassis_moment_history`
     (the same mass points; H_P = H_O − P × F). Default P: the tipping edge (front jacks)."""
-    from .compiled_rhs import geometry_parameters, load_resultants, sparse_operator, work_size
+    from .compiled import geometry_parameters, load_resultants, sparse_operator, work_size
 
     b = model.boom
     n = b.n_modes
@@ -321,7 +321,7 @@ def _resultant_moments(model: CraneModel, eom: EquationsOfMotion, t, xs, load_ma
 
 
 def drive_parameters_of(eom: EquationsOfMotion) -> np.ndarray:
-    from .compiled_rhs import drive_parameters
+    from .compiled import drive_parameters
 
     return drive_parameters(eom.drive)
 
@@ -345,7 +345,7 @@ def _integrate(eom: EquationsOfMotion, x0, breakpoints, t_out, settings: RunSett
     """Integrate segment by segment between the profile's breakpoints; states at t_out.
 
     ``solver.engine = compiled`` with ``solver.method = Radau``: the compiled Radau IIA
-    (:mod:`compiled_radau`), every hook load on its own steps; otherwise scipy's solve_ivp."""
+    (:mod:`compiled`), every hook load on its own steps; otherwise scipy's solve_ivp."""
     if settings.method == "Radau" and settings.engine == "compiled":
         return _integrate_compiled(eom, x0, breakpoints, t_out, settings, what)
     return _integrate_scipy(eom, x0, breakpoints, t_out, settings, what)
@@ -354,8 +354,8 @@ def _integrate(eom: EquationsOfMotion, x0, breakpoints, t_out, settings: RunSett
 def _integrate_compiled(eom: EquationsOfMotion, x0, breakpoints, t_out, settings: RunSettings,
                         what: str):
     """:func:`_integrate` with the compiled Radau IIA (README "Speed")."""
-    from .compiled_radau import OK, TOO_SMALL_STEP, integrate_rows
-    from .compiled_rhs import sparse_operator, work_size
+    from .compiled import OK, TOO_SMALL_STEP, integrate_rows
+    from .compiled import sparse_operator, work_size
 
     model = eom.model
     n = model.boom.n_modes
@@ -365,7 +365,7 @@ def _integrate_compiled(eom: EquationsOfMotion, x0, breakpoints, t_out, settings
     X0 = np.ascontiguousarray(np.reshape(x0, (rows, 2 * (n + 1))), float)
     bp = np.array(sorted(set(float(b) for b in breakpoints)), float)
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        xs, nfev, status, t_fail = integrate_rows(
+        xs, stats, status, t_fail = integrate_rows(
             X0, np.asarray(eom.load_mass, float), bp, np.asarray(t_out, float),
             float(settings.rtol), float(settings.atol), drive_parameters_of(eom), ptr, col, val,
             ia, ib, ic, np.ascontiguousarray(model.boom.phi_tip, float), n, float(model.gravity),
@@ -380,8 +380,10 @@ def _integrate_compiled(eom: EquationsOfMotion, x0, breakpoints, t_out, settings
             f"integration failed ({what}) at t = {t_fail[r]:.3f} s, theta = "
             f"{math.degrees(th):.2f} deg: {reason}; try a smaller solver.rtol, "
             f"solver.engine: scipy, another solver.method, or a longer motion time")
-    eom.n_eval += int(nfev.sum())
-    eom.n_steps = int(nfev.sum())
+    eom.n_eval += int(stats[:, 0].sum())
+    eom.n_steps = int(stats[:, 3].sum())
+    eom.solver_stats = dict(zip(("nfev", "njev", "nlu", "n_steps", "n_rejected"),
+                                stats.sum(0).tolist()))
     return xs.reshape(len(t_out), -1)
 
 

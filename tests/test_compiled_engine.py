@@ -1,0 +1,160 @@
+"""The compiled Radau engine (``solver.engine: compiled``, README "Speed") against scipy's
+``solve_ivp(method="Radau")`` on the same equations, and its parts against their numpy twins.
+
+What these prove: the compiled integrator solves the reduced equations to its tolerance (two
+implementations of the method, with different Jacobians and step sequences, agree to the
+tolerance; at tight tolerances to ~1e-9); the compiled drive and F_A resultants are the numpy
+ones (bookkeeping: the same formulas written twice). The physics itself is verified by the
+rest of the suite, which runs on the compiled engine by default.
+"""
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from flexcrane_cli.config import load_config
+from flexcrane_cli.dynamics import Drive, EquationsOfMotion
+from flexcrane_cli.model import build_model
+from flexcrane_cli.simulate import (SimulationError, jack_reaction_history, output_times_s,
+                                    piston_motion, settings_from_config, simulate, simulate_batch)
+
+
+def _pair(model, st):
+    a = simulate(model, st)
+    b = simulate(model, replace(st, engine="scipy"))
+    return a, b
+
+
+@pytest.mark.parametrize("T, direction, load_kN", [(10.0, "up", 60.0), (10.0, "down", 40.0)])
+def test_compiled_matches_scipy_radau_at_tight_tolerance(cfg, model, T, direction, load_kN):
+    st = settings_from_config(cfg, motion_time_s=T, direction=direction, load_kN=load_kN,
+                              rtol=1e-8, atol=1e-10)
+    a, b = _pair(model, st)
+    W = load_kN * 1e3
+    assert np.abs(a.F_A_N - b.F_A_N).max() < 1e-7 * W
+    assert np.abs(a.piston_force_N - b.piston_force_N).max() < 1e-7 * np.abs(b.piston_force_N).max()
+    assert np.abs(a.eta - b.eta).max() < 1e-7 * np.abs(b.eta).max()
+    assert np.abs(a.swing_rad - b.swing_rad).max() < 1e-8
+
+
+@pytest.mark.parametrize("case", ["linear", "rigid", "trapezoidal_to_radius", "demo_crane"])
+def test_compiled_matches_scipy_radau_at_default_tolerance(cfg, case):
+    load_kN = 50.0
+    kw = {}
+    if case == "linear":
+        c = cfg.model_copy(update={"boom": cfg.boom.model_copy(update={"theory": "linear"})})
+        model = build_model(c)
+    elif case == "rigid":
+        c, model = cfg, build_model(cfg, rigid=True)
+    elif case == "trapezoidal_to_radius":  # a stop at 10 m and a 5 s dwell at rest
+        c = cfg.model_copy(update={"motion": cfg.motion.model_copy(update={"profile": "trapezoidal"})})
+        model = build_model(c)
+        kw = dict(motion_kind="to_radius", direction="down",
+                  theta_chart_rad=float(model.geometry.theta_at_radius(10.0)), dwell_s=5.0)
+    else:
+        from pathlib import Path
+
+        c = load_config(Path(__file__).resolve().parents[1] / "configs" / "demo_rear_pull.yaml")
+        model = build_model(c)
+        load_kN = 20.0
+    st = settings_from_config(c, motion_time_s=10.0, load_kN=load_kN, **kw)
+    a, b = _pair(model, st)
+    # the chart resolves 0.1 kN of load; F_A of two integrators at rtol 1e-5 agree far closer
+    assert np.abs(a.F_A_N - b.F_A_N).max() < 2e-5 * load_kN * 1e3
+    assert a.n_rhs > 0 and a.n_steps > 0
+
+
+def test_batch_rows_are_independent(cfg, model):
+    """Every hook load is integrated on its own steps: a load's result does not depend on
+    the batch it is in (bit for bit)."""
+    st = settings_from_config(cfg, motion_time_s=10.0, direction="up")
+    _, _, alone = simulate_batch(model, st, [55.0], jack_only=True)
+    _, _, batch = simulate_batch(model, st, [20.0, 55.0, 140.0], jack_only=True)
+    assert np.array_equal(alone[0], batch[1])
+
+
+def test_compiled_resultants_match_the_numpy_jack_reaction(cfg, model):
+    """F_A from the compiled mass-point resultants = :func:`jack_reaction_history` (numpy)
+    on the same states (bookkeeping: the same mass points; catches a dropped body or term)."""
+    st = settings_from_config(cfg, motion_time_s=10.0, direction="down")
+    t, th, FA = simulate_batch(model, st, [35.0, 90.0], jack_only=True)
+    _, _, FA_np = simulate_batch(model, replace(st, engine="scipy"), [35.0, 90.0], jack_only=True)
+    # same physics, different integrators: agree to the integration tolerance
+    assert np.abs(FA - FA_np).max() < 2e-5 * 90e3
+    # the same states through both post-processors: agree to round-off
+    from flexcrane_cli.simulate import _integrate, _resultant_moments
+    from flexcrane_cli.dynamics import static_equilibrium
+
+    mot, th0, _ = piston_motion(model, st)
+    m = np.array([35.0, 90.0]) * 1e3 / model.gravity
+    eom = EquationsOfMotion(model, Drive(model, mot, th0), m)
+    n = model.boom.n_modes
+    x0 = np.zeros((2, 2 * (n + 1)))
+    x0[:, :n] = static_equilibrium(model, th0, m)
+    t_out = output_times_s(model, st)
+    xs = _integrate(eom, x0.ravel(), mot.breakpoints(), t_out, st, "test").reshape(len(t_out), 2, -1)
+    H = _resultant_moments(model, eom, t_out, xs, m)
+    geo = model.geometry
+    FA_c = (model.chassis_weight_N * geo.arm_chassis_m - H[:, 0]) / geo.arm_jacks_m
+    for j in range(2):
+        FA_j = jack_reaction_history(model, eom, t_out, xs[:, j], m[j])
+        assert np.abs(FA_c[j] - FA_j).max() < 1e-9 * model.chassis_weight_N
+
+
+def test_compiled_sector_moments_match_numpy(cfg, model):
+    st = settings_from_config(cfg, motion_time_s=10.0, direction="up")
+    P = np.array([[2.0, 0.3], [-1.5, 0.1]])
+    _, _, Mc = simulate_batch(model, st, [40.0], chassis_moments_about=P)
+    _, _, Ms = simulate_batch(model, replace(st, engine="scipy"), [40.0], chassis_moments_about=P)
+    assert Mc.shape == Ms.shape == (1, 2, len(output_times_s(model, st)))
+    assert np.abs(Mc - Ms).max() < 2e-5 * np.abs(Ms).max()
+
+
+def test_compiled_drive_matches_the_vectorised_drive(cfg):
+    """drive_at (compiled) against Drive.boom + Drive.rope (numpy, vectorised formulas),
+    both profiles, over the motion and a dwell after it."""
+    from flexcrane_cli.compiled import drive_at, drive_parameters
+
+    for profile in ("cycloidal", "trapezoidal"):
+        c = cfg.model_copy(update={"motion": cfg.motion.model_copy(update={"profile": profile})})
+        model = build_model(c, rigid=True)
+        st = settings_from_config(c, motion_time_s=10.0, direction="down", motion_kind="to_radius",
+                                  theta_chart_rad=float(model.geometry.theta_at_radius(9.0)),
+                                  dwell_s=3.0)
+        mot, th0, _ = piston_motion(model, st)
+        drive = Drive(model, mot, th0)
+        dp = drive_parameters(drive)
+        T = mot.end_time_s
+        t = np.concatenate([np.linspace(0.013, T - 1e-3, 301), [mot.motion_time_s + 0.5]])
+        ref = np.array([*drive.boom(t)])
+        ref = np.vstack([ref, np.array(drive.rope(*ref))])
+        got = np.array([drive_at(float(ti), dp) for ti in t]).T
+        scale = np.abs(ref).max(1, keepdims=True) + 1e-300
+        assert np.abs(got - ref).max() / 1.0 < 1e-9 * scale.max()
+        assert np.allclose(got, ref, rtol=1e-9, atol=1e-9 * scale.max())
+        # the scalar fast path of the scipy engine agrees too (dwell: at rest)
+        at = np.array([drive.at(float(ti)) for ti in t]).T
+        assert np.allclose(at, ref, rtol=1e-9, atol=1e-9 * scale.max())
+
+
+def test_halving_the_tolerances_changes_the_results_by_less_than_0_1_percent(cfg, model):
+    """The convergence criterion of the speed work: peak piston force and min F_A."""
+    st = settings_from_config(cfg, motion_time_s=10.0, direction="up", load_kN=32.4)
+    a = simulate(model, st)
+    b = simulate(model, replace(st, rtol=st.rtol / 2, atol=st.atol / 2))
+    assert abs(a.piston_force_N.max() / b.piston_force_N.max() - 1) < 1e-3
+    assert abs(a.F_A_N.min() - b.F_A_N.min()) < 1e-3 * abs(b.F_A_N.min())
+
+
+def test_failed_integration_is_a_simulation_error(cfg, model, monkeypatch):
+    """A row that cannot be integrated (here: a non-finite start) ends in one SimulationError
+    naming the run and what to try, never in a silent result."""
+    import flexcrane_cli.simulate as sim
+
+    real = sim.static_equilibrium
+    monkeypatch.setattr(sim, "static_equilibrium", lambda *a: real(*a) * np.nan)
+    st = settings_from_config(cfg, motion_time_s=10.0, direction="up")
+    with pytest.raises(SimulationError, match="integration failed.*solver.engine: scipy"):
+        simulate_batch(model, st, [40.0], jack_only=True)
