@@ -540,6 +540,9 @@ def _segment(t0, t_bound, y, prm, rtol, atol, t_eval, y_eval, counter):
     newton_tol = max(10 * EPS / rtol, min(0.03, rtol ** 0.5))
     f = np.empty(N)
     _fun(t0, y, f, prm, counter)
+    for q in range(N):
+        if not (math.isfinite(y[q]) and math.isfinite(f[q])):
+            return NOT_FINITE, t0
     h_abs = _initial_step(t0, y, f, t_bound, prm, counter, rtol, atol)
     h_abs_old = -1.0
     error_norm_old = -1.0
@@ -575,6 +578,8 @@ def _segment(t0, t_bound, y, prm, rtol, atol, t_eval, y_eval, counter):
         k_eval += 1
     while t < t_bound:
         min_step = 10 * abs(np.nextafter(t, np.inf) - t)
+        if not math.isfinite(h_abs):
+            return NOT_FINITE, t
         if h_abs < min_step:
             h_abs = min_step
             h_abs_old = -1.0
@@ -588,7 +593,7 @@ def _segment(t0, t_bound, y, prm, rtol, atol, t_eval, y_eval, counter):
         h = 0.0
         t_new = t
         while not accepted:
-            if h_abs < min_step:
+            if not h_abs >= min_step:  # also a NaN step
                 return TOO_SMALL_STEP, t
             t_new = t + h_abs
             if t_new > t_bound:

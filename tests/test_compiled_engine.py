@@ -156,5 +156,5 @@ def test_failed_integration_is_a_simulation_error(cfg, model, monkeypatch):
     real = sim.static_equilibrium
     monkeypatch.setattr(sim, "static_equilibrium", lambda *a: real(*a) * np.nan)
     st = settings_from_config(cfg, motion_time_s=10.0, direction="up")
-    with pytest.raises(SimulationError, match="integration failed.*solver.engine: scipy"):
+    with pytest.raises(SimulationError, match="integration failed.*non-finite.*solver.engine: scipy"):
         simulate_batch(model, st, [40.0], jack_only=True)
