@@ -156,5 +156,7 @@ def test_failed_integration_is_a_simulation_error(cfg, model, monkeypatch):
     real = sim.static_equilibrium
     monkeypatch.setattr(sim, "static_equilibrium", lambda *a: real(*a) * np.nan)
     st = settings_from_config(cfg, motion_time_s=10.0, direction="up")
-    with pytest.raises(SimulationError, match="integration failed.*non-finite.*solver.engine: scipy"):
+    with pytest.raises(SimulationError, match="integration failed.*non-finite.*solver.engine: scipy") as err:
         simulate_batch(model, st, [40.0], jack_only=True)
+    msg = str(err.value)
+    assert "40 kN" in msg and "T = 10 s" in msg and "t = 0.000 s" in msg and "theta = " in msg

@@ -20,6 +20,9 @@ def _poison_after(monkeypatch, t_fail, value=np.nan):
         return out * value if t > t_fail else out
 
     monkeypatch.setattr(dynamics.EquationsOfMotion, "rhs", rhs)
+    # the poison is in the Python right-hand side: run the scipy engine (the compiled engine's
+    # failures: tests/test_compiled_engine.py)
+    monkeypatch.setattr(sim_mod, "_integrate_compiled", sim_mod._integrate_scipy)
 
 
 def test_non_finite_integration_names_run_time_and_angle(cfg, model, monkeypatch):
