@@ -31,6 +31,8 @@ def main(repeats: int = 3) -> None:
     print(f"build_model (FE assembly, modes, invariants): {time.perf_counter() - t0:.3f} s")
     t0 = time.perf_counter()
     simulate(model, settings_from_config(cfg, motion_time_s=10.0))  # numba: load (or compile)
+    simulate_batch(model, settings_from_config(cfg, motion_time_s=10.0), [30.0, 40.0],
+                   jack_only=True)  # and the F_A resultants
     print(f"first compiled simulate (loads the compiled code from numba's cache, or compiles it "
           f"once): {time.perf_counter() - t0:.2f} s")
     print(f"{'T [s]':>6} {'dir':>5} {'engine':>9} {'wall [s]':>9} {'rhs':>7} {'peak F_p [kN]':>14} "
@@ -57,7 +59,7 @@ def main(repeats: int = 3) -> None:
     loads = list(np.linspace(30.0, 300.0, 28))
     for engine in ("compiled", "scipy"):
         wall, _ = best_of(lambda: simulate_batch(model, replace(st, engine=engine), loads,
-                                                 jack_only=True), 1)
+                                                 jack_only=True), 2)
         print(f"batch of {len(loads)} loads, T = 10 s up, F_A only, {engine}: {wall:.2f} s")
 
 
