@@ -12,7 +12,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.linalg import eigh
 
 from .sections import section_properties
 
@@ -175,6 +174,8 @@ def _family_dofs(fe: BoomFE) -> dict[str, np.ndarray]:
 
 def family_modes(fe: BoomFE, family: str, count: int | None = None) -> ModeSet:
     """Eigenmodes of one family on its own free DOFs (generalised symmetric eigenproblem)."""
+    from scipy.linalg import eigh
+
     dofs = _family_dofs(fe)[family]
     if len(dofs) == 0:
         return ModeSet(np.zeros((fe.n_dof, 0)), np.zeros(0), [])
@@ -198,6 +199,8 @@ def with_tip_force_correction(fe: BoomFE, modes: ModeSet) -> ModeSet:
     set stays M- and K-orthonormal and the reduced static tip deflection under a tip force is
     exact. The tip-span modes come back unchanged (exact eigenvectors in the subspace); the
     new vector is last, family "tip_force_correction" (its ω is a Rayleigh quotient)."""
+    from scipy.linalg import eigh
+
     dofs = _family_dofs(fe)["bending_tip_span"]
     sel = [k for k, f in enumerate(modes.family) if f == "bending_tip_span"]
     if len(dofs) == 0 or len(sel) >= len(dofs):
@@ -328,6 +331,8 @@ def critical_load_factor(K: np.ndarray, KG: np.ndarray, free: np.ndarray) -> flo
     """λ_cr: the smallest λ > 0 with det(K − λ(−K_G)) = 0 on the DOFs ``free`` (K_G of the
     axial force state, compression negative as in :func:`geometric_stiffness`); inf when
     the state compresses nothing."""
+    from scipy.linalg import eigh
+
     Kf, Gf = K[np.ix_(free, free)], -KG[np.ix_(free, free)]
     mu = eigh(Gf, Kf, eigvals_only=True, subset_by_index=(len(free) - 1, len(free) - 1))[0]
     return float(1.0 / mu) if mu > 0 else float("inf")

@@ -16,9 +16,10 @@ G, the middle of the span G-C, the tip).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
-import numpy as np
+if TYPE_CHECKING:  # numpy is imported where it is used: the config imports this module
+    import numpy as np
 
 DEFAULT_STATIONS = ("foot_span_mid", "mid", "tip")
 DERIVED_NAMES = ("A", "foot_span_mid", "tip_span_mid", "mid", "tip")
@@ -53,11 +54,15 @@ def station_m(spec, names_m: dict[str, float]) -> float:
 
 def nearest_node(node_s_m: np.ndarray, s_m: float) -> int:
     """0-based index of the node nearest to s (the first one on a tie)."""
+    import numpy as np
+
     return int(np.argmin(np.abs(np.asarray(node_s_m, float) - s_m)))
 
 
 def boom_points(specs, names_m: dict[str, float], node_s_m) -> list[BoomPoint]:
     """The plotted points of the specs on a mesh; a node asked for twice is shown once."""
+    import numpy as np
+
     out: list[BoomPoint] = []
     node_s_m = np.asarray(node_s_m, float)
     for spec in specs:

@@ -8,19 +8,41 @@
   must be positive; W_tip is :func:`tipping.static_tipping_load_N` (docs/model.md §6.2), so a
   negative static capacity with the tip beyond the edge means the crane tips unloaded.
 * The output grid of every run fits the resource bound (:func:`simulate.output_times_s`).
+
+Both need less than the full crane model: :func:`preflight_model` builds it without the modal
+reduction's scipy eigensolver, so ``crane-chart validate`` starts fast (README, Speed /
+Start-up).
 """
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
 from .config import ConfigError, _d, _g
+from .lowest_mode import first_modes
+from .model import CraneModel, build_model, reduce_boom
 from .simulate import output_times_s, settings_from_config
 from .tipping import static_tipping_load_N
 
 #: Boom angles checked per degree of the working range (the moment is smooth in θ).
 ANGLES_PER_DEG = 4
+
+
+def preflight_model(cfg) -> CraneModel:
+    """The model the preflight checks need: :func:`model.build_model`'s rigid bodies, geometry
+    and boom mass cloud (all that the unloaded moment uses), and for a flexible boom the first
+    mode of each family of the reduced set (:func:`lowest_mode.first_modes`), which has the
+    reduced set's lowest frequency and so gives every run the same output grid. Not a model
+    to simulate with: the other modes are missing."""
+    model = build_model(cfg, rigid=True)
+    if cfg.boom.rigid:
+        return model
+    m, fe = cfg.boom.modes, model.boom.fe
+    modes = first_modes(fe, {"axial": m.axial, "bending_foot_span": m.bending_foot_span,
+                             "bending_tip_span": m.bending_tip_span})
+    return replace(model, boom=reduce_boom(fe, modes, cfg.boom.damping_ratio), rigid=False)
 
 
 def unloaded_moment_Nm(model, theta) -> np.ndarray:

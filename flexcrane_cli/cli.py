@@ -16,7 +16,9 @@ from typing import List, Optional
 import typer
 
 from . import __version__
-from .config import ConfigError, load_config
+
+# Only typer at import time: `--help`, `--version` and every `COMMAND --help` must start fast
+# (README, Speed / Start-up); each command imports the config and physics modules it needs.
 
 # plain (click) help: laid out like a manual page, flags shown as flags
 app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
@@ -60,6 +62,7 @@ def guarded(fn):
 
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
+        from .config import ConfigError
         from .output import OutputError
         from .simulate import SimulationError
 
@@ -119,6 +122,8 @@ def main(debug: bool = typer.Option(False, "--debug", help="Show tracebacks on e
 
 
 def _bad(key: str, value, allowed: str):
+    from .config import ConfigError
+
     raise ConfigError([f"{key}: {value!r}: {allowed}"])
 
 
@@ -135,6 +140,7 @@ def _plausible(key: str, value: float, config_key: str) -> None:
 def _preflight(cfg, model, time_key: Optional[str] = None, settings=None) -> None:
     """Unloaded stability and the output grid, before any work (ConfigError, exit 2)."""
     from .checks import unloaded_stability_problems
+    from .config import ConfigError
     from .simulate import output_times_s
 
     problems = unloaded_stability_problems(cfg, model)
@@ -190,6 +196,7 @@ def simulate(
     Example:
       crane-chart simulate configs/coles930.yaml --time 10 --load 32.4 --direction up
     """
+    from .config import load_config
     from .model import build_model
     from .output import OutputLock, StagedOutput, ensure_writable_dir
     from .simulate import settings_from_config, simulate as run
@@ -343,6 +350,7 @@ def modes(
     """
     import numpy as np
 
+    from .config import load_config
     from .modal import boom_frequency_table, loaded_frequency_table
     from .model import build_model
     from .output import StagedOutput, ensure_writable_dir
@@ -493,6 +501,7 @@ def luffing_time(
 ):
     """Shortest safe motion time (fastest luffing) per radius and load: safe_luffing_time.csv/png."""
     from .chart import assemble_chart, with_overrides
+    from .config import load_config
     from .extras import ExtrasError, safe_luffing_table
     from .operator_figures import safe_luffing_figure
     from .output import StagedOutput, ensure_writable_dir
@@ -569,16 +578,16 @@ def validate(configs: List[Path] = typer.Argument(..., help="Crane YAML files to
     Example:
       crane-chart validate configs/*.yaml
     """
-    from .checks import preflight_problems
+    from .checks import preflight_model, preflight_problems
+    from .config import ConfigError
     from .family import load_any
-    from .model import build_model
 
     bad = failed = 0
     for path in configs:
         try:
             cranes = load_any(path)  # a crane, or every member of a family file
             for name, cfg in cranes:
-                problems = preflight_problems(cfg, build_model(cfg))
+                problems = preflight_problems(cfg, preflight_model(cfg))
                 if problems:
                     raise ConfigError([f"{name}: {p}" if len(cranes) > 1 else p for p in problems],
                                       str(path))

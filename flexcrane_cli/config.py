@@ -198,7 +198,7 @@ def _raise_problems(check, obj, where: str):
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, defer_build=True)
 
 
 class Points(_Model):

@@ -23,11 +23,14 @@ import itertools
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from .config import ConfigError, config_name, load_config, parse_config, read_yaml
+
+if TYPE_CHECKING:  # pandas is imported where a table is made (start-up time)
+    import pandas as pd
 
 FAMILY_KEYS = ("family", "description", "base", "set", "variations", "options")
 _PATH_RE = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)|\[(\d+)\]")
@@ -198,16 +201,18 @@ def sweep_inputs(paths) -> list[SweepInput]:
 
 def load_any(path) -> list[tuple[str, object]]:
     """(name, config) of a crane file or of every member of a family file (for ``validate``)."""
-    data, _ = read_yaml(path)
+    data, source = read_yaml(path)
     if is_family(data):
         fam, members = load_family(path)
         return [(f"{fam}/{m.label}", m.cfg) for m in members]
-    return [(config_name(path), load_config(path))]
+    return [(config_name(path), parse_config(data, source))]  # the file is read once
 
 
 def family_summary(members: list[tuple[str, dict, pd.DataFrame, object]]):
     """Long table of every member's chart, and the rated-load table (radius × member, t) of
     the envelope. members: (label, values, chart, cfg)."""
+    import pandas as pd
+
     long = []
     for label, values, chart, _ in members:
         d = chart.copy()

@@ -14,17 +14,22 @@ the loaded boom at rest.
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import pandas as pd
-from scipy.linalg import eigh
 
 from .beam import bending_dofs, critical_load_factor, family_modes, geometric_stiffness
 from .dynamics import static_equilibrium
 from .model import CraneModel
 
+if TYPE_CHECKING:  # pandas is imported where a table is made (start-up time)
+    import pandas as pd
+
 
 def boom_frequency_table(model: CraneModel, count: int = 6) -> pd.DataFrame:
     """Per family: the first ``count`` full-FE frequencies and which are in the reduced set."""
+    import pandas as pd
+
     rows = []
     red = model.boom.modes
     for fam in ("axial", "bending_foot_span", "bending_tip_span"):
@@ -65,6 +70,8 @@ def loaded_frequencies_Hz(model: CraneModel, theta_rad: float, load_mass_kg: flo
         K[:n, :n] = b.stiffness_modal
     M[n, n] = load_mass_kg * ell**2
     K[n, n] = load_mass_kg * model.gravity * ell
+    from scipy.linalg import eigh
+
     lam = eigh(K, M, eigvals_only=True)
     return np.sqrt(np.maximum(lam, 0)) / (2 * np.pi)
 
@@ -119,6 +126,8 @@ def buckling_ratio_history(model: CraneModel, theta, theta_dot, rope_axial_N) ->
 
 
 def loaded_frequency_table(model: CraneModel, load_kN: float, angles_deg) -> pd.DataFrame:
+    import pandas as pd
+
     m = load_kN * 1000.0 / model.gravity
     rows = []
     for a in angles_deg:

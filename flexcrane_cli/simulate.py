@@ -11,7 +11,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from .dynamics import Drive, EquationsOfMotion, static_equilibrium
 from .forces import (jack_rear_dalembert, jack_rear_eq21, jack_rear_from_invariants,
@@ -298,6 +297,8 @@ def _check_finite(model: CraneModel, t, theta, F_A, what: str) -> None:
 
 def _integrate(eom: EquationsOfMotion, x0, breakpoints, t_out, settings: RunSettings, what: str):
     """Integrate segment by segment between the profile's breakpoints; states at t_out."""
+    from scipy.integrate import solve_ivp
+
     xs = np.empty((len(t_out), len(x0)))
     x = x0
     n_steps = 0
