@@ -1,10 +1,15 @@
 """Whole-process start-up time of the light commands (README, Speed / Start-up).
 
 Each command runs as a fresh ``python`` process, N times; the table gives the minimum wall
-time (other work on the machine only ever adds time). With ``--baseline REV`` the same commands
+time and the minimum CPU time (user + system) of the process: other work on the machine only
+ever adds time, and on a busy machine the CPU time is the steadier measure (on an idle one the
+two agree: start-up is single-threaded). With ``--baseline REV`` the same commands
 also run from the sources of git revision REV (extracted with ``git archive`` into a temporary
 folder), interleaved with the current sources, so that before and after are measured under the
-same load.
+same load. Both trees are copied to a temporary folder without their ``__pycache__``: with
+PYTHONDONTWRITEBYTECODE set, every run compiles the package from source (as an editable install
+in such an environment does); otherwise the warm-up runs cache the bytecode (as ``pip install .``
+does at install time).
 
 Run: python benchmarks/bench_startup.py [--repeats 20] [--baseline main]   (not a test)
 """
@@ -12,6 +17,8 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
+import shutil
 import subprocess
 import sys
 import tarfile
@@ -38,22 +45,37 @@ COMMANDS = (
 TARGET_S = 0.3
 
 
-def run_once(source_root: Path, args: tuple[str, ...]) -> float:
-    """Wall time (s) of one ``crane-chart ARGS`` process importing the package from
+def run_once(source_root: Path, args: tuple[str, ...]) -> tuple[float, float]:
+    """(wall, CPU) times in s of one ``crane-chart ARGS`` process importing the package from
     ``source_root``; raises if the command fails."""
     env = dict(os.environ, PYTHONPATH=str(source_root))
+    cpu0 = _children_cpu_s()
     t0 = time.perf_counter()
     proc = subprocess.run([sys.executable, "-P", "-c", LAUNCHER, *args], cwd=ROOT, env=env,
                           stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     elapsed = time.perf_counter() - t0
+    cpu = _children_cpu_s() - cpu0
     if proc.returncode != 0:
         raise SystemExit(f"crane-chart {' '.join(args)} failed ({proc.returncode}): "
                          f"{proc.stderr.strip()[-300:]}")
-    return elapsed
+    return elapsed, cpu
+
+
+def _children_cpu_s() -> float:
+    use = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return use.ru_utime + use.ru_stime
+
+
+def copy_worktree(into: Path) -> Path:
+    """The package sources of the working tree in ``into``, without bytecode."""
+    shutil.copytree(ROOT / "flexcrane_cli", into / "flexcrane_cli",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    return into
 
 
 def extract_revision(rev: str, into: Path) -> Path:
     """The package sources of git revision ``rev`` in ``into`` (read-only use of the repo)."""
+    into.mkdir()
     archive = into / "src.tar"
     with open(archive, "wb") as f:
         subprocess.run(["git", "-C", str(ROOT), "archive", rev, "flexcrane_cli"], stdout=f,
@@ -69,25 +91,29 @@ def main() -> None:
     ap.add_argument("--baseline", help="git revision to compare with, e.g. main")
     opts = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
-        roots = {"now": ROOT}
+        roots = {"now": copy_worktree(Path(tmp) / "now")}
         if opts.baseline:
-            roots = {f"before ({opts.baseline})": extract_revision(opts.baseline, Path(tmp)),
-                     "now": ROOT}
-        best = {(name, cmd): float("inf") for name in roots for cmd in COMMANDS}
+            roots = {f"before ({opts.baseline})": extract_revision(opts.baseline,
+                                                                   Path(tmp) / "before"), **roots}
+        best = {(name, cmd): (float("inf"), float("inf")) for name in roots for cmd in COMMANDS}
         for name, root in roots.items():  # warm-up: byte-compile both trees
             for cmd in COMMANDS:
                 run_once(root, cmd)
         for _ in range(opts.repeats):
             for cmd in COMMANDS:
                 for name, root in roots.items():
-                    best[name, cmd] = min(best[name, cmd], run_once(root, cmd))
+                    wall, cpu = run_once(root, cmd)
+                    best[name, cmd] = (min(best[name, cmd][0], wall), min(best[name, cmd][1], cpu))
     py = min(_python_only() for _ in range(opts.repeats))
     width = max(len(" ".join(c)) for c in COMMANDS) + 12
-    print(f"whole-process wall time, minimum of {opts.repeats} runs (python -c pass: "
-          f"{1e3 * py:.0f} ms); target <= {1e3 * TARGET_S:.0f} ms")
-    print(f"{'command':<{width}}" + "".join(f"{name:>22}" for name in roots))
+    compiled = "compiled on every run (PYTHONDONTWRITEBYTECODE)" if os.environ.get(
+        "PYTHONDONTWRITEBYTECODE") else "cached bytecode"
+    print(f"whole-process times, minimum of {opts.repeats} runs; package {compiled}; "
+          f"python -c pass: {1e3 * py:.0f} ms; target <= {1e3 * TARGET_S:.0f} ms")
+    print(f"{'':<{width}}" + "".join(f"{name + ': wall, CPU':>28}" for name in roots))
     for cmd in COMMANDS:
-        row = "".join(f"{1e3 * best[name, cmd]:19.0f} ms" for name in roots)
+        row = "".join(f"{1e3 * best[name, cmd][0]:18.0f} ms {1e3 * best[name, cmd][1]:4.0f} ms"
+                      for name in roots)
         print(f"{'crane-chart ' + ' '.join(cmd):<{width}}{row}")
 
 

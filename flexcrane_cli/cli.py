@@ -62,10 +62,6 @@ def guarded(fn):
 
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
-        from .config import ConfigError
-        from .output import OutputError
-        from .simulate import SimulationError
-
         if threading.current_thread() is threading.main_thread():
             signal.signal(signal.SIGTERM, _sigterm_as_interrupt)
         try:
@@ -80,32 +76,37 @@ def guarded(fn):
                 pass
             _err("output pipe closed (broken pipe); the files were written as reported so far")
             raise typer.Exit(EXIT_FAILED)
-        except ConfigError as exc:
-            if _STATE["debug"]:
-                raise
-            for line in str(exc).splitlines():
-                _err(line)
-            raise typer.Exit(EXIT_BAD_INPUT)
-        except OutputError as exc:
-            if _STATE["debug"]:
-                raise
-            _err(str(exc))
-            raise typer.Exit(getattr(exc, "exit_code", EXIT_BAD_INPUT))
-        except SimulationError as exc:
-            if _STATE["debug"]:
-                raise
-            _err(str(exc))
-            raise typer.Exit(EXIT_FAILED)
         except KeyboardInterrupt:
             _err("interrupted; no partial output was written")
             raise typer.Exit(130)
-        except Exception as exc:  # a bug: still one line, the traceback on --debug
+        except Exception as exc:
             if _STATE["debug"]:
                 raise
-            _err(f"internal error: {type(exc).__name__}: {exc} (run with --debug for the traceback)")
-            raise typer.Exit(EXIT_FAILED)
+            raise typer.Exit(_report_failure(exc))
 
     return wrapper
+
+
+def _report_failure(exc: Exception) -> int:
+    """The message of a failed command on stderr (one line per problem); its exit code. The
+    error classes are imported here, once a command failed, not at start-up."""
+    from .config import ConfigError
+    from .output import OutputError
+    from .simulate import SimulationError
+
+    if isinstance(exc, ConfigError):
+        for line in str(exc).splitlines():
+            _err(line)
+        return EXIT_BAD_INPUT
+    if isinstance(exc, OutputError):
+        _err(str(exc))
+        return getattr(exc, "exit_code", EXIT_BAD_INPUT)
+    if isinstance(exc, SimulationError):
+        _err(str(exc))
+        return EXIT_FAILED
+    # a bug: still one line, the traceback on --debug
+    _err(f"internal error: {type(exc).__name__}: {exc} (run with --debug for the traceback)")
+    return EXIT_FAILED
 
 
 def _print_version(value: bool):
@@ -565,6 +566,14 @@ def _directions(text: Optional[str]) -> Optional[list[str]]:
     return vals
 
 
+def _one_blas_thread() -> None:
+    """One OpenBLAS thread for a light command, unless the user chose (README, Speed /
+    Start-up): its dense problems are small, and starting the threads pool alone costs about
+    50 ms. Only before numpy is first imported (it reads the setting when it loads)."""
+    if "numpy" not in sys.modules:
+        os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+
 @app.command()
 @guarded
 def validate(configs: List[Path] = typer.Argument(..., help="Crane YAML files to check.")):
@@ -578,6 +587,7 @@ def validate(configs: List[Path] = typer.Argument(..., help="Crane YAML files to
     Example:
       crane-chart validate configs/*.yaml
     """
+    _one_blas_thread()
     from .checks import preflight_model, preflight_problems
     from .config import ConfigError
     from .family import load_any

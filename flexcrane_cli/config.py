@@ -754,13 +754,13 @@ def _plausible_values(cfg: CraneConfig, key: str):
 
 def _check_plausible(cfg: CraneConfig) -> list[str]:
     """Values no crane can have (PLAUSIBLE), and null where a value is required."""
-    from .config_errors import _key_unit
-
     out = []
     for key, (lo, hi) in PLAUSIBLE.items():
-        unit = _key_unit(key.split(".")[-1].rstrip("[]"))
         for path, v in _plausible_values(cfg, key):
             if not lo <= v <= hi:
+                from .config_errors import _key_unit  # only for a message (start-up time)
+
+                unit = _key_unit(key.split(".")[-1].rstrip("[]"))
                 out.append(f"{path}: {_g(v)}: outside the plausible range {lo:g} .. {hi:g} {unit} "
                            f"for a crane (README, plausibility bounds)".replace("  ", " "))
     ch = cfg.chart
@@ -848,13 +848,13 @@ def footprint_problems(cfg: CraneConfig) -> list[str]:
     """Weights and positions of a (convex) footprint: the carrier keeps a positive weight, the
     slew axis and the carrier's centre lie inside the jacks. Run before any work with the
     other preflight checks (:mod:`checks`), after the unloaded-stability check."""
+    f, c = cfg.footprint, cfg.chassis
+    if f is None or _check_footprint(cfg):
+        return []
     import numpy as np
 
     from .slewing import footprint_from_config, support_edges
 
-    f, c = cfg.footprint, cfg.chassis
-    if f is None or _check_footprint(cfg):
-        return []
     if not f.superstructure_weight_N < c.weight_N:
         return [f"footprint.superstructure_weight_N: {_g(f.superstructure_weight_N)}: must be "
                 f"less than chassis.weight_N = {_g(c.weight_N)} N (the carrier keeps the rest)"]

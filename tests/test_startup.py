@@ -1,0 +1,145 @@
+"""Start-up (README, Speed / Start-up): what the light commands import, and the preflight's
+scipy-free model against the full one. No timing here (benchmarks/bench_startup.py times)."""
+from __future__ import annotations
+
+import copy
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from flexcrane_cli.beam import family_modes
+from flexcrane_cli.checks import preflight_model, preflight_problems, unloaded_moment_Nm
+from flexcrane_cli.config import parse_config
+from flexcrane_cli.lowest_mode import FAMILIES, first_family_mode, first_modes
+from flexcrane_cli.model import build_model
+from flexcrane_cli.simulate import output_times_s, settings_from_config
+
+ROOT = Path(__file__).resolve().parents[1]
+COLES = ROOT / "configs" / "coles930.yaml"
+DEMO = ROOT / "configs" / "demo_rear_pull.yaml"
+
+#: Never needed to print help, the version, the schema or to validate a crane.
+HEAVY = ("scipy", "pandas", "matplotlib", "numba", "dask")
+COMMANDS = ("simulate", "modes", "sweep", "luffing-time", "report", "validate", "schema")
+
+# Runs the typer app in this process, as the console script does, then lists the modules.
+_PROBE = """
+import json, sys
+from flexcrane_cli.cli import app
+try:
+    app(sys.argv[1:], prog_name="crane-chart")
+except SystemExit as exc:
+    code = exc.code
+print("\\nMODULES " + json.dumps({"code": code, "modules": sorted(sys.modules)}))
+"""
+
+
+def loaded_top_level(*args: str) -> tuple[int, set[str]]:
+    """(exit code, top-level packages imported) of ``crane-chart ARGS`` in a fresh process."""
+    proc = subprocess.run([sys.executable, "-c", _PROBE, *args], cwd=ROOT, capture_output=True,
+                          text=True, timeout=120)
+    line = proc.stdout.rsplit("\nMODULES ", 1)[-1]
+    found = json.loads(line)
+    return found["code"], {m.split(".")[0] for m in found["modules"]}
+
+
+def test_importing_the_cli_loads_only_typer():
+    proc = subprocess.run([sys.executable, "-c", "import json, sys, flexcrane_cli.cli; "
+                           "print(json.dumps(sorted(sys.modules)))"],
+                          cwd=ROOT, capture_output=True, text=True, timeout=120)
+    top = {m.split(".")[0] for m in json.loads(proc.stdout)}
+    assert "typer" in top
+    assert not top & {*HEAVY, "numpy", "pydantic", "yaml"}, sorted(top & {*HEAVY, "numpy", "pydantic", "yaml"})
+
+
+@pytest.mark.parametrize("args", [("--help",), ("--version",), ("schema",)]
+                         + [(c, "--help") for c in COMMANDS])
+def test_help_version_and_schema_load_nothing_heavy(args):
+    code, top = loaded_top_level(*args)
+    assert code in (0, None)
+    assert not top & set(HEAVY), sorted(top & set(HEAVY))
+    if args[0] in ("--help", "--version", "schema"):
+        assert "numpy" not in top
+
+
+def test_validate_loads_no_scipy_pandas_matplotlib():
+    code, top = loaded_top_level("validate", str(COLES), str(DEMO))
+    assert code in (0, None)
+    assert not top & set(HEAVY), sorted(top & set(HEAVY))
+
+
+# --- the preflight's model: lowest_mode (numpy, Cholesky reduction) vs beam (scipy) ------------
+def _variants():
+    base = yaml.safe_load(COLES.read_text())
+    linear = copy.deepcopy(base)
+    linear["boom"]["theory"] = "linear"
+    fine = copy.deepcopy(base)
+    fine["boom"]["elements_per_segment"] = [4, 4, 20]
+    no_axial = copy.deepcopy(base)
+    no_axial["boom"]["modes"].update(axial=0, bending_tip_span=4)
+    return {"coles930": base, "linear": linear, "fine_mesh": fine, "no_axial": no_axial,
+            "demo": yaml.safe_load(DEMO.read_text())}
+
+
+VARIANTS = _variants()
+
+
+@pytest.mark.parametrize("name", list(VARIANTS))
+def test_first_mode_of_each_family_matches_scipy_generalised_solver(name):
+    """Two formulations of K χ = ω² M χ: scipy's generalised eigh (beam.family_modes) and the
+    Cholesky reduction to a standard problem (lowest_mode)."""
+    fe = build_model(parse_config(VARIANTS[name]), rigid=True).boom.fe
+    modes = first_modes(fe, {f: 1 for f in FAMILIES})
+    assert modes.family == list(FAMILIES)
+    for k, fam in enumerate(FAMILIES):
+        ref = family_modes(fe, fam, 1)
+        assert modes.omega_rad_s[k] == pytest.approx(ref.omega_rad_s[0], rel=1e-9)
+        chi, chi_ref = modes.shapes[:, k], ref.shapes[:, 0]
+        assert np.abs(chi - chi_ref).max() <= 1e-8 * np.abs(chi_ref).max()  # same sign rule
+        assert chi @ fe.mass @ chi == pytest.approx(1.0, rel=1e-10)  # mass-normalised
+
+
+def test_first_family_mode_of_a_two_mass_chain():
+    """Closed form: masses m, m on springs k (wall-m-m), ω² = (3 − √5)/2 · k/m."""
+    k, m = 3.0e4, 2.0
+    lam, chi = first_family_mode(np.array([[2 * k, -k], [-k, k]]), np.diag([m, m]))
+    assert lam == pytest.approx((3 - np.sqrt(5)) / 2 * k / m, rel=1e-12)
+    assert chi[1] / chi[0] == pytest.approx((1 + np.sqrt(5)) / 2, rel=1e-12)
+
+
+@pytest.mark.parametrize("name", list(VARIANTS))
+def test_preflight_model_has_the_full_models_lowest_frequency_and_statics(name):
+    """The reduced set's lowest mode (tip-force correction included) and the unloaded moment;
+    the moment uses the same mass cloud and rods, so its equality is bookkeeping."""
+    cfg = parse_config(VARIANTS[name])
+    full, light = build_model(cfg), preflight_model(cfg)
+    assert light.boom.n_modes > 0
+    assert light.boom.modes.frequency_Hz.min() == pytest.approx(
+        full.boom.modes.frequency_Hz.min(), rel=1e-9)
+    theta = np.radians(np.linspace(*cfg.motion.working_range_deg, 41))
+    np.testing.assert_allclose(unloaded_moment_Nm(light, theta), unloaded_moment_Nm(full, theta),
+                               rtol=1e-12)
+    for T in cfg.motion.times_s:
+        st = settings_from_config(cfg, motion_time_s=float(T))
+        assert len(output_times_s(light, st)) == len(output_times_s(full, st))
+
+
+def test_preflight_refuses_a_grid_set_by_the_lowest_mode_as_the_full_model_does():
+    """T = 5000 s at output_step_s 0.04 s passes the config's own check (125 000 steps), but the
+    boom's lowest mode (5.1 Hz, 10 steps a period) needs about 254 000 > 200 000 steps."""
+    data = copy.deepcopy(VARIANTS["coles930"])
+    data["motion"].update(times_s=[5000.0], ramp_s_by_time={})
+    data["solver"]["output_step_s"] = 0.04
+    cfg = parse_config(data)
+    problems = preflight_problems(cfg, preflight_model(cfg))
+    assert problems == preflight_problems(cfg, build_model(cfg))
+    assert len(problems) == 1 and problems[0].startswith("motion.times_s[0]: 5000: needs")
+    assert "lowest mode 5.08 Hz" in problems[0]
+    data["boom"]["rigid"] = True  # a rigid boom: only the step itself bounds the grid
+    rigid = parse_config(data)
+    assert preflight_problems(rigid, preflight_model(rigid)) == []
