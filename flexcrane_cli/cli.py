@@ -568,8 +568,8 @@ def _directions(text: Optional[str]) -> Optional[list[str]]:
 
 def _one_blas_thread() -> None:
     """One OpenBLAS thread for a light command, unless the user chose (README, Speed /
-    Start-up): its dense problems are small, and starting the threads pool alone costs about
-    50 ms. Only before numpy is first imported (it reads the setting when it loads)."""
+    Start-up): its dense problems are small, and starting the thread pool alone costs about
+    40 ms. Only before numpy is first imported (it reads the setting when it loads)."""
     if "numpy" not in sys.modules:
         os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
