@@ -73,7 +73,7 @@ def test_validate_loads_no_scipy_pandas_matplotlib():
     assert not top & set(HEAVY), sorted(top & set(HEAVY))
 
 
-# --- the preflight's model: lowest_mode (numpy, Cholesky reduction) vs beam (scipy) ------------
+# --- the preflight's model: lowest_mode (numpy, inverse iteration) vs beam (scipy) -----------
 def _variants():
     base = yaml.safe_load(COLES.read_text())
     linear = copy.deepcopy(base)
@@ -92,7 +92,7 @@ VARIANTS = _variants()
 @pytest.mark.parametrize("name", list(VARIANTS))
 def test_first_mode_of_each_family_matches_scipy_generalised_solver(name):
     """Two formulations of K χ = ω² M χ: scipy's generalised eigh (beam.family_modes) and the
-    Cholesky reduction to a standard problem (lowest_mode)."""
+    inverse iteration on K⁻¹M (lowest_mode)."""
     fe = build_model(parse_config(VARIANTS[name]), rigid=True).boom.fe
     modes = first_modes(fe, {f: 1 for f in FAMILIES})
     assert modes.family == list(FAMILIES)
@@ -102,6 +102,41 @@ def test_first_mode_of_each_family_matches_scipy_generalised_solver(name):
         chi, chi_ref = modes.shapes[:, k], ref.shapes[:, 0]
         assert np.abs(chi - chi_ref).max() <= 1e-8 * np.abs(chi_ref).max()  # same sign rule
         assert chi @ fe.mass @ chi == pytest.approx(1.0, rel=1e-10)  # mass-normalised
+
+
+def test_first_modes_of_a_uniform_boom_match_the_closed_forms():
+    """Uniform section: axial rod fixed-free over A0-C, ω = (π/2)√(E/ρ)/L; Euler–Bernoulli
+    spans hinged-clamped (A0-A, β₁L = 3.9266) and clamped-free (A-C, β₁L = 1.8751),
+    ω = (β₁L)²√(EI/ρA)/L². Consistent-mass FE: from above, converging as the mesh refines."""
+    data = copy.deepcopy(VARIANTS["coles930"])
+    for station in data["boom"]["stations"]:
+        station.update(height_m=0.5, width_m=0.4)
+    data["boom"]["elements_per_segment"] = [4, 8, 24]
+    cfg = parse_config(data)
+    fe = build_model(cfg, rigid=True).boom.fe
+    A, I = (float(x[0]) for x in fe.spec.section_at(np.array([1.0])))
+    E, rho, b = cfg.boom.youngs_modulus_Pa, cfg.boom.density_kg_m3, cfg.boom
+    bend = np.sqrt(E * I / (rho * A))
+    exact = {"axial": (np.pi / 2) * np.sqrt(E / rho) / b.length_m,
+             "bending_foot_span": 3.926602312**2 * bend / b.bracket_station_m**2,
+             "bending_tip_span": 1.875104069**2 * bend / (b.length_m - b.bracket_station_m)**2}
+    modes = first_modes(fe, {f: 1 for f in FAMILIES})
+    for fam, omega, rel in zip(modes.family, modes.omega_rad_s, (2e-4, 2e-5, 1e-7)):
+        assert exact[fam] <= omega <= exact[fam] * (1 + rel), fam
+
+
+def test_first_modes_converge_from_above_on_refined_meshes():
+    """The tapered COLES boom: each family's first frequency decreases with every refinement
+    (Rayleigh–Ritz upper bounds), also on meshes where a dense solver has lost the digits."""
+    data = copy.deepcopy(VARIANTS["coles930"])
+    previous = None
+    for k in (1, 2, 4, 8, 16):
+        data["boom"]["elements_per_segment"] = [2 * k, 2 * k, 8 * k]
+        fe = build_model(parse_config(data), rigid=True).boom.fe
+        omega = first_modes(fe, {f: 1 for f in FAMILIES}).omega_rad_s
+        if previous is not None:
+            assert np.all(omega < previous), (k, omega, previous)
+        previous = omega
 
 
 def test_first_family_mode_of_a_two_mass_chain():
