@@ -16,7 +16,9 @@ from typing import List, Optional
 import typer
 
 from . import __version__
-from .config import ConfigError, load_config
+
+# Only typer at import time: `--help`, `--version` and every `COMMAND --help` must start fast
+# (README, Speed / Start-up); each command imports the config and physics modules it needs.
 
 # plain (click) help: laid out like a manual page, flags shown as flags
 app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
@@ -60,9 +62,6 @@ def guarded(fn):
 
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
-        from .output import OutputError
-        from .simulate import SimulationError
-
         if threading.current_thread() is threading.main_thread():
             signal.signal(signal.SIGTERM, _sigterm_as_interrupt)
         try:
@@ -77,32 +76,37 @@ def guarded(fn):
                 pass
             _err("output pipe closed (broken pipe); the files were written as reported so far")
             raise typer.Exit(EXIT_FAILED)
-        except ConfigError as exc:
-            if _STATE["debug"]:
-                raise
-            for line in str(exc).splitlines():
-                _err(line)
-            raise typer.Exit(EXIT_BAD_INPUT)
-        except OutputError as exc:
-            if _STATE["debug"]:
-                raise
-            _err(str(exc))
-            raise typer.Exit(getattr(exc, "exit_code", EXIT_BAD_INPUT))
-        except SimulationError as exc:
-            if _STATE["debug"]:
-                raise
-            _err(str(exc))
-            raise typer.Exit(EXIT_FAILED)
         except KeyboardInterrupt:
             _err("interrupted; no partial output was written")
             raise typer.Exit(130)
-        except Exception as exc:  # a bug: still one line, the traceback on --debug
+        except Exception as exc:
             if _STATE["debug"]:
                 raise
-            _err(f"internal error: {type(exc).__name__}: {exc} (run with --debug for the traceback)")
-            raise typer.Exit(EXIT_FAILED)
+            raise typer.Exit(_report_failure(exc))
 
     return wrapper
+
+
+def _report_failure(exc: Exception) -> int:
+    """The message of a failed command on stderr (one line per problem); its exit code. The
+    error classes are imported here, once a command failed, not at start-up."""
+    from .config import ConfigError
+    from .output import OutputError
+    from .simulate import SimulationError
+
+    if isinstance(exc, ConfigError):
+        for line in str(exc).splitlines():
+            _err(line)
+        return EXIT_BAD_INPUT
+    if isinstance(exc, OutputError):
+        _err(str(exc))
+        return getattr(exc, "exit_code", EXIT_BAD_INPUT)
+    if isinstance(exc, SimulationError):
+        _err(str(exc))
+        return EXIT_FAILED
+    # a bug: still one line, the traceback on --debug
+    _err(f"internal error: {type(exc).__name__}: {exc} (run with --debug for the traceback)")
+    return EXIT_FAILED
 
 
 def _print_version(value: bool):
@@ -119,6 +123,8 @@ def main(debug: bool = typer.Option(False, "--debug", help="Show tracebacks on e
 
 
 def _bad(key: str, value, allowed: str):
+    from .config import ConfigError
+
     raise ConfigError([f"{key}: {value!r}: {allowed}"])
 
 
@@ -135,6 +141,7 @@ def _plausible(key: str, value: float, config_key: str) -> None:
 def _preflight(cfg, model, time_key: Optional[str] = None, settings=None) -> None:
     """Unloaded stability and the output grid, before any work (ConfigError, exit 2)."""
     from .checks import unloaded_stability_problems
+    from .config import ConfigError
     from .simulate import output_times_s
 
     problems = unloaded_stability_problems(cfg, model)
@@ -190,6 +197,7 @@ def simulate(
     Example:
       crane-chart simulate configs/coles930.yaml --time 10 --load 32.4 --direction up
     """
+    from .config import load_config
     from .model import build_model
     from .output import OutputLock, StagedOutput, ensure_writable_dir
     from .simulate import settings_from_config, simulate as run
@@ -343,6 +351,7 @@ def modes(
     """
     import numpy as np
 
+    from .config import load_config
     from .modal import boom_frequency_table, loaded_frequency_table
     from .model import build_model
     from .output import StagedOutput, ensure_writable_dir
@@ -493,6 +502,7 @@ def luffing_time(
 ):
     """Shortest safe motion time (fastest luffing) per radius and load: safe_luffing_time.csv/png."""
     from .chart import assemble_chart, with_overrides
+    from .config import load_config
     from .extras import ExtrasError, safe_luffing_table
     from .operator_figures import safe_luffing_figure
     from .output import StagedOutput, ensure_writable_dir
@@ -556,6 +566,14 @@ def _directions(text: Optional[str]) -> Optional[list[str]]:
     return vals
 
 
+def _one_blas_thread() -> None:
+    """One OpenBLAS thread for a light command, unless the user chose (README, Speed /
+    Start-up): its dense problems are small, and starting the thread pool alone costs about
+    40 ms. Only before numpy is first imported (it reads the setting when it loads)."""
+    if "numpy" not in sys.modules:
+        os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+
 @app.command()
 @guarded
 def validate(configs: List[Path] = typer.Argument(..., help="Crane YAML files to check.")):
@@ -569,16 +587,17 @@ def validate(configs: List[Path] = typer.Argument(..., help="Crane YAML files to
     Example:
       crane-chart validate configs/*.yaml
     """
-    from .checks import preflight_problems
+    _one_blas_thread()
+    from .checks import preflight_model, preflight_problems
+    from .config import ConfigError
     from .family import load_any
-    from .model import build_model
 
     bad = failed = 0
     for path in configs:
         try:
             cranes = load_any(path)  # a crane, or every member of a family file
             for name, cfg in cranes:
-                problems = preflight_problems(cfg, build_model(cfg))
+                problems = preflight_problems(cfg, preflight_model(cfg))
                 if problems:
                     raise ConfigError([f"{name}: {p}" if len(cranes) > 1 else p for p in problems],
                                       str(path))

@@ -11,6 +11,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+
 from .dynamics import Drive, EquationsOfMotion, static_equilibrium
 from .forces import (jack_rear_dalembert, jack_rear_eq21, jack_rear_from_invariants,
                      joint_forces, moving_masses)
