@@ -10,7 +10,8 @@ as the tests do.
 
 Run:  python benchmarks/operator_motion_numbers.py [--only operator,stops,lmi,luffing]
           [--out out/operator_motion_numbers] [--jobs 2] [--reuse]
-(--reuse: keep command outputs already in --out). Cost on the 2-core machine (nice -n 10,
+(--reuse: keep command outputs already in --out; --theory linear: the same on a copy of the
+config with boom.theory: linear, for the linear-boom values the docs keep for comparison). Cost on the 2-core machine (nice -n 10,
 --jobs 2): see the docs' "Cost" lines. Prints tables; not a test.
 """
 from __future__ import annotations
@@ -98,6 +99,24 @@ def operator_section(args) -> None:
         print(f"  {T} s: " + ", ".join(f"{r:g} m {100 * (a / b - 1):+.1f}"
                                         for r, a, b in zip(table.index, table[f"lmi_stop {T} s"],
                                                            table[f"to_radius {T} s"])))
+    if CONFIG.parent == ROOT / "configs":
+        shipped_chart_starts()
+
+
+def shipped_chart_starts() -> None:
+    """The shipped chart's upward points at 4–8 m against the static capacity at the start
+    of the upward run (0°, the lowest angle): how far the run starts beyond tipping."""
+    from flexcrane_cli.config import load_config
+    from flexcrane_cli.model import build_model
+    from flexcrane_cli.tipping import static_tipping_load_N
+
+    model = build_model(load_config(CONFIG))
+    lo = model.theta_range_rad[0]
+    cap0 = float(static_tipping_load_N(model, np.array([lo]))[0] / 1e3)
+    df = pd.read_csv(ROOT / "charts" / CRANE / "load_chart.csv")
+    up = df.query("curve == 'dynamic' and direction == 'up' and radius_m <= 8").tipping_load_kN
+    print(f"\ncharts/{CRANE}/load_chart.csv, upward points at 4–8 m: {_span(up)} kN = "
+          f"{_span(up / cap0, '{:.1f}')} x the static capacity at {np.degrees(lo):g}° ({cap0:.1f} kN)")
 
 
 def _curve(df, T, column="tipping_load_kN"):
@@ -171,16 +190,36 @@ def lmi_section(args) -> None:
           for th, w in zip(rated.theta_deg, rated.load_kN)]
     print("  first loaded boom mode at the rated loads (Hz): "
           + ", ".join(f"{r:g} m {f:.2f}" for r, f in zip(rated.radius_m, f1)))
+    extremes_at_12m(cfg, model, float(rest.load_kN))
     th = float(model.geometry.theta_at_radius(10.0))
     flex = piston_force_at_rest_N(model, cfg, th, [50.0])[0]
     rig = piston_force_at_rest_N(model.as_rigid(), cfg, th, [50.0])[0]
     print(f"  at rest, 10 m, 50 kN: flexible/rigid piston force − 1 = {flex / rig - 1:+.2e}")
 
 
+def extremes_at_12m(cfg, model, load_kN: float) -> None:
+    """Where the LMI excursion peaks in the 10 s runs at 12 m (the lmi.py definition), with the
+    load's swing angle then: which part of the motion sets the band."""
+    from flexcrane_cli.lmi import rest_pressure_curve_N
+    from flexcrane_cli.simulate import settings_from_config, simulate_batch
+
+    for m, name in ((model, "flexible"), (model.as_rigid(), "rigid")):
+        grid, F = rest_pressure_curve_N(m, cfg, [load_kN])
+        th = float(m.geometry.theta_at_radius(12.0))
+        for d in ("up", "down"):
+            r = simulate_batch(m, settings_from_config(cfg, motion_time_s=10.0, direction=d), [load_kN])[0]
+            rest = np.interp(r.theta, grid, F[0])
+            ex = np.where(r.theta >= th - 1e-9, r.piston_force_N / rest - 1, np.nan)
+            txt = [f"{100 * ex[i]:+.1f} % at t = {r.t[i]:.2f} s, {np.degrees(r.theta[i]):.1f}°, "
+                   f"swing {np.degrees(r.swing_rad[i]):+.1f}°" for i in (np.nanargmin(ex), np.nanargmax(ex))]
+            print(f"  12 m, 10 s {d}, {name}: min {txt[0]}; max {txt[1]}")
+
+
 # --- safe luffing time --------------------------------------------------------------------
 
 def luffing_section(args) -> None:
-    for name, extra in (("luffing", []), ("luffing_16m_40kN", ["--radii", "16", "--loads", "40"])):
+    for name, extra in (("luffing", []),
+                        ("luffing_40kN", ["--radii", ",".join(map(str, LMI_RADII_M)), "--loads", "40"])):
         out = Path(args.out) / name
         run(["crane-chart", "luffing-time", str(CONFIG), "--jobs", str(args.jobs), "--out", str(out),
              *extra], out, args.reuse)
@@ -209,7 +248,20 @@ def main() -> None:
     p.add_argument("--out", default=str(ROOT / "out" / "operator_motion_numbers"))
     p.add_argument("--jobs", type=int, default=2)
     p.add_argument("--reuse", action="store_true")
+    p.add_argument("--theory", choices=["linear", "second_order"],
+                   help="override boom.theory (a copy of the config in --out; default: the config's)")
     args = p.parse_args()
+    if args.theory:
+        global CONFIG
+        import yaml
+
+        data = yaml.safe_load(CONFIG.read_text())
+        data["boom"]["theory"] = args.theory
+        copy = Path(args.out) / f"config_{args.theory}" / CONFIG.name
+        copy.parent.mkdir(parents=True, exist_ok=True)
+        copy.write_text(yaml.safe_dump(data, sort_keys=False))
+        CONFIG = copy
+        print(f"config: {CONFIG} (boom.theory: {args.theory})")
     for name in args.only.split(","):
         print(f"\n=== {name} ===")
         SECTIONS[name](args)
