@@ -57,6 +57,12 @@ def sweep(args, name: str, *extra: str) -> Path:
                 "--jobs", str(args.jobs), *extra], out, args.reuse)
 
 
+def _theory() -> str:
+    import yaml
+
+    return yaml.safe_load(CONFIG.read_text())["boom"]["theory"]
+
+
 def _span(values, fmt="{:.0f}") -> str:
     v = np.asarray(values, float)
     return f"{fmt.format(v.min())}–{fmt.format(v.max())}"
@@ -79,7 +85,7 @@ def operator_section(args) -> None:
             cols[f"{m} {T} s"] = _curve(charts[m], T)
             flags[f"{m} {T} s"] = _curve(charts[m], T, "validity")
     table = pd.DataFrame(cols)
-    print("\nTipping loads (kN), flexible boom, second-order (the config's boom.theory):")
+    print(f"\nTipping loads (kN), flexible boom, boom.theory: {_theory()}:")
     print(table.round(1).to_string())
     print("\nValidity flags (radii flagged):")
     for k, v in flags.items():
@@ -213,6 +219,28 @@ def extremes_at_12m(cfg, model, load_kN: float) -> None:
             txt = [f"{100 * ex[i]:+.1f} % at t = {r.t[i]:.2f} s, {np.degrees(r.theta[i]):.1f}°, "
                    f"swing {np.degrees(r.swing_rad[i]):+.1f}°" for i in (np.nanargmin(ex), np.nanargmax(ex))]
             print(f"  12 m, 10 s {d}, {name}: min {txt[0]}; max {txt[1]}")
+            if d == "up" and not m.rigid:
+                ringing_frequency(m, r, r.piston_force_N / rest - 1, load_kN)
+
+
+def ringing_frequency(model, r, excursion, load_kN: float) -> None:
+    """Dominant frequency of the excursion in two windows of the 12 m up run, against the
+    first loaded boom mode at rest over the boom angle (it rises with θ)."""
+    from flexcrane_cli.modal import loaded_frequencies_Hz
+
+    dt = r.t[1] - r.t[0]
+    for a, b in ((2.0, 5.0), (5.0, 8.0)):
+        sel = (r.t >= a) & (r.t < b)
+        x = excursion[sel] - excursion[sel].mean()
+        f = np.fft.rfftfreq(8 * len(x), dt)
+        X = np.abs(np.fft.rfft(x * np.hanning(len(x)), 8 * len(x)))
+        X[f < 0.5] = 0  # above the load swing
+        th = np.degrees(r.theta[sel])
+        print(f"    t = {a:g}–{b:g} s ({th.min():.0f}–{th.max():.0f}°): {f[np.argmax(X)]:.2f} Hz, "
+              f"|excursion| up to {100 * np.abs(x).max():.0f} %")
+    mass = load_kN * 1e3 / model.gravity
+    print("    first loaded boom mode at rest: " + ", ".join(
+        f"{a}° {loaded_frequencies_Hz(model, math.radians(a), mass)[1]:.2f} Hz" for a in (15, 30, 45, 60, 75)))
 
 
 # --- safe luffing time --------------------------------------------------------------------
