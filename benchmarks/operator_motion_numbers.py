@@ -9,10 +9,12 @@ runs, rigid operator-motion tipping loads, loaded frequencies) use the package's
 as the tests do.
 
 Run:  python benchmarks/operator_motion_numbers.py [--only operator,stops,lmi,luffing]
-          [--out out/operator_motion_numbers] [--jobs 2] [--reuse]
-(--reuse: keep command outputs already in --out; --theory linear: the same on a copy of the
-config with boom.theory: linear, for the linear-boom values the docs keep for comparison). Cost on the 2-core machine (nice -n 10,
---jobs 2): see the docs' "Cost" lines. Prints tables; not a test.
+          [--out out/operator_motion_numbers] [--jobs 2] [--reuse] [--theory linear]
+--reuse keeps command outputs already in --out. --theory linear runs the same on a copy of
+the config with boom.theory: linear (give it its own --out, e.g.
+out/operator_motion_numbers_linear): the linear-boom values the docs keep for comparison.
+Cost on the shared 2-core machine (nice -n 10, --jobs 2): about 4 min (operator), 20 s
+(stops), 2 min (lmi), 8 min (luffing). Prints tables; not a test.
 """
 from __future__ import annotations
 
