@@ -386,11 +386,16 @@ def test_load_chart_figure_draws_flagged_points_and_explains_them():
     (ax,) = fig.axes
     drawn = {line.get_gid(): line for line in ax.lines if str(line.get_gid()).startswith("flag_")}
     assert set(drawn) == {"flag_large_swing", "flag_large_deflection"}
-    pts = lambda line: sorted(zip(np.asarray(line.get_xdata(), float), np.asarray(line.get_ydata(), float)))
-    want_swing = chart[swing | both]
-    assert pts(drawn["flag_large_swing"]) == pytest.approx(sorted(zip(want_swing.radius_m, want_swing.tipping_load_kN)))
-    want_defl = chart[both | (dyn10 & (chart.radius_m == 6.0))]
-    assert pts(drawn["flag_large_deflection"]) == pytest.approx(sorted(zip(want_defl.radius_m, want_defl.tipping_load_kN)))
+    def pts(line):  # the drawn (radius, load) points, sorted, flattened (approx: flat only)
+        return np.ravel(sorted(zip(np.asarray(line.get_xdata(), float),
+                                   np.asarray(line.get_ydata(), float))))
+
+    def want(rows):
+        return np.ravel(sorted(zip(rows.radius_m, rows.tipping_load_kN)))
+
+    assert pts(drawn["flag_large_swing"]) == pytest.approx(want(chart[swing | both]))
+    assert pts(drawn["flag_large_deflection"]) == pytest.approx(
+        want(chart[both | (dyn10 & (chart.radius_m == 6.0))]))
     legend = [t.get_text() for t in ax.get_legend().get_texts()]
     assert "flagged: large_swing (load swing > 10°)" in legend
     assert "flagged: large_deflection (tip deflection > 2% of the boom)" in legend
