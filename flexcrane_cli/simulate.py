@@ -355,8 +355,11 @@ def _integrate(eom: EquationsOfMotion, x0, breakpoints, t_out, settings: RunSett
 def _integrate_compiled(eom: EquationsOfMotion, x0, breakpoints, t_out, settings: RunSettings,
                         what: str):
     """:func:`_integrate` with the compiled Radau IIA (README "Speed")."""
-    from .compiled import OK, TOO_SMALL_STEP, integrate_rows
-    from .compiled import sparse_operator, work_size
+    try:
+        from .compiled import OK, TOO_SMALL_STEP, integrate_rows, sparse_operator, work_size
+    except ImportError as exc:  # numba missing or broken on this platform
+        raise SimulationError(f"solver.engine: compiled needs numba ({exc}); install it "
+                              f"(pip install numba) or set solver.engine: scipy") from None
 
     model = eom.model
     n = model.boom.n_modes
