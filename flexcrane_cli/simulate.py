@@ -297,7 +297,8 @@ def _resultant_moments(model: CraneModel, eom: EquationsOfMotion, t, xs, load_ma
     """Moment H_P of all inertia and weight forces about each point P, (n_loads, n_points, nt):
     the compiled twin of :func:`jack_reaction_history` / :func:`chassis_moment_history`
     (the same mass points; H_P = H_O − P × F). Default P: the tipping edge (front jacks)."""
-    from .compiled import geometry_parameters, load_resultants, sparse_operator, work_size
+    from .compiled import (drive_parameters, geometry_parameters, load_resultants,
+                           sparse_operator, work_size)
 
     b = model.boom
     n = b.n_modes
@@ -307,8 +308,8 @@ def _resultant_moments(model: CraneModel, eom: EquationsOfMotion, t, xs, load_ma
     fs = b.fs_cloud if b.fs_cloud is not None else np.zeros((ng, n, n))
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         R = load_resultants(np.ascontiguousarray(xs, float), np.asarray(t, float),
-                            np.asarray(load_mass, float), drive_parameters_of(eom), ptr, col, val,
-                            ia, ib, ic, np.ascontiguousarray(b.phi_tip, float), n,
+                            np.asarray(load_mass, float), drive_parameters(eom.drive), ptr, col,
+                            val, ia, ib, ic, np.ascontiguousarray(b.phi_tip, float), n,
                             float(model.gravity), np.empty(work_size(op, n)),
                             geometry_parameters(model), np.asarray(b.fe.cloud_s, float),
                             np.asarray(b.fe.cloud_m, float),
@@ -319,12 +320,6 @@ def _resultant_moments(model: CraneModel, eom: EquationsOfMotion, t, xs, load_ma
     F, H_O = R[..., :2], R[..., 2]  # (nt, loads, 2), (nt, loads)
     H = H_O[None] - (P[:, 0, None, None] * F[None, ..., 1] - P[:, 1, None, None] * F[None, ..., 0])
     return np.transpose(H, (2, 0, 1))  # (loads, points, nt)
-
-
-def drive_parameters_of(eom: EquationsOfMotion) -> np.ndarray:
-    from .compiled import drive_parameters
-
-    return drive_parameters(eom.drive)
 
 
 def _check_finite(model: CraneModel, t, theta, F_A, what: str) -> None:
@@ -356,7 +351,8 @@ def _integrate_compiled(eom: EquationsOfMotion, x0, breakpoints, t_out, settings
                         what: str):
     """:func:`_integrate` with the compiled Radau IIA (README "Speed")."""
     try:
-        from .compiled import OK, TOO_SMALL_STEP, integrate_rows, sparse_operator, work_size
+        from .compiled import (OK, TOO_SMALL_STEP, drive_parameters, integrate_rows,
+                               sparse_operator, work_size)
     except ImportError as exc:  # numba missing or broken on this platform
         raise SimulationError(f"solver.engine: compiled needs numba ({exc}); install it "
                               f"(pip install numba) or set solver.engine: scipy") from None
@@ -371,7 +367,7 @@ def _integrate_compiled(eom: EquationsOfMotion, x0, breakpoints, t_out, settings
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         xs, stats, status, t_fail = integrate_rows(
             X0, np.asarray(eom.load_mass, float), bp, np.asarray(t_out, float),
-            float(settings.rtol), float(settings.atol), drive_parameters_of(eom), ptr, col, val,
+            float(settings.rtol), float(settings.atol), drive_parameters(eom.drive), ptr, col, val,
             ia, ib, ic, np.ascontiguousarray(model.boom.phi_tip, float), n, float(model.gravity),
             work_size(op, n))
     bad = np.flatnonzero(status != OK)
