@@ -566,6 +566,7 @@ def _segment(t0, t_bound, y, prm, rtol, atol, t_eval, y_eval, counter):
     t = t0
     t_old = t0
     ynew = np.empty(N)
+    fnew = np.empty(N)
     fr = np.empty(N)
     fc = np.empty(N, np.complex128)
     err = np.empty(N)
@@ -727,7 +728,6 @@ def _segment(t0, t_bound, y, prm, rtol, atol, t_eval, y_eval, counter):
             factor = 1.0
         else:
             have_lu = False
-        fnew = np.empty(N)
         _fun(t_new, ynew, fnew, prm, counter)
         for q in range(N):
             if not math.isfinite(ynew[q]) or not math.isfinite(fnew[q]):
