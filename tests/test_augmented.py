@@ -16,7 +16,9 @@ import pytest
 
 from tests.references.augmented import (ANGLE_ROWS, LENGTH_ROWS, N_CONSTRAINTS, build_system,
                                      prescribed_motion, run_augmented)
-from flexcrane_cli.dynamics.simulate import piston_motion, settings_from_config, simulate
+from flexcrane_cli.charts.sectors import slew_axis_loads
+from flexcrane_cli.dynamics.simulate import (piston_motion, settings_from_config, simulate,
+                                             simulate_batch)
 
 LOAD_KN = 32.4
 T = 10.0
@@ -36,6 +38,26 @@ def _rel_diff(prod, aug):
     prod, aug = np.asarray(prod), np.asarray(aug)
     assert prod.shape == aug.shape
     return np.max(np.abs(prod - aug), axis=0) / np.max(np.abs(prod), axis=0)
+
+
+def _augmented_F_A(aug):
+    """F_A of eq. (21) from the augmented joint forces on the chassis (the multipliers)."""
+    model = aug["system"].model
+    geo = model.geometry
+    FA0, FB0 = aug["F_A0_N"], aug["F_B0_N"]
+    return (-FA0[:, 0] * geo.arm_A1_m - FA0[:, 1] * geo.arm_A2_m - FB0[:, 0] * geo.arm_B1_m
+            - FB0[:, 1] * geo.arm_B2_m + model.chassis_weight_N * geo.arm_chassis_m) / geo.arm_jacks_m
+
+
+def _augmented_moment(aug, P):
+    """Moment about P of the joint forces on the chassis at A0 and B0, Σ (r − P) × F: the
+    quantity of :func:`simulate.chassis_moment_history` from the multipliers."""
+    geo = aug["system"].model.geometry
+
+    def cross(r, F):
+        return (r[0] - P[0]) * F[:, 1] - (r[1] - P[1]) * F[:, 0]
+
+    return cross(geo.A0, aug["F_A0_N"]) + cross(geo.B0, aug["F_B0_N"])
 
 
 def _compare(prod, aug):
@@ -182,12 +204,46 @@ def test_flexible_up_agrees_with_production(flexible_up):
     assert aug["drift_rad"].max() < DRIFT_TOL_M / 20.0  # radians, over the boom length
     # the rope tension, and F_A of eq. (21) from the augmented joint forces
     assert _rel_diff(prod.rope_tension_N, aug["rope_tension_N"]) < REL_TOL
-    geo = aug["system"].model.geometry
-    FA0, FB0 = aug["F_A0_N"], aug["F_B0_N"]
-    F_A = (-FA0[:, 0] * geo.arm_A1_m - FA0[:, 1] * geo.arm_A2_m - FB0[:, 0] * geo.arm_B1_m
-           - FB0[:, 1] * geo.arm_B2_m
-           + aug["system"].model.chassis_weight_N * geo.arm_chassis_m) / geo.arm_jacks_m
+    F_A = _augmented_F_A(aug)
     assert np.max(np.abs(F_A - prod.F_A_N)) < REL_TOL * np.max(np.abs(prod.F_A_N))
+
+
+#: F_A and sector moments of the chart path against the augmented form, in units of the hook
+#: load's weight (measured 2026-12-17, flexible 10 s up: see the tests)
+CHART_PATH_TOL_OF_LOAD = 1e-6
+
+
+def test_chart_F_A_path_agrees_with_augmented(model, flexible_up):
+    """The F_A the chart searches on: ``simulate_batch(..., jack_only=True)`` on the compiled
+    engine (its mass-point resultants, d'Alembert about the tipping edge) against eq. (21) of
+    the augmented form's joint forces: independent of both of the production's F_A (compiled
+    resultants and simulate()'s numpy F_A), which are otherwise only compared with each other."""
+    st, prod, aug = flexible_up
+    assert st.engine == "compiled"
+    t, _, FA = simulate_batch(model, st, [LOAD_KN], jack_only=True)
+    np.testing.assert_array_equal(t, aug["t"])
+    err = np.max(np.abs(FA[0] - _augmented_F_A(aug)))
+    print(f"\nchart F_A path vs augmented: {err / (LOAD_KN * 1e3):.2e} of the load")
+    assert err < CHART_PATH_TOL_OF_LOAD * LOAD_KN * 1e3
+
+
+def test_sector_moments_agree_with_augmented(model, flexible_up):
+    """The slewing-sector path (:func:`charts.sectors.slew_axis_loads`: the compiled
+    ``chassis_moments_about`` of simulate_batch at the slew axis and 1 m beyond) against the
+    moments of the augmented joint forces: the vertical force V and the moment M_S about the
+    slew axis at ground height."""
+    st, _, aug = flexible_up
+    geo = model.geometry
+    P = (geo.slew_axis_x, geo.jack_front[1])
+    _, V, M_S = slew_axis_loads(model, st, [LOAD_KN])
+    M_aug = _augmented_moment(aug, P)
+    V_aug = M_aug - _augmented_moment(aug, (P[0] + 1.0, P[1]))
+    W = LOAD_KN * 1e3
+    err_M, err_V = np.max(np.abs(M_S[0] - M_aug)), np.max(np.abs(V[0] - V_aug))
+    print(f"\nsector path vs augmented: M_S {err_M / W:.2e} m x load, V {err_V / W:.2e} of the load")
+    assert np.max(np.abs(M_aug)) > 10 * W  # a moment of metres times the load: not trivial
+    assert err_M < CHART_PATH_TOL_OF_LOAD * W * 1.0  # per metre of arm
+    assert err_V < CHART_PATH_TOL_OF_LOAD * W
 
 
 def test_flexible_dynamics_is_not_trivial(flexible_up):
@@ -236,6 +292,9 @@ def test_second_order_heavy_load_agrees_with_production(cfg, model, direction):
     for q in ("piston_force_N", "F_A0_N", "eta", "swing_rad"):
         p = getattr(prod, q)[:k]
         assert np.all(_rel_diff(p, aug[q]) < REL_TOL), q
+    # the chart's F_A path (compiled resultants) on the same window
+    _, _, FA = simulate_batch(model, st, [HEAVY_KN], jack_only=True)
+    assert np.max(np.abs(FA[0, :k] - _augmented_F_A(aug))) < CHART_PATH_TOL_OF_LOAD * HEAVY_KN * 1e3
     lin = build_model(cfg.model_copy(update={"boom": cfg.boom.model_copy(update={"theory": "linear"})}))
     plin = simulate(lin, st)
     assert _rel_diff(plin.F_A0_N[:k], aug["F_A0_N"]).max() > 1e3 * REL_TOL

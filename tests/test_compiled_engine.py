@@ -3,9 +3,12 @@
 
 What these prove: the compiled integrator solves the reduced equations to its tolerance (two
 implementations of the method, with different Jacobians and step sequences, agree to the
-tolerance; at tight tolerances to ~1e-9); the compiled drive and F_A resultants are the numpy
-ones (bookkeeping: the same formulas written twice). The physics itself is verified by the
-rest of the suite, which runs on the compiled engine by default.
+tolerance; at tight tolerances to ~1e-9), with the work of the same step controller (steps and
+right-hand-side evaluations within a few per cent of scipy's, and of recorded reference runs:
+an integrator that is accurate but wasteful fails here); the compiled drive and F_A resultants
+are the numpy ones (bookkeeping: the same formulas written twice; the independent check of the
+compiled F_A path is tests/test_augmented.py). The physics itself is verified by the rest of
+the suite, which runs on the compiled engine by default.
 """
 from __future__ import annotations
 
@@ -21,9 +24,19 @@ from flexcrane_cli.dynamics.simulate import (SimulationError, jack_reaction_hist
                                     piston_motion, settings_from_config, simulate, simulate_batch)
 
 
+#: Work of the compiled engine against scipy's Radau on the same problem (same method, same
+#: step controller; only the Jacobian's difference steps differ): measured 0.97-1.003 for steps
+#: and right-hand-side evaluations (all cases below, 2026-12-17); a controller with the wrong
+#: exponent (-1/2 for -1/4) takes 1.09x the steps and 1.49x the evaluations.
+WORK_RATIO_TO_SCIPY = (0.9, 1.05)
+
+
 def _pair(model, st):
     a = simulate(model, st)
     b = simulate(model, replace(st, engine="scipy"))
+    lo, hi = WORK_RATIO_TO_SCIPY
+    for what, mine, theirs in (("steps", a.n_steps, b.n_steps), ("RHS", a.n_rhs, b.n_rhs)):
+        assert lo * theirs <= mine <= hi * theirs, (what, mine, theirs)
     return a, b
 
 
@@ -39,11 +52,15 @@ def test_compiled_matches_scipy_radau_at_tight_tolerance(cfg, model, T, directio
     assert np.abs(a.swing_rad - b.swing_rad).max() < 1e-8
 
 
-@pytest.mark.parametrize("case", ["linear", "rigid", "trapezoidal_to_radius", "demo_crane"])
-def test_compiled_matches_scipy_radau_at_default_tolerance(cfg, case):
+@pytest.mark.parametrize("case", ["second_order", "linear", "rigid", "trapezoidal_to_radius",
+                                  "demo_crane"])
+def test_compiled_matches_scipy_radau_at_default_tolerance(cfg, model, case):
     load_kN = 50.0
     kw = {}
-    if case == "linear":
+    c = cfg
+    if case == "second_order":  # the shipped crane, the reference run of the work counts below
+        load_kN = 60.0
+    elif case == "linear":
         c = cfg.model_copy(update={"boom": cfg.boom.model_copy(update={"theory": "linear"})})
         model = build_model(c)
     elif case == "rigid":
@@ -64,6 +81,31 @@ def test_compiled_matches_scipy_radau_at_default_tolerance(cfg, case):
     # the chart resolves 0.1 kN of load; F_A of two integrators at rtol 1e-5 agree far closer
     assert np.abs(a.F_A_N - b.F_A_N).max() < 2e-5 * load_kN * 1e3
     assert a.n_rhs > 0 and a.n_steps > 0
+
+
+#: Reference runs of the compiled engine (shipped crane, second-order boom, default rtol 1e-5
+#: unless given) and their work: (accepted steps, right-hand-side evaluations including the
+#: Jacobians'), measured 2026-12-17 (2-core x86_64 sandbox, shared; the counts do not depend
+#: on the machine's speed). An intended change of the integrator re-records them.
+REFERENCE_WORK = {
+    "10 s up, 60 kN": (dict(motion_time_s=10.0, direction="up", load_kN=60.0), False, 829, 9052),
+    "10 s down, 40 kN": (dict(motion_time_s=10.0, direction="down", load_kN=40.0), False, 755, 7286),
+    "30 s up, 60 kN": (dict(motion_time_s=30.0, direction="up", load_kN=60.0), False, 1595, 13691),
+    "10 s up, 60 kN, rtol 1e-9": (dict(motion_time_s=10.0, direction="up", load_kN=60.0,
+                                       rtol=1e-9, atol=1e-11), False, 7988, 71237),
+    "rigid, 10 s up, 60 kN": (dict(motion_time_s=10.0, direction="up", load_kN=60.0), True, 101, 793),
+}
+
+
+@pytest.mark.parametrize("name", list(REFERENCE_WORK))
+def test_reference_runs_do_their_recorded_work(cfg, model, name):
+    """Steps and evaluations within 10 % of the recorded ones: a step controller that is still
+    accurate but works more (or a cheaper one that is no longer accurate, also caught by the
+    accuracy tests) fails here."""
+    kw, rigid, steps, n_rhs = REFERENCE_WORK[name]
+    res = simulate(model.as_rigid() if rigid else model, settings_from_config(cfg, **kw))
+    assert abs(res.n_steps / steps - 1) < 0.1, (res.n_steps, steps)
+    assert abs(res.n_rhs / n_rhs - 1) < 0.1, (res.n_rhs, n_rhs)
 
 
 def test_batch_rows_are_independent(cfg, model):
@@ -139,13 +181,22 @@ def test_compiled_drive_matches_the_vectorised_drive(cfg):
         assert np.allclose(at, ref, rtol=1e-9, atol=1e-9 * scale.max())
 
 
-def test_halving_the_tolerances_changes_the_results_by_less_than_0_1_percent(cfg, model):
-    """The convergence criterion of the speed work: peak piston force and min F_A."""
+def test_halving_the_tolerances_changes_little_and_costs_the_predicted_steps(cfg, model):
+    """The convergence criterion of the speed work, with bounds near what is measured (T = 10 s
+    up, 32.4 kN, 2026-12-17): halving rtol and atol moves the peak piston force by < 1e-7
+    (measured 8e-9), min F_A by < 5e-5 of itself (1.5e-5) and F_A anywhere by < 1e-5 of the
+    load's weight (2.5e-6). And the tighter run works more, as the step controller predicts:
+    Radau IIA's embedded error estimate is O(h⁴), so h ∝ tol^(1/4) and the steps grow by
+    2^(1/4) = 1.19 (measured 1.21; ÷10: 1.78, measured 1.79; ÷100: 3.16, measured 3.10). An
+    engine deaf to rtol/atol (the "tight" run is the same run) fails here."""
     st = settings_from_config(cfg, motion_time_s=10.0, direction="up", load_kN=32.4)
     a = simulate(model, st)
     b = simulate(model, replace(st, rtol=st.rtol / 2, atol=st.atol / 2))
-    assert abs(a.piston_force_N.max() / b.piston_force_N.max() - 1) < 1e-3
-    assert abs(a.F_A_N.min() - b.F_A_N.min()) < 1e-3 * abs(b.F_A_N.min())
+    assert abs(a.piston_force_N.max() / b.piston_force_N.max() - 1) < 1e-7
+    assert abs(a.F_A_N.min() - b.F_A_N.min()) < 5e-5 * abs(b.F_A_N.min())
+    assert np.abs(a.F_A_N - b.F_A_N).max() < 1e-5 * 32.4e3
+    assert 1.1 < b.n_steps / a.n_steps < 1.35, (a.n_steps, b.n_steps)
+    assert b.n_rhs > 1.1 * a.n_rhs, (a.n_rhs, b.n_rhs)
 
 
 def test_failed_integration_is_a_simulation_error(cfg, model, monkeypatch):
@@ -160,3 +211,46 @@ def test_failed_integration_is_a_simulation_error(cfg, model, monkeypatch):
         simulate_batch(model, st, [40.0], jack_only=True)
     msg = str(err.value)
     assert "40 kN" in msg and "T = 10 s" in msg and "t = 0.000 s" in msg and "theta = " in msg
+
+
+@pytest.mark.parametrize("engine", ["compiled", "scipy"])
+def test_max_steps_ends_a_runaway_run_with_one_clear_error(cfg, model, engine):
+    """solver.max_steps stops a run after that many accepted steps with one SimulationError
+    naming the run, where it stopped, the steps and what to try. Here the limit is set below
+    the 829 steps the 10 s run needs; the default is far above any real run (the rtol 1e-9
+    reference run needs < 1 % of it)."""
+    st = settings_from_config(cfg, motion_time_s=10.0, direction="up", load_kN=60.0,
+                              engine=engine, max_steps=300)
+    with pytest.raises(SimulationError) as err:
+        simulate_batch(model, st, [60.0, 80.0], jack_only=True)
+    msg = str(err.value)
+    assert "\n" not in msg
+    assert "batch of 2 loads 60-80 kN" in msg and "T = 10 s" in msg and "up" in msg
+    assert "300 steps reached solver.max_steps = 300" in msg and "of 10 s" in msg
+    assert "raise solver.max_steps" in msg and "solver.engine: scipy" in msg
+    t_stop = float(msg.split("at t = ")[1].split(" s")[0])
+    assert 0.5 < t_stop < 5.0  # 300 of the 829 steps: early in the motion
+    assert cfg.solver.max_steps > 100 * REFERENCE_WORK["10 s up, 60 kN, rtol 1e-9"][2]
+    # the same run within its limit
+    simulate_batch(model, replace(st, max_steps=900), [60.0], jack_only=True)
+
+
+@pytest.mark.parametrize("value, problem", [
+    (0, "solver.max_steps: 0: must be >= 1"),
+    (2.5, "solver.max_steps: 2.5: expected a whole number >= 1"),
+    ("many", "solver.max_steps: 'many': expected a whole number >= 1"),
+])
+def test_max_steps_is_validated(value, problem):
+    from flexcrane_cli.config.json_schema import crane_json_schema
+    from flexcrane_cli.config.messages import ConfigError
+    from flexcrane_cli.config.reading import parse_config, read_yaml
+
+    data = read_yaml(None)[0]
+    data["solver"]["max_steps"] = value
+    with pytest.raises(ConfigError) as exc:
+        parse_config(data)
+    assert exc.value.problems == [problem]
+    data["solver"]["max_steps"] = 5000
+    assert parse_config(data).solver.max_steps == 5000
+    prop = crane_json_schema()["$defs"]["Solver"]["properties"]["max_steps"]
+    assert prop["type"] == "integer" and prop["minimum"] == 1 and prop["default"] == 1_000_000

@@ -61,8 +61,10 @@ def test_step_rule_on_a_non_monotone_curve():
             w = rated_load_at(table, r, "all_motions_kN")
             assert w <= rated[radii == lo][0] and w <= rated[radii == hi][0]
     assert table.all_motions_limit.tolist()[3] == "rating at 6 m (smaller radius)"
-    # break check: reading the smaller radius's row instead would exceed the rating at 6 m
-    assert table.all_motions_kN.iloc[1] > rated[2]
+    # the chart read just beyond 5 m: the 6 m row (50), not the 5 m row (70), which would
+    # exceed the rating at 6 m; and beyond 6 m the carried-over 50, not the dip's 65
+    assert rated_load_at(table, 5.0 + 1e-6, "all_motions_kN") == 50.0
+    assert rated_load_at(table, 6.5, "all_motions_kN") == 50.0
 
 
 def test_rounding_never_exceeds_the_computed_rating():

@@ -208,6 +208,10 @@ class Solver(_Model):
     atol: Number = Field(1e-7, gt=0)
     output_step_s: Positive = 0.01
     max_drift_m: Positive = 1e-8
+    max_steps: PositiveCount = Field(
+        1_000_000, description="accepted integrator steps allowed per run (one hook load's "
+                               "motion; the scipy engine's batch counts as one run): a guard "
+                               "against a runaway integration, far above any real run")
 
 
 class Validity(_Model):

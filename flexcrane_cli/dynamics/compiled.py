@@ -236,8 +236,6 @@ def sparse_operator(op):
             np.asarray(op.c, np.int64))
 
 
-
-
 def geometry_parameters(model) -> np.ndarray:
     """The float vector of the rigid bodies and supports used by :func:`load_resultants`:
     [A0 (2), B0 (2), rod eye d in n¹ (2), piston length, piston (centroid, mass, J),
@@ -387,7 +385,6 @@ def load_resultants(xs, t_out, m_load, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_
     return out
 
 
-
 S6 = 6 ** 0.5
 C = np.array([(4 - S6) / 10, (4 + S6) / 10, 1.0])
 E = np.array([-13 - 7 * S6, -13 + 7 * S6, -1.0]) / 3
@@ -412,7 +409,7 @@ MAX_FACTOR = 10.0
 EPS = np.finfo(float).eps
 
 #: status codes of :func:`integrate_rows`
-OK, TOO_SMALL_STEP, NOT_FINITE = 0, 1, 2
+OK, TOO_SMALL_STEP, NOT_FINITE, TOO_MANY_STEPS = 0, 1, 2, 3
 
 
 @njit(cache=True)
@@ -530,9 +527,10 @@ def _predict_factor(h_abs, h_abs_old, error_norm, error_norm_old):
 
 
 @njit(cache=True)
-def _segment(t0, t_bound, y, prm, rtol, atol, t_eval, y_eval, counter):
+def _segment(t0, t_bound, y, prm, rtol, atol, t_eval, y_eval, counter, max_steps):
     """Integrate one smooth segment [t0, t_bound] from y (overwritten with the end state);
-    states at the times ``t_eval`` (ascending, inside the segment) into ``y_eval``.
+    states at the times ``t_eval`` (ascending, inside the segment) into ``y_eval``; stops
+    after ``max_steps`` accepted steps of the row (``counter[3]``, all segments: solver.max_steps).
     Returns (status, time reached)."""
     N = len(y)
     C_, E_, T_, TI_, P_ = C, E, T, TI, P
@@ -544,8 +542,7 @@ def _segment(t0, t_bound, y, prm, rtol, atol, t_eval, y_eval, counter):
         if not (math.isfinite(y[q]) and math.isfinite(f[q])):
             return NOT_FINITE, t0
     h_abs = _initial_step(t0, y, f, t_bound, prm, counter, rtol, atol)
-    h_abs_old = -1.0
-    error_norm_old = -1.0
+    h_abs_old = error_norm_old = -1.0
     J = np.empty((N, N))
     ytmp = np.empty(N)
     ftmp = np.empty(N)
@@ -572,12 +569,13 @@ def _segment(t0, t_bound, y, prm, rtol, atol, t_eval, y_eval, counter):
     err = np.empty(N)
     ZE = np.empty(N)
     scale = np.empty(N)
-    k_eval = 0
-    n_eval = len(t_eval)
+    k_eval, n_eval = 0, len(t_eval)
     while k_eval < n_eval and t_eval[k_eval] <= t:  # the start point
         y_eval[k_eval] = y
         k_eval += 1
     while t < t_bound:
+        if counter[3] >= max_steps:
+            return TOO_MANY_STEPS, t
         min_step = 10 * abs(np.nextafter(t, np.inf) - t)
         if not math.isfinite(h_abs):
             return NOT_FINITE, t
@@ -585,8 +583,7 @@ def _segment(t0, t_bound, y, prm, rtol, atol, t_eval, y_eval, counter):
             h_abs = min_step
             h_abs_old = -1.0
             error_norm_old = -1.0
-        rejected = False
-        accepted = False
+        rejected = accepted = False
         n_iter = 0
         rate = 0.0
         error_norm = 0.0
@@ -764,11 +761,11 @@ def _segment(t0, t_bound, y, prm, rtol, atol, t_eval, y_eval, counter):
 
 @njit(cache=True)
 def integrate_rows(x0, m_load, breakpoints, t_out, rtol, atol, dp, W_ptr, W_col, W_val,
-                   ia, ib, ic, phi_tip, n, gravity, work_len):
+                   ia, ib, ic, phi_tip, n, gravity, work_len, max_steps):
     """Integrate every row of x0 (one hook load of mass ``m_load[r]`` each) over the segments
-    between ``breakpoints``; states at ``t_out`` (nt, rows, N). Returns (states, statistics per row: right-hand-side
-    evaluations, Jacobians, LU factorisations, accepted and rejected steps; status per row,
-    time reached per row)."""
+    between ``breakpoints``, at most ``max_steps`` accepted steps per row; states at ``t_out``
+    (nt, rows, N). Returns (states, statistics per row: right-hand-side evaluations, Jacobians,
+    LU factorisations, accepted and rejected steps; status per row, time reached per row)."""
     rows, N = x0.shape
     nt = len(t_out)
     xs = np.empty((nt, rows, N))
@@ -787,11 +784,12 @@ def integrate_rows(x0, m_load, breakpoints, t_out, rtol, atol, dp, W_ptr, W_col,
                 continue
             i0 = np.searchsorted(t_out, a, side="left")
             i1 = np.searchsorted(t_out, b, side="right")
-            st, t_end = _segment(a, b, y, prm, rtol, atol, t_out[i0:i1], y_eval[i0:i1], counter)
-            if st != OK:
+            st, t_end = _segment(a, b, y, prm, rtol, atol, t_out[i0:i1], y_eval[i0:i1], counter,
+                                 max_steps)
+            if st != OK:  # the run fails with this row: the rows after it are not integrated
                 status[r] = st
                 t_fail[r] = t_end
-                break
+                return xs, stats, status, t_fail
             for i in range(i0, i1):
                 xs[i, r] = y_eval[i]
     return xs, stats, status, t_fail

@@ -92,6 +92,7 @@ class RunSettings:
     method: str = "Radau"
     engine: str = "compiled"  # Radau: "compiled" (module compiled) or "scipy" (solve_ivp)
     max_drift_m: float = 1e-8
+    max_steps: int = 1_000_000  # solver.max_steps: accepted steps per run, a runaway guard
     max_swing_deg: float = 10.0  # validity of the rigid-rope, small-swing model
     max_tip_deflection_fraction: float = 0.02
     max_buckling_ratio: float = 0.3  # axial force state / critical (1/λ_cr)
@@ -114,7 +115,8 @@ def settings_from_config(cfg, **overrides) -> RunSettings:
                 ramp_s=cfg.ramp_s(T), profile=cfg.motion.profile, rtol=cfg.solver.rtol,
                 atol=cfg.solver.atol, output_step_s=cfg.solver.output_step_s,
                 method=cfg.solver.method, engine=cfg.solver.engine,
-                max_drift_m=cfg.solver.max_drift_m, max_swing_deg=cfg.validity.max_swing_deg,
+                max_drift_m=cfg.solver.max_drift_m, max_steps=cfg.solver.max_steps,
+                max_swing_deg=cfg.validity.max_swing_deg,
                 max_tip_deflection_fraction=cfg.validity.max_tip_deflection_fraction,
                 max_buckling_ratio=cfg.validity.max_buckling_ratio)
     op = getattr(cfg, "operator_motions", None)
@@ -351,8 +353,8 @@ def _integrate_compiled(eom: EquationsOfMotion, x0, breakpoints, t_out, settings
                         what: str):
     """:func:`_integrate` with the compiled Radau IIA (README "Speed")."""
     try:
-        from .compiled import (OK, TOO_SMALL_STEP, drive_parameters, integrate_rows,
-                               sparse_operator, work_size)
+        from .compiled import (OK, TOO_MANY_STEPS, TOO_SMALL_STEP, drive_parameters,
+                               integrate_rows, sparse_operator, work_size)
     except ImportError as exc:  # numba missing or broken on this platform
         raise SimulationError(f"solver.engine: compiled needs numba ({exc}); install it "
                               f"(pip install numba) or set solver.engine: scipy") from None
@@ -369,11 +371,13 @@ def _integrate_compiled(eom: EquationsOfMotion, x0, breakpoints, t_out, settings
             X0, np.asarray(eom.load_mass, float), bp, np.asarray(t_out, float),
             float(settings.rtol), float(settings.atol), drive_parameters(eom.drive), ptr, col, val,
             ia, ib, ic, np.ascontiguousarray(model.boom.phi_tip, float), n, float(model.gravity),
-            work_size(op, n))
+            work_size(op, n), int(settings.max_steps))
     bad = np.flatnonzero(status != OK)
     if len(bad):
         r = int(bad[0])
         th = float(eom.drive.boom(np.array(t_fail[r]))[0])
+        if status[r] == TOO_MANY_STEPS:
+            raise _too_many_steps(what, float(t_fail[r]), th, t_out[-1], int(stats[r, 3]), settings)
         reason = ("step size became too small" if status[r] == TOO_SMALL_STEP
                   else "non-finite state")
         raise SimulationError(
@@ -387,42 +391,66 @@ def _integrate_compiled(eom: EquationsOfMotion, x0, breakpoints, t_out, settings
     return xs.reshape(len(t_out), -1)
 
 
+def _too_many_steps(what: str, t_s: float, theta: float, T_s: float, n_steps: int,
+                    settings: RunSettings) -> SimulationError:
+    """The solver.max_steps guard's error: what ran, how far it got, what to try."""
+    return SimulationError(
+        f"integration stopped ({what}) at t = {t_s:.3f} s of {T_s:g} s, theta = "
+        f"{math.degrees(theta):.2f} deg: {n_steps} steps reached solver.max_steps = "
+        f"{settings.max_steps}, the steps became very short; check the crane's data, try "
+        f"solver.engine: scipy, or raise solver.max_steps for a very long or tight run")
+
+
 def _integrate_scipy(eom: EquationsOfMotion, x0, breakpoints, t_out, settings: RunSettings,
                      what: str):
-    """:func:`_integrate` with scipy's solve_ivp."""
-    from scipy.integrate import solve_ivp
+    """:func:`_integrate` with a scipy solver (``solver.method``), stepped as ``solve_ivp``
+    steps it (states at t_out from each step's dense output) and stopped after
+    ``settings.max_steps`` accepted steps of the run (a batch of loads is one system here)."""
+    import scipy.integrate
 
+    method = getattr(scipy.integrate, settings.method)
     xs = np.empty((len(t_out), len(x0)))
-    x = x0
-    n_steps = 0
-    opts = dict(method=settings.method, rtol=settings.rtol, atol=settings.atol)
-    if len(eom.load_mass) > 1 and settings.method in ("Radau", "BDF", "LSODA"):
+    x = np.asarray(x0, float)
+    n_steps = n_jac = n_lu = 0
+    n_eval0 = eom.n_eval
+    opts = dict(rtol=settings.rtol, atol=settings.atol)
+    if len(eom.load_mass) > 1 and settings.method in ("Radau", "BDF"):
         opts["jac_sparsity"] = eom.jac_sparsity()
     for a, b in zip(breakpoints[:-1], breakpoints[1:]):
         if b <= a:
             continue
-        sel = (t_out >= a) & (t_out <= b)
-        t_seg = np.union1d(t_out[sel], [b])
+        sel = np.flatnonzero((t_out >= a) & (t_out <= b))
+        i, reason, solver = 0, None, None
         try:
             with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-                sol = solve_ivp(eom.rhs, (a, b), x, t_eval=t_seg, **opts)
+                solver = method(eom.rhs, a, x, b, **opts)
+                while solver.status == "running" and reason is None:
+                    reason = solver.step()
+                    if solver.status == "failed" or not np.all(np.isfinite(solver.y)):
+                        reason = reason or "non-finite state"
+                        break
+                    n_steps += 1
+                    j = int(np.searchsorted(t_out[sel], solver.t, side="right"))
+                    if j > i:
+                        xs[sel[i:j]] = solver.dense_output()(t_out[sel[i:j]]).T
+                        i = j
+                    if n_steps >= settings.max_steps and solver.status == "running":
+                        th = float(eom.drive.boom(np.array(solver.t))[0])
+                        raise _too_many_steps(what, solver.t, th, t_out[-1], n_steps, settings)
         except (np.linalg.LinAlgError, ValueError, ZeroDivisionError) as exc:
-            sol = None
             reason = f"{type(exc).__name__}: {exc}"
-        else:
-            reason = sol.message
-        if sol is None or sol.status != 0 or not np.all(np.isfinite(sol.y)):
-            t_fail = sol.t[-1] if sol is not None and len(sol.t) else a
+        if reason is not None or i < len(sel) or not np.all(np.isfinite(xs[sel])):
+            t_fail = solver.t if solver is not None else a
             th = float(eom.drive.boom(np.array(t_fail))[0])
             raise SimulationError(
                 f"integration failed ({what}) at t = {t_fail:.3f} s, theta = "
-                f"{math.degrees(th):.2f} deg: {reason}; try a smaller solver.rtol, another "
-                f"solver.method, or a longer motion time")
-        keep = np.isin(t_seg, t_out[sel])
-        xs[sel] = sol.y.T[keep]
-        x = sol.y[:, -1]
-        n_steps += sol.nfev
+                f"{math.degrees(th):.2f} deg: {reason or 'non-finite state'}; try a smaller "
+                f"solver.rtol, another solver.method, or a longer motion time")
+        x = solver.y
+        n_jac += getattr(solver, "njev", 0)
+        n_lu += getattr(solver, "nlu", 0)
     eom.n_steps = n_steps
+    eom.solver_stats = dict(nfev=eom.n_eval - n_eval0, njev=n_jac, nlu=n_lu, n_steps=n_steps)
     return xs
 
 
