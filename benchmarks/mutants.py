@@ -20,7 +20,8 @@ recorded-value checks (:data:`NOT_INDEPENDENT`). Outcomes:
 
 Run it before a release (README "Verification"); after changing a mutated line, update its
 ``old`` text (the script refuses a mutation that does not match exactly). The copy lives in
-``--work`` (default /tmp/flexcrane-mutants) and is synced from the working tree on every run;
+``--work`` (default /tmp/flexcrane-mutants) and is synced from the working tree at the start
+of a run (later edits of the tree do not reach a run in progress);
 numba's cache of the unmutated engine is kept there (``.numba_cache``), a mutant of the
 compiled engine compiles into a cache of its own that is deleted afterwards.
 """
@@ -295,13 +296,16 @@ def run_pytest(work: Path, args: list[str], env: dict, per_test_s: float, limit_
     t0 = time.perf_counter()
     proc = subprocess.Popen(cmd, cwd=work, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True, start_new_session=True)
+    hung = False
     try:
         out, _ = proc.communicate(timeout=limit_s)
-        hung = False
     except subprocess.TimeoutExpired:
-        os.killpg(proc.pid, signal.SIGKILL)
-        out, _ = proc.communicate()
         hung = True
+    finally:  # also when this script is interrupted: no test run outlives it
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    if hung:
+        out, _ = proc.communicate()
     failed = re.findall(r"^(?:FAILED|ERROR) (\S+)(?: - (.*))?$", out, re.M)
     return dict(returncode=proc.returncode, hung=hung, wall_s=time.perf_counter() - t0,
                 failed=[(n, (r or "")[:200]) for n, r in failed], tail=out[-1500:])
@@ -309,7 +313,7 @@ def run_pytest(work: Path, args: list[str], env: dict, per_test_s: float, limit_
 
 def run_mutant(m: Mutant, work: Path, per_test_s: float, limit_s: float) -> dict:
     target = work / m.path
-    original = (ROOT / m.path).read_text()
+    original, stamp = target.read_text(), target.stat()  # the synced copy, not the live tree
     if original.count(m.old) != m.count:
         return dict(outcome="error", detail=f"'old' found {original.count(m.old)} times in {m.path}")
     env = dict(os.environ, PYTHONPATH=str(work), MPLBACKEND="Agg", PYTHONDONTWRITEBYTECODE="1")
@@ -341,8 +345,9 @@ def run_mutant(m: Mutant, work: Path, per_test_s: float, limit_s: float) -> dict
                                  "killed" if phase == "independent" else "killed (twin)")
             break
         result["wall_s"] = round(time.perf_counter() - t0, 1)
-    finally:
-        shutil.copy2(ROOT / m.path, target)  # the original, with its modification time
+    finally:  # the original text and modification time (numba's cache stays valid)
+        target.write_text(original)
+        os.utime(target, ns=(stamp.st_atime_ns, stamp.st_mtime_ns))
         if own_cache:
             shutil.rmtree(env["NUMBA_CACHE_DIR"], ignore_errors=True)
     return result
@@ -369,7 +374,12 @@ def markdown(results: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def _terminate(signum, frame):
+    raise SystemExit(128 + signum)
+
+
 def main(argv=None) -> int:
+    signal.signal(signal.SIGTERM, _terminate)
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("ids", nargs="*", help="mutant ids (default: all)")
     ap.add_argument("--list", action="store_true", help="list the mutants and exit")
@@ -395,7 +405,7 @@ def main(argv=None) -> int:
     a.work.mkdir(parents=True, exist_ok=True)
     sync(a.work)
     for m in chosen:  # every mutation must apply before any work
-        n = (ROOT / m.path).read_text().count(m.old)
+        n = (a.work / m.path).read_text().count(m.old)
         if n != m.count:
             print(f"error: {m.id}: its 'old' text occurs {n} times in {m.path} (expected {m.count})",
                   file=sys.stderr)
