@@ -4,14 +4,17 @@ change of a mutated line must update the mutant (its ``old`` text), not silently
 from __future__ import annotations
 
 import importlib.util
+import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def _mutants():
-    spec = importlib.util.spec_from_file_location("mutants", ROOT / "benchmarks" / "mutants.py")
+    name = "flexcrane_benchmarks_mutants"
+    spec = importlib.util.spec_from_file_location(name, ROOT / "benchmarks" / "mutants.py")
     mod = importlib.util.module_from_spec(spec)
+    sys.modules[name] = mod  # dataclasses look their module up there
     spec.loader.exec_module(mod)
     return mod
 
