@@ -289,10 +289,12 @@ def _split(files: list[str], area: str) -> tuple[list[str], list[str]]:
     return files + [a for t in twins for a in ("--deselect", t)], twins
 
 
-def run_pytest(work: Path, args: list[str], env: dict, per_test_s: float, limit_s: float) -> dict:
+def run_pytest(work: Path, args: list[str], env: dict, per_test_s: float, limit_s: float,
+               stop: bool = True) -> dict:
     """One pytest run in ``work``: returncode, failed node ids with their reasons, wall time."""
-    cmd = [sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", "-rfE",
-           "-o", f"timeout={per_test_s:g}", *args]
+    cmd = [sys.executable, "-m", "pytest", "-q", *(["-x"] if stop else []), "-p", "no:cacheprovider",
+           "-rfE", "-o", f"timeout={per_test_s:g}", *args]
+    env = dict(env, COLUMNS="400")  # the short summary keeps the failure's reason
     t0 = time.perf_counter()
     proc = subprocess.Popen(cmd, cwd=work, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True, start_new_session=True)
@@ -311,7 +313,10 @@ def run_pytest(work: Path, args: list[str], env: dict, per_test_s: float, limit_
                 failed=[(n, (r or "")[:200]) for n, r in failed], tail=out[-1500:])
 
 
-def run_mutant(m: Mutant, work: Path, per_test_s: float, limit_s: float) -> dict:
+def run_mutant(m: Mutant, work: Path, per_test_s: float, limit_s: float, files=None,
+               stop: bool = True) -> dict:
+    """Apply ``m`` in ``work``, run its tests (``files``: instead of its area's), restore.
+    ``stop``: each phase ends at its first failure; else every selected test runs."""
     target = work / m.path
     original, stamp = target.read_text(), target.stat()  # the synced copy, not the live tree
     if original.count(m.old) != m.count:
@@ -320,7 +325,7 @@ def run_mutant(m: Mutant, work: Path, per_test_s: float, limit_s: float) -> dict
     own_cache = m.path.endswith("compiled.py")
     env["NUMBA_CACHE_DIR"] = (tempfile.mkdtemp(prefix="numba-mutant-") if own_cache
                               else str(work / ".numba_cache"))
-    files = TESTS[m.area]
+    files = files or TESTS[m.area]
     first, twins = _split(files, m.area)
     result = dict(outcome="survived", failed=[], phases=[])
     try:
@@ -329,7 +334,8 @@ def run_mutant(m: Mutant, work: Path, per_test_s: float, limit_s: float) -> dict
         for phase, args in (("independent", first), ("twin", twins)):
             if not args:
                 continue
-            r = run_pytest(work, args, env, per_test_s, max(60.0, limit_s - (time.perf_counter() - t0)))
+            r = run_pytest(work, args, env, per_test_s, max(60.0, limit_s - (time.perf_counter() - t0)),
+                           stop)
             result["phases"].append(dict(phase=phase, **{k: r[k] for k in ("returncode", "wall_s", "failed")}))
             if r["hung"]:
                 result.update(outcome="hung", detail=f"wall-time limit {limit_s:g} s", tail=r["tail"])
@@ -339,11 +345,13 @@ def run_mutant(m: Mutant, work: Path, per_test_s: float, limit_s: float) -> dict
             if not r["failed"]:
                 result.update(outcome="error", detail=f"pytest exit {r['returncode']}", tail=r["tail"])
                 break
-            result["failed"] = r["failed"]
-            timeout_only = all("Timeout" in reason for _, reason in r["failed"])
-            result["outcome"] = ("killed (time limit)" if timeout_only else
-                                 "killed" if phase == "independent" else "killed (twin)")
-            break
+            result["failed"] += r["failed"]
+            if result["outcome"] == "survived":
+                timeout_only = all("Timeout" in reason for _, reason in r["failed"])
+                result["outcome"] = ("killed (time limit)" if timeout_only else
+                                     "killed" if phase == "independent" else "killed (twin)")
+            if stop:
+                break
         result["wall_s"] = round(time.perf_counter() - t0, 1)
     finally:  # the original text and modification time (numba's cache stays valid)
         target.write_text(original)
@@ -361,8 +369,11 @@ def markdown(results: list[dict]) -> str:
         first = r.get("failed") or [("", "")]
         name, reason = first[0]
         test = f"`{name.split('::', 1)[-1]}`" if name else ""
-        if name in NOT_INDEPENDENT or name.split("[")[0] in NOT_INDEPENDENT:
-            test += f" ({NOT_INDEPENDENT[name.split('[')[0]][0]})"
+        kind, indep = NOT_INDEPENDENT.get(name.split("[")[0], (None, ()))
+        if kind and r["area"] not in indep:
+            test += f" ({kind})"
+        if len(r.get("failed") or []) > 1:
+            test += f" and {len(r['failed']) - 1} more"
         reason = reason.replace("|", "/")[:90]
         lines.append(f"| {r['id']} | {r['area']} | {r['what']} | {r['outcome']} | {test}"
                      f"{' — ' + reason if reason else ''} | {r.get('wall_s', '')} |")
@@ -389,6 +400,9 @@ def main(argv=None) -> int:
     ap.add_argument("--timeout", type=float, default=2400.0, help="s of wall time per mutant")
     ap.add_argument("--no-baseline", action="store_true", help="skip the run of the unmutated tests")
     ap.add_argument("--markdown", type=Path, default=None, help="print the table of a results file")
+    ap.add_argument("--tests", nargs="+", default=None, help="test files instead of the areas'")
+    ap.add_argument("--no-stop", action="store_true",
+                    help="run every selected test (all failures listed; slower)")
     a = ap.parse_args(argv)
     if a.markdown:
         print(markdown([json.loads(x) for x in a.markdown.read_text().splitlines() if x.strip()]))
@@ -411,7 +425,7 @@ def main(argv=None) -> int:
                   file=sys.stderr)
             return 2
     if not a.no_baseline:  # the unmutated tests must pass, or a 'kill' means nothing
-        files = sorted({f for m in chosen for f in TESTS[m.area]})
+        files = a.tests or sorted({f for m in chosen for f in TESTS[m.area]})
         env = dict(os.environ, PYTHONPATH=str(a.work), MPLBACKEND="Agg",
                    NUMBA_CACHE_DIR=str(a.work / ".numba_cache"))
         r = run_pytest(a.work, files, env, a.per_test_timeout, a.timeout * 3)
@@ -422,7 +436,7 @@ def main(argv=None) -> int:
     results = []
     for m in chosen:
         res = dict(id=m.id, area=m.area, path=m.path, what=m.what,
-                   **run_mutant(m, a.work, a.per_test_timeout, a.timeout))
+                   **run_mutant(m, a.work, a.per_test_timeout, a.timeout, a.tests, not a.no_stop))
         results.append(res)
         first = res.get("failed") or [("", "")]
         print(f"{m.id:5} {res['outcome']:20} {res.get('wall_s', '')!s:>7} s  {first[0][0]} "

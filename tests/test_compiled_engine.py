@@ -12,6 +12,7 @@ the suite, which runs on the compiled engine by default.
 """
 from __future__ import annotations
 
+import re
 from dataclasses import replace
 
 import numpy as np
@@ -215,10 +216,11 @@ def test_failed_integration_is_a_simulation_error(cfg, model, monkeypatch):
 
 @pytest.mark.parametrize("engine", ["compiled", "scipy"])
 def test_max_steps_ends_a_runaway_run_with_one_clear_error(cfg, model, engine):
-    """solver.max_steps stops a run after that many accepted steps with one SimulationError
-    naming the run, where it stopped, the steps and what to try. Here the limit is set below
-    the 829 steps the 10 s run needs; the default is far above any real run (the rtol 1e-9
-    reference run needs < 1 % of it)."""
+    """solver.max_steps stops a run after that many steps (compiled: accepted and rejected, a
+    loop of rejections included; scipy: accepted) with one SimulationError naming the run,
+    where it stopped, the steps and what to try. Here the limit is set below the 829 + 83
+    steps the 10 s run needs; the default is far above any real run (the rtol 1e-9 reference
+    run needs < 1 % of it)."""
     st = settings_from_config(cfg, motion_time_s=10.0, direction="up", load_kN=60.0,
                               engine=engine, max_steps=300)
     with pytest.raises(SimulationError) as err:
@@ -226,13 +228,14 @@ def test_max_steps_ends_a_runaway_run_with_one_clear_error(cfg, model, engine):
     msg = str(err.value)
     assert "\n" not in msg
     assert "batch of 2 loads 60-80 kN" in msg and "T = 10 s" in msg and "up" in msg
-    assert "300 steps reached solver.max_steps = 300" in msg and "of 10 s" in msg
+    steps = r"300 steps \(\d+ rejected\)" if engine == "compiled" else "300 accepted steps"
+    assert re.search(steps + " reached solver.max_steps = 300,", msg) and "of 10 s" in msg
     assert "raise solver.max_steps" in msg and "solver.engine: scipy" in msg
     t_stop = float(msg.split("at t = ")[1].split(" s")[0])
     assert 0.5 < t_stop < 5.0  # 300 of the 829 steps: early in the motion
     assert cfg.solver.max_steps > 100 * REFERENCE_WORK["10 s up, 60 kN, rtol 1e-9"][2]
     # the same run within its limit
-    simulate_batch(model, replace(st, max_steps=900), [60.0], jack_only=True)
+    simulate_batch(model, replace(st, max_steps=1000), [60.0], jack_only=True)
 
 
 @pytest.mark.parametrize("value, problem", [

@@ -209,9 +209,10 @@ class Solver(_Model):
     output_step_s: Positive = 0.01
     max_drift_m: Positive = 1e-8
     max_steps: PositiveCount = Field(
-        1_000_000, description="accepted integrator steps allowed per run (one hook load's "
-                               "motion; the scipy engine's batch counts as one run): a guard "
-                               "against a runaway integration, far above any real run")
+        1_000_000, description="integrator steps (accepted and rejected; the scipy engine: "
+                               "accepted) allowed per run (one hook load's motion; the scipy "
+                               "engine's batch counts as one run): a guard against a runaway "
+                               "integration, far above any real run")
 
 
 class Validity(_Model):

@@ -529,8 +529,8 @@ def _predict_factor(h_abs, h_abs_old, error_norm, error_norm_old):
 @njit(cache=True)
 def _segment(t0, t_bound, y, prm, rtol, atol, t_eval, y_eval, counter, max_steps):
     """Integrate one smooth segment [t0, t_bound] from y (overwritten with the end state);
-    states at the times ``t_eval`` (ascending, inside the segment) into ``y_eval``; stops
-    after ``max_steps`` accepted steps of the row (``counter[3]``, all segments: solver.max_steps).
+    states at the times ``t_eval`` (ascending, inside the segment) into ``y_eval``; stops after
+    ``max_steps`` steps of the row, accepted and rejected (all segments: solver.max_steps).
     Returns (status, time reached)."""
     N = len(y)
     C_, E_, T_, TI_, P_ = C, E, T, TI, P
@@ -574,8 +574,6 @@ def _segment(t0, t_bound, y, prm, rtol, atol, t_eval, y_eval, counter, max_steps
         y_eval[k_eval] = y
         k_eval += 1
     while t < t_bound:
-        if counter[3] >= max_steps:
-            return TOO_MANY_STEPS, t
         min_step = 10 * abs(np.nextafter(t, np.inf) - t)
         if not math.isfinite(h_abs):
             return NOT_FINITE, t
@@ -593,6 +591,8 @@ def _segment(t0, t_bound, y, prm, rtol, atol, t_eval, y_eval, counter, max_steps
         while not accepted:
             if not h_abs >= min_step:  # also a NaN step
                 return TOO_SMALL_STEP, t
+            if counter[3] + counter[4] >= max_steps:  # accepted and rejected
+                return TOO_MANY_STEPS, t
             t_new = t + h_abs
             if t_new > t_bound:
                 t_new = t_bound
@@ -763,7 +763,7 @@ def _segment(t0, t_bound, y, prm, rtol, atol, t_eval, y_eval, counter, max_steps
 def integrate_rows(x0, m_load, breakpoints, t_out, rtol, atol, dp, W_ptr, W_col, W_val,
                    ia, ib, ic, phi_tip, n, gravity, work_len, max_steps):
     """Integrate every row of x0 (one hook load of mass ``m_load[r]`` each) over the segments
-    between ``breakpoints``, at most ``max_steps`` accepted steps per row; states at ``t_out``
+    between ``breakpoints``, at most ``max_steps`` steps per row; states at ``t_out``
     (nt, rows, N). Returns (states, statistics per row: right-hand-side evaluations, Jacobians,
     LU factorisations, accepted and rejected steps; status per row, time reached per row)."""
     rows, N = x0.shape

@@ -92,7 +92,7 @@ class RunSettings:
     method: str = "Radau"
     engine: str = "compiled"  # Radau: "compiled" (module compiled) or "scipy" (solve_ivp)
     max_drift_m: float = 1e-8
-    max_steps: int = 1_000_000  # solver.max_steps: accepted steps per run, a runaway guard
+    max_steps: int = 1_000_000  # solver.max_steps: steps per run, a runaway guard
     max_swing_deg: float = 10.0  # validity of the rigid-rope, small-swing model
     max_tip_deflection_fraction: float = 0.02
     max_buckling_ratio: float = 0.3  # axial force state / critical (1/λ_cr)
@@ -377,7 +377,8 @@ def _integrate_compiled(eom: EquationsOfMotion, x0, breakpoints, t_out, settings
         r = int(bad[0])
         th = float(eom.drive.boom(np.array(t_fail[r]))[0])
         if status[r] == TOO_MANY_STEPS:
-            raise _too_many_steps(what, float(t_fail[r]), th, t_out[-1], int(stats[r, 3]), settings)
+            raise _too_many_steps(what, float(t_fail[r]), th, t_out[-1], settings,
+                                  f"{stats[r, 3] + stats[r, 4]} steps ({stats[r, 4]} rejected)")
         reason = ("step size became too small" if status[r] == TOO_SMALL_STEP
                   else "non-finite state")
         raise SimulationError(
@@ -391,12 +392,12 @@ def _integrate_compiled(eom: EquationsOfMotion, x0, breakpoints, t_out, settings
     return xs.reshape(len(t_out), -1)
 
 
-def _too_many_steps(what: str, t_s: float, theta: float, T_s: float, n_steps: int,
-                    settings: RunSettings) -> SimulationError:
+def _too_many_steps(what: str, t_s: float, theta: float, T_s: float, settings: RunSettings,
+                    steps: str) -> SimulationError:
     """The solver.max_steps guard's error: what ran, how far it got, what to try."""
     return SimulationError(
         f"integration stopped ({what}) at t = {t_s:.3f} s of {T_s:g} s, theta = "
-        f"{math.degrees(theta):.2f} deg: {n_steps} steps reached solver.max_steps = "
+        f"{math.degrees(theta):.2f} deg: {steps} reached solver.max_steps = "
         f"{settings.max_steps}, the steps became very short; check the crane's data, try "
         f"solver.engine: scipy, or raise solver.max_steps for a very long or tight run")
 
@@ -405,7 +406,8 @@ def _integrate_scipy(eom: EquationsOfMotion, x0, breakpoints, t_out, settings: R
                      what: str):
     """:func:`_integrate` with a scipy solver (``solver.method``), stepped as ``solve_ivp``
     steps it (states at t_out from each step's dense output) and stopped after
-    ``settings.max_steps`` accepted steps of the run (a batch of loads is one system here)."""
+    ``settings.max_steps`` accepted steps of the run (a batch of loads is one system here; a
+    scipy step retries its rejected attempts internally)."""
     import scipy.integrate
 
     method = getattr(scipy.integrate, settings.method)
@@ -436,7 +438,8 @@ def _integrate_scipy(eom: EquationsOfMotion, x0, breakpoints, t_out, settings: R
                         i = j
                     if n_steps >= settings.max_steps and solver.status == "running":
                         th = float(eom.drive.boom(np.array(solver.t))[0])
-                        raise _too_many_steps(what, solver.t, th, t_out[-1], n_steps, settings)
+                        raise _too_many_steps(what, solver.t, th, t_out[-1], settings,
+                                              f"{n_steps} accepted steps")
         except (np.linalg.LinAlgError, ValueError, ZeroDivisionError) as exc:
             reason = f"{type(exc).__name__}: {exc}"
         if reason is not None or i < len(sel) or not np.all(np.isfinite(xs[sel])):
