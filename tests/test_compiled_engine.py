@@ -257,3 +257,18 @@ def test_max_steps_is_validated(value, problem):
     assert parse_config(data).solver.max_steps == 5000
     prop = crane_json_schema()["$defs"]["Solver"]["properties"]["max_steps"]
     assert prop["type"] == "integer" and prop["minimum"] == 1 and prop["default"] == 1_000_000
+
+
+def test_division_by_zero_in_the_compiled_equations_is_a_simulation_error(cfg, model):
+    """Compiled code raises ZeroDivisionError where numpy would give inf (here a weightless
+    hook load: the swing equation's mass m_L ℓ² is zero): it ends in one SimulationError, not
+    in a traceback."""
+    from flexcrane_cli.dynamics.simulate import _integrate
+
+    st = settings_from_config(cfg, motion_time_s=10.0)
+    mot, th0, _ = piston_motion(model, st)
+    eom = EquationsOfMotion(model, Drive(model, mot, th0), np.array([0.0]))
+    x0 = np.zeros(2 * (model.boom.n_modes + 1))
+    with pytest.raises(SimulationError, match=r"^integration failed \(weightless\): division by "
+                                              r"zero .*solver.engine: scipy$"):
+        _integrate(eom, x0, mot.breakpoints(), output_times_s(model, st), st, "weightless")

@@ -366,12 +366,17 @@ def _integrate_compiled(eom: EquationsOfMotion, x0, breakpoints, t_out, settings
     rows = len(eom.load_mass)
     X0 = np.ascontiguousarray(np.reshape(x0, (rows, 2 * (n + 1))), float)
     bp = np.array(sorted(set(float(b) for b in breakpoints)), float)
-    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        xs, stats, status, t_fail = integrate_rows(
-            X0, np.asarray(eom.load_mass, float), bp, np.asarray(t_out, float),
-            float(settings.rtol), float(settings.atol), drive_parameters(eom.drive), ptr, col, val,
-            ia, ib, ic, np.ascontiguousarray(model.boom.phi_tip, float), n, float(model.gravity),
-            work_size(op, n), int(settings.max_steps))
+    try:
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            xs, stats, status, t_fail = integrate_rows(
+                X0, np.asarray(eom.load_mass, float), bp, np.asarray(t_out, float),
+                float(settings.rtol), float(settings.atol), drive_parameters(eom.drive), ptr, col,
+                val, ia, ib, ic, np.ascontiguousarray(model.boom.phi_tip, float), n,
+                float(model.gravity), work_size(op, n), int(settings.max_steps))
+    except ZeroDivisionError:  # compiled code raises where numpy gives inf: a degenerate state
+        raise SimulationError(f"integration failed ({what}): division by zero in the equations of "
+                              f"motion (a degenerate linkage or mass matrix); check the crane's "
+                              f"data, or try solver.engine: scipy") from None
     bad = np.flatnonzero(status != OK)
     if len(bad):
         r = int(bad[0])
