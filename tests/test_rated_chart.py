@@ -147,3 +147,27 @@ def test_sweep_writes_rated_chart_with_its_basis(tmp_path):
 def test_bad_chart_scale(tmp_path):
     res = runner.invoke(app, ["sweep", "--chart-scale", "semilog", "--out", str(tmp_path)])
     assert res.exit_code == 2 and "--chart-scale" in res.output and "Traceback" not in res.output
+
+
+def test_envelope_is_the_lowest_curve_at_every_radius(cfg, model):
+    """assemble_chart's envelope (the "all motions" claim of the rated chart) is the lowest of
+    the static and every dynamic tipping load at each radius, and names the curve that governs
+    (found by mutation testing: an envelope taking the highest curve passed this file)."""
+    from flexcrane_cli.charts.chart import assemble_chart
+    from flexcrane_cli.charts.plan import BuiltCrane
+    from flexcrane_cli.charts.tipping import static_tipping_load_N
+
+    crane = BuiltCrane(cfg, model)
+    radii = [8.0, 12.0, 16.0]
+    static = static_tipping_load_N(model, model.geometry.theta_at_radius(np.array(radii))) / 1e3
+    # 10 s up governs at 8 m, 30 s down at 12 m, the static curve at 16 m
+    loads = {(10.0, "up"): static * [0.80, 0.95, 1.05], (30.0, "down"): static * [0.90, 0.85, 1.01]}
+    rows = [dict(curve="dynamic", direction=d, motion_time_s=T, radius_m=r,
+                 theta_deg=float(np.degrees(model.geometry.theta_at_radius(r))),
+                 tipping_load_kN=float(w), validity="ok")
+            for (T, d), ws in loads.items() for r, w in zip(radii, ws)]
+    chart = assemble_chart(crane, rows)
+    env = chart[chart.curve == "envelope"].set_index("radius_m")
+    lowest = np.minimum(static, np.minimum(*loads.values()))
+    np.testing.assert_allclose(env.tipping_load_kN.to_numpy(), lowest, rtol=1e-12)
+    assert env.governing_curve.tolist() == ["dynamic 10 s up", "dynamic 30 s down", "static"]
