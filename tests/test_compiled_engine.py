@@ -238,29 +238,6 @@ def test_max_steps_ends_a_runaway_run_with_one_clear_error(cfg, model, engine):
     simulate_batch(model, replace(st, max_steps=1000), [60.0], jack_only=True)
 
 
-@pytest.mark.parametrize("key, value, problem", [
-    ("max_steps", 0, "solver.max_steps: 0: must be >= 1"),
-    ("max_steps", 2.5, "solver.max_steps: 2.5: expected a whole number >= 1"),
-    ("max_steps", "many", "solver.max_steps: 'many': expected a whole number >= 1"),
-    ("rtol", 1.0, "solver.rtol: 1: must be in (0, 1)"),  # a survivor of mutation testing (CFG1)
-    ("rtol", 0.0, "solver.rtol: 0: must be in (0, 1)"),
-])
-def test_solver_keys_are_validated(key, value, problem):
-    from flexcrane_cli.config.json_schema import crane_json_schema
-    from flexcrane_cli.config.messages import ConfigError
-    from flexcrane_cli.config.reading import parse_config, read_yaml
-
-    data = read_yaml(None)[0]
-    data["solver"][key] = value
-    with pytest.raises(ConfigError) as exc:
-        parse_config(data)
-    assert exc.value.problems == [problem]
-    data["solver"]["max_steps"], data["solver"]["rtol"] = 5000, 1e-4
-    assert parse_config(data).solver.max_steps == 5000
-    prop = crane_json_schema()["$defs"]["Solver"]["properties"]["max_steps"]
-    assert prop["type"] == "integer" and prop["minimum"] == 1 and prop["default"] == 1_000_000
-
-
 def test_division_by_zero_in_the_compiled_equations_is_a_simulation_error(cfg, model):
     """Compiled code raises ZeroDivisionError where numpy would give inf (here a weightless
     hook load: the swing equation's mass m_L ℓ² is zero): it ends in one SimulationError, not

@@ -224,3 +224,26 @@ def test_rod_eye_must_lie_along_the_boom():
     assert exc.value.problems == [
         "bracket.eye_along_m: -6: puts the rod eye D at -0.177 m along the boom; D must lie "
         "between A0 and the tip, so the value must be between -5.823 and 13.68 m"]
+
+
+@pytest.mark.parametrize("key, value, problem", [
+    ("max_steps", 0, "solver.max_steps: 0: must be >= 1"),
+    ("max_steps", 2.5, "solver.max_steps: 2.5: expected a whole number >= 1"),
+    ("max_steps", "many", "solver.max_steps: 'many': expected a whole number >= 1"),
+    ("rtol", 1.0, "solver.rtol: 1: must be in (0, 1)"),  # a survivor of mutation testing (CFG1)
+    ("rtol", 0.0, "solver.rtol: 0: must be in (0, 1)"),
+])
+def test_solver_keys_are_validated(key, value, problem):
+    from flexcrane_cli.config.json_schema import crane_json_schema
+    from flexcrane_cli.config.messages import ConfigError
+    from flexcrane_cli.config.reading import parse_config, read_yaml
+
+    data = read_yaml(None)[0]
+    data["solver"][key] = value
+    with pytest.raises(ConfigError) as exc:
+        parse_config(data)
+    assert exc.value.problems == [problem]
+    data["solver"]["max_steps"], data["solver"]["rtol"] = 5000, 1e-4
+    assert parse_config(data).solver.max_steps == 5000
+    prop = crane_json_schema()["$defs"]["Solver"]["properties"]["max_steps"]
+    assert prop["type"] == "integer" and prop["minimum"] == 1 and prop["default"] == 1_000_000
