@@ -308,7 +308,7 @@ def run_pytest(work: Path, args: list[str], env: dict, per_test_s: float, limit_
             os.killpg(proc.pid, signal.SIGKILL)
     if hung:
         out, _ = proc.communicate()
-    failed = re.findall(r"^(?:FAILED|ERROR) (\S+)(?: - (.*))?$", out, re.M)
+    failed = re.findall(r"^(?:FAILED|ERROR) (.+?)(?: - (.*))?$", out, re.M)  # ids may hold spaces
     return dict(returncode=proc.returncode, hung=hung, wall_s=time.perf_counter() - t0,
                 failed=[(n, (r or "")[:200]) for n, r in failed], tail=out[-1500:])
 
@@ -343,7 +343,9 @@ def run_mutant(m: Mutant, work: Path, per_test_s: float, limit_s: float, files=N
             if r["returncode"] in (0, 5):
                 continue
             if not r["failed"]:
-                result.update(outcome="error", detail=f"pytest exit {r['returncode']}", tail=r["tail"])
+                result.update(detail=f"{phase}: pytest exit {r['returncode']}", tail=r["tail"])
+                if result["outcome"] == "survived":
+                    result["outcome"] = "error"
                 break
             result["failed"] += r["failed"]
             if result["outcome"] == "survived":
@@ -443,7 +445,7 @@ def main(argv=None) -> int:
               f"{first[0][1][:100]}", flush=True)
         if a.json:
             with a.json.open("a") as fh:
-                fh.write(json.dumps({k: v for k, v in res.items() if k != "tail"}) + "\n")
+                fh.write(json.dumps(res) + "\n")
     print()
     print(markdown(results))
     return 0
