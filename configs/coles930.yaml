@@ -120,3 +120,12 @@ footprint:
   superstructure_weight_N: 80000.0    # assumed: turntable, cab, winch, counterweight (of the 200 kN)
   superstructure_cg_x_m: 0.90         # assumed: 0.93 m behind the slew axis (carrier centre then 1.45 m)
   carrier_cg_y_m: 0.0
+  superstructure_cg_z_m: 0.60         # assumed: height of the turning part's centre (frame of points)
+
+# Slewing with the load swinging (crane-chart simulate --motion slew, sweep --slew-motion;
+# docs/slewing_motion.md): the superstructure turns with the boom at the chart radius.
+slewing:
+  ramp_s: 1.5                         # slew drive ramps (cycloidal, as eq. 20 in angle)
+  times_s: [20.0, 10.0]               # chart slew times for from_to_deg
+  from_to_deg: [0.0, 90.0]            # from over the front to over the left side
+  lateral_modes: 2                    # out-of-plane bending modes of the boom (flexible model)

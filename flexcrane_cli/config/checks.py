@@ -41,6 +41,18 @@ def _check_safe_luffing(sl) -> list[str]:
     return out
 
 
+def _check_slewing(sl) -> list[str]:
+    out = []
+    for i, t_s in enumerate(sl.times_s):
+        if not t_s > 2 * sl.ramp_s:
+            out.append(f"slewing.times_s[{i}]: {_g(t_s)}: must be longer than its two ramps of "
+                       f"slewing.ramp_s = {_g(sl.ramp_s)} s")
+    lo, hi = sl.from_to_deg
+    if not abs(hi - lo) <= 3600:
+        out.append(f"slewing.from_to_deg: {_show([lo, hi])}: at most 10 turns (3600 deg) apart")
+    return out
+
+
 def _check_points(p) -> list[str]:
     out = []
     rear, front = p.jack_rear_m[0], p.jack_front_m[0]

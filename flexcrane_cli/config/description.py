@@ -14,6 +14,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from ..geometry.stations import DEFAULT_STATIONS, named_stations_m
 from .checks import (_check_boom, _check_crane, _check_cylinder, _check_motion, _check_piston,
                      _check_plots, _check_points, _check_rating_basis, _check_safe_luffing,
+                     _check_slewing,
                      _raise_problems)
 from .values import (Count, Flag, NonNegative, Number, PlotStation, Point, Positive,
                      PositiveCount, Text, _choice, _Kind)
@@ -60,6 +61,28 @@ class Footprint(_Model):
     superstructure_cg_x_m: Number = Field(description="x of its centre in the boom plane (at slew angle 0)")
     carrier_cg_y_m: Number = Field(0.0, description="y of the carrier's centre in plan (its x "
                                    "follows from chassis.weight_N at points.chassis_cg_x_m)")
+    superstructure_cg_z_m: Optional[Number] = Field(
+        None, description="height of the turning part's centre (frame of points; the "
+                          "counterweight is taken at the same height); required by the slewing "
+                          "motion (docs/slewing_motion.md)")
+
+
+class Slewing(_Model):
+    """The slewing motion with the load swinging (docs/slewing_motion.md): the superstructure
+    turns from the first angle to the second with cycloidal (or motion.profile) ramps, as
+    eq. 20 in angle, then rests for operator_motions.dwell_s."""
+
+    ramp_s: Positive = Field(description="slew drive ramps (s), as eq. 20 in angle")
+    times_s: list[Positive] = Field(min_length=1, description="chart slew times for from_to_deg (s)")
+    from_to_deg: Point = Field(description="slew from the first angle to the second (deg; 0: the "
+                                           "boom over the front, positive towards the left)")
+    lateral_modes: Count = Field(2, ge=0, le=20, description="out-of-plane bending modes of "
+                                 "the boom (cantilever clamped at A0) in the flexible slewing model")
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        _raise_problems(_check_slewing, self, "slewing")
+        return self
 
 
 class Station(_Model):
@@ -305,6 +328,7 @@ class CraneConfig(_Model):
     operator_motions: OperatorMotions = OperatorMotions()
     safe_luffing: SafeLuffing = SafeLuffing()
     footprint: Optional[Footprint] = None
+    slewing: Optional[Slewing] = None
 
     @model_validator(mode="after")
     def _consistent(self):

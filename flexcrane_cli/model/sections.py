@@ -60,5 +60,12 @@ def section_properties(shape: str, h, b, t: float, c: float):
     return props[:, 0], props[:, 1]
 
 
+def lateral_section_properties(shape: str, h, b, t: float, c: float):
+    """A(s) and the lateral second moment I_lat(s): bending out of the plane of h, about the
+    section's axis along h (docs/slewing_motion.md §3). The section turned by 90°: the same
+    polygon formulas with h and b exchanged (the contour is symmetric in both axes)."""
+    return section_properties(shape, b, h, t, c)
+
+
 def tube_area(outer_diameter: float, inner_diameter: float) -> float:
     return math.pi / 4.0 * (outer_diameter**2 - inner_diameter**2)
