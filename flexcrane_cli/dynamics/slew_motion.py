@@ -76,8 +76,8 @@ class SlewSettings:
     ramp_s: float
     dwell_s: float = 0.0
     profile: str = "cycloidal"
-    rtol: float = 1e-8
-    atol: float = 1e-10
+    rtol: float = 1e-5
+    atol: float = 1e-7
     output_step_s: float = 0.01
     max_swing_deg: float = 10.0
     max_tip_deflection_fraction: float = 0.02
@@ -102,7 +102,7 @@ def slew_settings_from_config(cfg, radius_m: float, slew_time_s: float, load_kN:
                 load_kN=float(cfg.motion.hook_load_kN if load_kN is None else load_kN),
                 ramp_s=float(sl.ramp_s) if sl is not None else float(cfg.ramp_s(slew_time_s)),
                 dwell_s=float(cfg.operator_motions.dwell_s), profile=cfg.motion.profile,
-                rtol=min(cfg.solver.rtol, 1e-8), atol=min(cfg.solver.atol, 1e-10),
+                rtol=cfg.solver.rtol, atol=cfg.solver.atol,
                 output_step_s=cfg.solver.output_step_s, max_swing_deg=cfg.validity.max_swing_deg,
                 max_tip_deflection_fraction=cfg.validity.max_tip_deflection_fraction)
     base.update({k: v for k, v in overrides.items() if v is not None})
