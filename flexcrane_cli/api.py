@@ -23,7 +23,7 @@ from .config.messages import ConfigError
 from .dynamics.simulate import SimulationError
 
 __all__ = ["Chart", "ConfigError", "Crane", "Modes", "Simulation", "SimulationError",
-           "load_crane", "run_settings"]
+           "SlewSimulation", "load_crane", "run_settings", "slew_settings"]
 
 #: The argument names of :meth:`Crane.simulate`, as messages name them.
 ARGUMENTS = dict(time="time_s", load="load_kN", direction="direction", ramp="ramp_s",
@@ -114,6 +114,70 @@ def run_settings(crane: "Crane", time_s: float = 10.0, load_kN: float | None = N
     return settings
 
 
+#: The argument names of :meth:`Crane.slew`, as messages name them.
+SLEW_ARGUMENTS = dict(time="time_s", load="load_kN", radius="radius_m", slew_from="slew_from_deg",
+                      slew_to="slew_to_deg", ramp="ramp_s", motion="slew")
+
+
+def slew_settings(crane: "Crane", radius_m: float | None, time_s: float = 10.0,
+                  load_kN: float | None = None, slew_from_deg: float | None = None,
+                  slew_to_deg: float | None = None, ramp_s: float | None = None,
+                  names: dict | None = None):
+    """The validated :class:`~dynamics.slew_motion.SlewSettings` of one slew of ``crane``
+    (docs/slewing_motion.md): from ``slew_from_deg`` to ``slew_to_deg`` (default
+    ``slewing.from_to_deg``) in ``time_s`` with ramps ``ramp_s`` (default ``slewing.ramp_s``, else
+    the luffing ramp rule), then ``operator_motions.dwell_s`` at rest, the boom at the chart
+    radius ``radius_m``. A bad value raises ConfigError naming the argument as ``names`` calls
+    it."""
+    from .charts.slew_chart import slew_problems
+    from .dynamics.slew_motion import build_slew_crane, slew_settings_from_config
+    from .dynamics.slew_simulate import SlewError, output_times_s
+    from .geometry.footprint import footprint_from_config
+    from .geometry.linkage import CraneGeometry
+
+    names = names or SLEW_ARGUMENTS
+    cfg = crane.cfg
+    problems = slew_problems(cfg, names.get("motion", "slew"))
+    if problems:
+        raise ConfigError(problems)
+    geo = CraneGeometry.from_config(cfg)
+    lo, hi = cfg.motion.working_range_deg
+    r_lo, r_hi = (float(geo.radius_m(math.radians(a))) for a in (hi, lo))
+    if radius_m is None or not (math.isfinite(radius_m) and r_lo <= radius_m <= r_hi):
+        _bad(names, "radius", radius_m, f"the slew needs the chart radius inside the working "
+                                        f"range, {r_lo:.2f} <= R <= {r_hi:.2f} m")
+    if not (math.isfinite(time_s) and time_s > 0):
+        _bad(names, "time", time_s, "the slew time must be a positive number of seconds")
+    _plausible(names, "time", time_s, "motion.times_s[]")
+    load_kN = cfg.motion.hook_load_kN if load_kN is None else load_kN
+    if not math.isfinite(load_kN) or load_kN <= 0:
+        _bad(names, "load", load_kN, "the hook load must be a positive number of kN")
+    _plausible(names, "load", load_kN, "motion.hook_load_kN")
+    sl = cfg.slewing
+    ends = []
+    for arg, value, k in (("slew_from", slew_from_deg, 0), ("slew_to", slew_to_deg, 1)):
+        if value is None:
+            if sl is None:
+                _bad(names, arg, value, "required without a slewing section in the config "
+                                        "(slewing.from_to_deg)")
+            value = sl.from_to_deg[k]
+        if not math.isfinite(value) or abs(value) > 3600:
+            _bad(names, arg, value, "a slew angle in degrees, at most 3600 in size")
+        ends.append(float(value))
+    ramp = (sl.ramp_s if sl is not None else cfg.ramp_s(time_s)) if ramp_s is None else ramp_s
+    if not (math.isfinite(ramp) and ramp > 0 and 2 * ramp < time_s):
+        _bad(names, "ramp", ramp, f"ramps must be positive and their sum shorter than the slew "
+                                  f"time {time_s:g} s")
+    st = slew_settings_from_config(cfg, radius_m, time_s, load_kN, slew_from_rad=math.radians(ends[0]),
+                                   slew_to_rad=math.radians(ends[1]), ramp_s=ramp)
+    try:
+        output_times_s(build_slew_crane(crane.model, footprint_from_config(cfg), radius_m, cfg,
+                                        sl.lateral_modes if sl is not None else 0), st)
+    except SlewError as exc:
+        _bad(names, "time", time_s, str(exc))
+    return st
+
+
 @dataclass(frozen=True)
 class Crane:
     """One crane, loaded and checked once: its description ``cfg`` and its model ``model`` (the
@@ -160,6 +224,23 @@ class Crane:
         settings = run_settings(self, time_s, load_kN, direction, ramp_s, profile, motion,
                                 radius_m)
         return Simulation(self, simulate(self.model, settings), motion, radius_m)
+
+    def slew(self, radius_m: float, time_s: float = 10.0, load_kN: float | None = None, *,
+             slew_from_deg: float | None = None, slew_to_deg: float | None = None,
+             ramp_s: float | None = None) -> "SlewSimulation":
+        """One slew with the load swinging (docs/slewing_motion.md): the boom at the chart radius
+        ``radius_m``, the superstructure turning from ``slew_from_deg`` to ``slew_to_deg``
+        (default ``slewing.from_to_deg``) in ``time_s``, then ``operator_motions.dwell_s`` at
+        rest; flexible (in-plane and ``slewing.lateral_modes`` lateral modes) unless rigid."""
+        from .dynamics.slew_motion import build_slew_crane
+        from .dynamics.slew_simulate import simulate_slew
+        from .geometry.footprint import footprint_from_config
+
+        st = slew_settings(self, radius_m, time_s, load_kN, slew_from_deg, slew_to_deg, ramp_s)
+        sl = self.cfg.slewing
+        cr = build_slew_crane(self.model, footprint_from_config(self.cfg), radius_m, self.cfg,
+                              sl.lateral_modes if sl is not None else 0)
+        return SlewSimulation(self, simulate_slew(cr, st))
 
     def modes(self, load_kN: float | None = None, angles_deg=None) -> "Modes":
         """Natural frequencies of the boom alone (full FE vs the reduced set) and of the loaded
@@ -243,6 +324,40 @@ class Simulation:
     @property
     def tips(self) -> bool:
         return self.min_F_A_kN <= 0.0
+
+
+@dataclass(frozen=True)
+class SlewSimulation:
+    """One slew: ``result`` (:class:`~dynamics.slew_simulate.SlewResult`, SI units)."""
+
+    crane: Crane
+    result: object
+
+    def to_dataframe(self):
+        """The table of the slew's ``history.csv`` (docs/slewing_motion.md §6)."""
+        return self.result.to_dataframe()
+
+    def plot(self) -> dict:
+        """The figure ``crane-chart simulate --motion slew`` writes, by PNG file name."""
+        import math as _m
+
+        from .io.slew_figures import slew_history_figure
+
+        r, s = self.result, self.result.settings
+        meta = dict(crane_name=self.crane.name, slew_from_deg=_m.degrees(s.slew_from_rad),
+                    slew_to_deg=_m.degrees(s.slew_to_rad), slew_time_s=s.slew_time_s,
+                    radius_m=s.radius_m, theta_deg=_m.degrees(r.crane.theta_rad),
+                    load_kN=s.load_kN, rigid=self.crane.model.rigid)
+        return {"slew.png": slew_history_figure(self.to_dataframe(), meta)}
+
+    @property
+    def min_margin_kNm(self) -> float:
+        """The lowest stabilising moment about any edge over the run (kN·m); ≤ 0: it tips."""
+        return float(self.result.margins_Nm.min()) / 1e3
+
+    @property
+    def tips(self) -> bool:
+        return self.min_margin_kNm <= 0.0
 
 
 def station_text(point) -> str:

@@ -155,10 +155,12 @@ def simulate(
         None, "--out", help="Output directory (default: out/<config name>-<direction>-<T>s, "
                             "with -rigid for a rigid boom: one folder per run)."),
     no_plots: bool = typer.Option(False, "--no-plots", help="Write history.csv only (no PNG figures)."),
-    motion: str = typer.Option("full", "--motion", help="full, from_radius, to_radius, lmi_stop (docs/operator_motions.md)."),
-    radius: Optional[float] = typer.Option(None, "--radius", help="Chart radius in m where an operator motion starts or stops."),
+    motion: str = typer.Option("full", "--motion", help="full, from_radius, to_radius, lmi_stop (docs/operator_motions.md), or slew (docs/slewing_motion.md)."),
+    radius: Optional[float] = typer.Option(None, "--radius", help="Chart radius in m where an operator motion starts or stops, or where the boom stands while slewing."),
+    slew_from: Optional[float] = typer.Option(None, "--slew-from", help="--motion slew: first slew angle in deg (0: over the front; default slewing.from_to_deg)."),
+    slew_to: Optional[float] = typer.Option(None, "--slew-to", help="--motion slew: last slew angle in deg (positive towards the left; default slewing.from_to_deg)."),
 ):
-    """Simulate one luffing motion of the crane with a hook load.
+    """Simulate one luffing motion of the crane with a hook load, or one slew (--motion slew).
 
     The boom luffs over the config's motion.working_range_deg (up: from the first angle to the
     second) in --time seconds with the prescribed piston speed (cycloidal or trapezoidal
@@ -183,10 +185,25 @@ def simulate(
     motion.ramp_s_by_time (else motion.ramp_fraction_of_time x T); --profile = motion.profile.
     Exit codes: 0 done, 1 numerical failure, 2 bad option or config, 130 interrupted.
 
+    --motion slew (docs/slewing_motion.md): the boom stands at --radius, the superstructure
+    turns from --slew-from to --slew-to in --time seconds (ramps of slewing.ramp_s or --ramp),
+    then rests for operator_motions.dwell_s, the load swinging in 3-D; history.csv holds t_s,
+    psi_deg, swing_radial_deg, swing_tangential_deg, the load's position, rope_tension_N,
+    margin_<edge>_Nm (front, left, rear, right: the stabilising moment about each footprint
+    edge, positive = stands) and reaction_<edge>_N; the figure is slew.png.
+
     \b
     Example:
       crane-chart simulate configs/coles930.yaml --time 10 --load 32.4 --direction up
+      crane-chart simulate configs/coles930.yaml --motion slew --radius 11.96 --slew-from 0 \\
+          --slew-to 90 --time 10 --load 30
     """
+    if motion == "slew":
+        return _simulate_slew(config, time, load, rigid, ramp, out, no_plots, radius, slew_from,
+                              slew_to)
+    for opt, value in (("--slew-from", slew_from), ("--slew-to", slew_to)):
+        if value is not None:
+            _bad(opt, value, "only with --motion slew")
     from .api import Simulation, load_crane, run_settings
     from .dynamics.simulate import simulate as run
     from .geometry.stations import boom_points
@@ -209,6 +226,59 @@ def simulate(
                 for name, fig in sim.plot().items():
                     stage.save_figure(name, fig)
     _print_summary(res, out, cfg, plots=not no_plots, points=points)
+
+
+SLEW_OPTIONS = dict(time="--time", load="--load", radius="--radius", slew_from="--slew-from",
+                    slew_to="--slew-to", ramp="--ramp", motion="--motion slew")
+
+
+def _simulate_slew(config, time, load, rigid, ramp, out, no_plots, radius, slew_from, slew_to):
+    """``simulate --motion slew``: one slew, history.csv and slew.png (docs/slewing_motion.md)."""
+    import numpy as np
+
+    from .api import load_crane, slew_settings
+    from .config.reading import config_name
+    from .geometry.footprint import EDGE_NAMES
+    from .io.commit import OutputLock, StagedOutput, ensure_writable_dir
+
+    crane = load_crane(config, rigid=rigid)
+    st = slew_settings(crane, radius, time, load, slew_from, slew_to, ramp, names=SLEW_OPTIONS)
+    lo, hi = (math.degrees(a) for a in (st.slew_from_rad, st.slew_to_rad))
+    if out is None:
+        out = Path("out") / (f"{config_name(config)}-slew-{lo:g}-{hi:g}deg-{time:g}s-R{radius:g}m"
+                             f"{'-rigid' if crane.model.rigid else ''}")
+    ensure_writable_dir(out)
+    with OutputLock(out):
+        sim = crane.slew(radius, time, load, slew_from_deg=lo, slew_to_deg=hi, ramp_s=st.ramp_s)
+        df = sim.to_dataframe()
+        with StagedOutput(out) as stage:
+            stage.write_csv("history.csv", df)
+            if not no_plots:
+                for name, fig in sim.plot().items():
+                    stage.save_figure(name, fig)
+    res = sim.result
+    echo = typer.echo
+    echo(f"{crane.name}: {st.label()}, then {st.dwell_s:g} s at rest"
+         f"{' (rigid boom)' if crane.model.rigid else ''}")
+    for k, name in enumerate(EDGE_NAMES):
+        m = res.margins_Nm[:, k]
+        i = int(np.argmin(m))
+        echo(f"  {name:5s} edge: lowest stabilising moment {m[i] / 1e3:10.1f} kN m at t = "
+             f"{res.t[i]:.2f} s (psi = {math.degrees(res.psi[i]):.1f} deg)")
+    tips = res.margins_Nm.min(1) <= 0
+    if tips.any():
+        i = int(np.argmax(tips))
+        edge = EDGE_NAMES[int(np.argmin(res.margins_Nm[i]))]
+        echo(f"  TIPS over the {edge} edge from t = {res.t[i]:.2f} s (psi = "
+             f"{math.degrees(res.psi[i]):.1f} deg)")
+    else:
+        echo("  stable: every edge's moment > 0 throughout the slew and the rest after it")
+    echo(f"  load swing         {df.swing_deg.max():10.2f} deg (max; radial "
+         f"{df.swing_radial_deg.abs().max():.2f}, tangential {df.swing_tangential_deg.abs().max():.2f})")
+    echo(f"  tip deflection     {1e3 * df.tip_lateral_deflection_m.abs().max():10.1f} mm lateral (max)")
+    for w in res.warnings:
+        echo(f"  warning: {w}")
+    echo(f"  wrote {out}/history.csv" + ("" if no_plots else " and slew.png"))
 
 
 def default_simulate_dir(config: Optional[Path], direction: str, time_s: float, rigid: bool) -> Path:
@@ -346,6 +416,7 @@ def sweep(
     loads: Optional[str] = typer.Option(None, "--loads", help="Extra hook loads in kN for --safe-luffing, e.g. 40,60."),
     report: bool = typer.Option(False, "--report", help="Also write report.html (self-contained)."),
     slew: Optional[str] = typer.Option(None, "--slew", help="Slewing sectors: front,rear,left,right,360, angles (90) or ranges (30:60) in deg; needs a footprint section."),
+    slew_motion: bool = typer.Option(False, "--slew-motion", help="Also the slewing chart slew_chart.csv/png (the slewing section's slew with the load swinging); its curves join the envelope and the rated chart (docs/slewing_motion.md)."),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", envvar="FLEXCRANE_SCHEDULER", help="Dask scheduler address, e.g. tcp://HOST:8786 (default: local process pool)."),
 ):
     """Tipping-load charts: static, dynamic (per motion time and direction), envelope, rated.
@@ -399,7 +470,7 @@ def sweep(
                          quiet=quiet, echo=typer.echo, err=_err, chart_scale=chart_scale,
                          motion=motion, lmi=lmi, safe_luffing=safe_luffing,
                          loads_kN=_csv_floats(loads, "--loads"), report=report,
-                         slew=slew, scheduler=scheduler or None)
+                         slew=slew, scheduler=scheduler or None, slew_motion=slew_motion)
     except ExecutorError as exc:
         _err(str(exc))
         raise typer.Exit(EXIT_FAILED)

@@ -154,7 +154,7 @@ def assemble_chart(crane, dynamic_rows: list[dict]) -> pd.DataFrame:
         at = df[np.isclose(df.radius_m, r)]
         k = at.tipping_load_kN.astype(float).idxmin()
         g = at.loc[k]
-        gov = "static" if g.curve == "static" else f"dynamic {g.motion_time_s:g} s {g.direction}"
+        gov = curve_name(g)
         env.append(dict(curve="envelope", direction="", motion_time_s=np.nan, radius_m=r,
                         theta_deg=math.degrees(t), tipping_load_kN=g.tipping_load_kN,
                         governing_curve=gov, validity=g.validity))
@@ -175,11 +175,24 @@ def assemble_chart(crane, dynamic_rows: list[dict]) -> pd.DataFrame:
     for c in COLUMNS:
         if c not in df:
             df[c] = np.nan if c not in ("governing_curve", "validity", "rating_basis") else ""
-    order = {"static": 0, "dynamic": 1, "envelope": 2, "manufacturer": 3}
+    order = {"static": 0, "dynamic": 1, "slewing_static": 2, "slewing": 3, "envelope": 4,
+             "manufacturer": 5}
     df["_o"] = df.curve.map(order)
     df = df.sort_values(["_o", "motion_time_s", "direction", "radius_m"],
                         ascending=[True, False, False, True], na_position="first")
     return df[COLUMNS].reset_index(drop=True)
+
+
+def curve_name(row) -> str:
+    """How the envelope names a governing curve (the slewing motion's rows: ``slewing`` per slew
+    time and ``slewing_static``, at rest over the slew range; docs/slewing_motion.md)."""
+    if row.curve == "static":
+        return "static"
+    if row.curve == "slewing":
+        return f"slewing {row.direction} in {row.motion_time_s:g} s"
+    if row.curve == "slewing_static":
+        return f"at rest slewed over {row.direction}"
+    return f"dynamic {row.motion_time_s:g} s {row.direction}"
 
 
 def rating_basis(chart_cfg) -> dict:
@@ -227,9 +240,26 @@ def rated_configurations(chart: pd.DataFrame) -> list[tuple[str, str, pd.DataFra
     for d, T in keys:
         rows = dyn[(dyn.direction == d) & np.isclose(dyn.motion_time_s.astype(float), T)]
         out.append((f"{d}_{T:g}s", f"luffing {d} in {T:g} s", rows))
+    out += _slewing_configurations(chart)
     env = chart[chart.curve == "envelope"]
     if len(env):
-        out.append(("all_motions", "all motions (envelope)", env))
+        # the slewing motion is in the envelope (docs/slewing_motion.md)
+        also = " + slewing" if (chart.curve == "slewing").any() else ""
+        out.append(("all_motions", f"all motions{also} (envelope)", env))
+    return out
+
+
+def _slewing_configurations(chart: pd.DataFrame) -> list[tuple[str, str, pd.DataFrame]]:
+    """The slewing motion's columns of the rated chart: at rest over the slew range, then each
+    slew time (longest first)."""
+    out = []
+    rest = chart[chart.curve == "slewing_static"]
+    if len(rest):
+        out.append(("slewing_at_rest", f"slewed {rest.direction.iloc[0]} (at rest)", rest))
+    slewing = chart[chart.curve == "slewing"]
+    for T in sorted(set(slewing.motion_time_s.astype(float)), reverse=True):
+        rows = slewing[np.isclose(slewing.motion_time_s.astype(float), T)]
+        out.append((f"slew_{T:g}s", f"slewing {rows.direction.iloc[0]} in {T:g} s", rows))
     return out
 
 

@@ -1,6 +1,7 @@
 """Plan and run the curves of one crane's chart: the dispatch from a :class:`plan.CurveTask` to
 the search that computes it (full-range :mod:`.chart`, operator motions
-:mod:`.operator_curves`, slewing sectors :mod:`.sectors`)."""
+:mod:`.operator_curves`, slewing sectors :mod:`.sectors`, the slewing motion
+:mod:`.slew_chart`)."""
 from __future__ import annotations
 
 import numpy as np
@@ -9,14 +10,19 @@ from .chart import run_task
 from .operator_curves import run_operator_task
 from .plan import BuiltCrane, CurveTask, curve_tasks
 from .sectors import run_sector_task, sector_tasks
+from .slew_chart import run_slew_task, slew_tasks
 
 
-def plan_curves(crane: BuiltCrane, motion: str = "full", slew: str | None = None) -> list[CurveTask]:
-    """Every curve of one crane's chart: :func:`curve_tasks`, and with ``slew`` (the paper's
-    motion only) the sector tasks of :func:`sectors.sector_tasks`."""
+def plan_curves(crane: BuiltCrane, motion: str = "full", slew: str | None = None,
+                slew_motion: bool = False) -> list[CurveTask]:
+    """Every curve of one crane's chart: :func:`curve_tasks`, with ``slew`` (the paper's
+    motion only) the sector tasks of :func:`sectors.sector_tasks`, with ``slew_motion`` the
+    slewing-motion tasks of :func:`slew_chart.slew_tasks`."""
     tasks = curve_tasks(crane, motion)
     if slew and motion == "full":
         tasks += sector_tasks(crane, slew)
+    if slew_motion:
+        tasks += slew_tasks(crane)
     return tasks
 
 
@@ -24,6 +30,8 @@ def run_curve(task: CurveTask, progress=None) -> dict:
     """The rows of one curve task and its search statistics (``kind`` 'chart' or 'sector')."""
     if task.sectors:
         return run_sector_task(task)
+    if task.slew:
+        return run_slew_task(task)
     if task.motion != "full":
         return run_operator_task(task)
     return run_task(task, progress)
@@ -35,7 +43,7 @@ def run_curve_safely(task: CurveTask) -> dict:
     from ..dynamics.simulate import SimulationError
 
     q = task.progress_queue
-    kind = dict(kind="sector" if task.sectors else "chart", label=task.label)
+    kind = dict(kind="sector" if task.sectors else "slew" if task.slew else "chart", label=task.label)
     try:
         return run_curve(task, q.put if q is not None else None)
     except SimulationError as exc:

@@ -8,6 +8,7 @@ a path to re-read), and assembles the charts from the rows.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -49,6 +50,7 @@ class CurveTask:
     tolerance_kN: float
     motion: str = "full"  # motion.MOTION_KINDS (docs/operator_motions.md)
     sectors: tuple = ()  # ((name, lo_rad, hi_rad), ...): a slewing-sector task
+    slew: tuple = ()  # (from_rad, to_rad): a slewing-motion task (docs/slewing_motion.md)
     ramp_s: float | None = None
     tag: str = ""  # who asked (the sweep's output folder name), echoed in progress events
     # where progress events go: anything with ``put`` (a multiprocessing manager's queue reaches
@@ -64,7 +66,14 @@ class CurveTask:
         return bool(self.sectors)
 
     @property
+    def is_slew(self) -> bool:
+        return bool(self.slew)
+
+    @property
     def label(self) -> str:
+        if self.slew:
+            lo, hi = (math.degrees(a) for a in self.slew)
+            return f"{self.motion_time_s:g} s slew {lo:g} to {hi:g} deg"
         if self.sectors:
             return f"{self.motion_time_s:g} s {self.direction}, slewing sectors"
         what = self.direction if self.motion == "full" else self.motion

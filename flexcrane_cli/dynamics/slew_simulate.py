@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..geometry.footprint import EDGE_NAMES, support_edges
+from .simulate import SimulationError
 from .slew_motion import (CONSTRAINT_RATE_PER_PENDULUM_RATE, Z_HAT, SlewCrane, SlewSettings, j3,
                           j3sq, slew_profile)
 
@@ -40,7 +41,7 @@ STEPS_PER_PERIOD = 20
 MAX_OUTPUT_STEPS = 200_000
 
 
-class SlewError(RuntimeError):
+class SlewError(SimulationError):
     """A numerical failure of a slew simulation, with what was simulated and where."""
 
 
@@ -93,6 +94,19 @@ class SlewEquations:
         self._NCt = cr.tip_N.T.copy()
         self._gZ = cr.gravity * Z_HAT
         self._gp = cr.gravity * cr.p
+        from .slew_compiled import slew_rhs
+
+        pr = self.profile
+        kind = {"cycloidal": 0.0, "trapezoidal": 1.0}[pr.profile]
+        c = np.ascontiguousarray
+        self._compiled = slew_rhs
+        self._compiled_args = (
+            np.array([kind, pr.s_start, pr.v0, pr.t1, pr.t2, pr.motion_time_s]), self.nb,
+            c(cr.tip_r0, float), c(cr.tip_N, float), c(cr.G, float), c(cr.Q, float), c(cr.h, float),
+            c(cr.c, float), c(self._gp, float), c(self._K0, float), c(cr.KG_tip, float),
+            c(self._gs_mL[:, 0], float), c(cr.D, float), c(self.M_inv, float),
+            c(self.load_mass, float), float(cr.rope_length_m), float(cr.gravity), float(self.alpha),
+            float(self.settings.swing_damping_per_s))
 
     def initial_state(self) -> np.ndarray:
         """At rest in static equilibrium (boom sagged, rope vertical), (B, k)."""
@@ -139,6 +153,11 @@ class SlewEquations:
         return qdd, edd, T_m
 
     def rhs(self, t, x):
+        """ẋ of the batch, compiled (:mod:`.slew_compiled`; the same as :meth:`rhs_numpy`)."""
+        self.n_eval += 1
+        return self._compiled(t, x, *self._compiled_args)
+
+    def rhs_numpy(self, t, x):
         """ẋ of the batch: :meth:`accelerations` written for one ψ̇, ψ̈ with constant matrices."""
         self.n_eval += 1
         cr = self.crane

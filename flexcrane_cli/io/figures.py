@@ -44,7 +44,7 @@ HISTORY_FIGURE_NAMES = ("piston_force.png", "deflections.png", "tip_response.png
 _N_PER_KN = 1e3
 _MM_PER_M = 1e3
 _FFT_MAX_HZ = 10.0
-_CURVES = ("static", "dynamic", "envelope", "manufacturer")
+_CURVES = ("static", "dynamic", "envelope", "manufacturer", "slewing", "slewing_static")
 
 
 # ---------------------------------------------------------------------------
@@ -493,9 +493,29 @@ def _curve_style(chart: pd.DataFrame):
         out.append((group, dict(color=cmap(0.85 * shade), ls="-" if direction != "down" else "-.", lw=1.5,
                                 marker="o", ms=4, label=_dynamic_label(str(direction), float(time_s)),
                                 zorder=3)))
+    out += _slewing_styles(chart)
     envelope = chart[chart["curve"] == "envelope"]
     if not envelope.empty:
         out.append((envelope, dict(color="darkred", ls="--", lw=2.0, marker="D", ms=4, label="envelope", zorder=4)))
+    return out
+
+
+def _slewing_styles(chart: pd.DataFrame):
+    """The slewing motion's curves (docs/slewing_motion.md): at rest over the slew range, and
+    one per slew time."""
+    out = []
+    rest = chart[chart["curve"] == "slewing_static"]
+    if not rest.empty:
+        out.append((rest, dict(color="dimgrey", lw=2.0, ls=":", marker="s", ms=3, zorder=2,
+                               label=f"at rest slewed over {rest['direction'].iloc[0]}")))
+    slewing = chart[chart["curve"] == "slewing"]
+    cmap = matplotlib.colormaps["autumn"]
+    times = sorted(slewing["motion_time_s"].dropna().unique(), reverse=True)
+    for k, time_s in enumerate(times):
+        group = slewing[slewing["motion_time_s"] == time_s]
+        out.append((group, dict(color=cmap(0.7 * k / max(len(times) - 1, 1)), lw=1.5, ls="--",
+                                marker="^", ms=4, zorder=3,
+                                label=f"slewing {group['direction'].iloc[0]} in {time_s:g} s")))
     return out
 
 

@@ -40,7 +40,7 @@ from ..io.commit import ChartDirectoryUpdate, OutputError, OutputLock
 from ..dynamics.simulate import SimulationError
 
 DEFAULT_OUT = Path("charts")
-CAPACITY_CURVES = ("static", "dynamic", "envelope")
+CAPACITY_CURVES = ("static", "dynamic", "envelope", "slewing", "slewing_static")
 REFERENCE_COLUMNS = ("curve", "direction", "motion_time_s", "radius_m", "tipping_load_kN",
                      "rated_load_kN")
 
@@ -171,17 +171,19 @@ _NOT_INTO_REFERENCE = ("--out: {out!r}: is (or is inside) the --check reference 
 def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None, jobs=None,
               rigid=False, out=None, check=None, quiet=False, echo=print, err=print,
               chart_scale="auto", motion="full", lmi=False, safe_luffing=False, loads_kN=None,
-              report=False, slew=None, scheduler=None) -> int:
+              report=False, slew=None, scheduler=None, slew_motion=False) -> int:
     out_dir = resolve_out(out, check)
     lock = OutputLock(out_dir) if out_dir is not None else contextlib.nullcontext()
     extras = dict(motion=motion, lmi=lmi, safe_luffing=safe_luffing, loads_kN=loads_kN,
-                  report=report)  # docs/operator_motions.md, lmi.md, safe_luffing.md, report.md
+                  report=report,  # docs/operator_motions.md, lmi.md, safe_luffing.md, report.md
+                  slew_motion=slew_motion)  # docs/slewing_motion.md
     with lock:
         return _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_dir,
                            check, quiet, echo, err, chart_scale, extras, slew, scheduler)
 
 
-def _prepare(inp, name, times, directions, radii, tolerance_kN, rigid, slew=None, motion="full"):
+def _prepare(inp, name, times, directions, radii, tolerance_kN, rigid, slew=None, motion="full",
+             slew_motion=False):
     """Read (once), validate, build (once) and preflight one config (or family member,
     :mod:`~flexcrane_cli.config.family`), and plan its curves: (crane, tasks, sha256 of its bytes)."""
     from ..charts.preflight import preflight
@@ -200,13 +202,14 @@ def _prepare(inp, name, times, directions, radii, tolerance_kN, rigid, slew=None
             raise
         raise ConfigError([f"--times (overrides {p})" if p.startswith("motion.times_s") else p
                            for p in exc.problems]) from None
-    return crane, plan_curves(crane, motion, slew), hashlib.sha256(data).hexdigest()
+    return crane, plan_curves(crane, motion, slew, slew_motion), hashlib.sha256(data).hexdigest()
 
 
 def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_dir, check,
                 quiet, echo, err, chart_scale="auto", extras=None, slew=None, scheduler=None) -> int:
     extras = extras or dict(motion="full")
     from ..charts import sectors as sector_chart
+    from ..charts import slew_chart
     from ..config import family
 
     t_start = time.perf_counter()
@@ -223,7 +226,7 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
             if inp.error is not None:  # a family file that cannot be expanded
                 raise inp.error
             built, tasks, sha = _prepare(inp, name, times, directions, radii, tolerance_kN, rigid, slew,
-                                       extras["motion"])
+                                       extras["motion"], extras.get("slew_motion", False))
             if out_dir is not None and check is not None and (
                     _same_or_inside(out_dir / name, Path(check) / name)
                     or _same_or_inside(Path(check) / name, out_dir / name)):
@@ -284,6 +287,7 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
     for ci, (name, path, built, tasks, sha) in enumerate(crane):
         mine = [results[i] for i, (c, _) in enumerate(flat) if c == ci]
         mine, sectors = sector_chart.split(mine)
+        mine, slews = slew_chart.split(mine)
         failed = [r for r in mine if "error" in r]
         if failed:
             for r in failed:
@@ -292,10 +296,11 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
             continue
         try:
             stasks = [t for t in tasks if t.is_sector]
-            tasks = [t for t in tasks if not t.is_sector]
+            mtasks = [t for t in tasks if t.is_slew]
+            tasks = [t for t in tasks if not (t.is_sector or t.is_slew)]
             done, chart = _finish(name, path, built, tasks, sha, mine, out_dir, check, quiet,
                                   echo, err, t_start, chart_scale, (stasks, sectors),
-                                  extras, jobs)
+                                  extras, jobs, (mtasks, slews))
             ok &= done
             charts[name] = (chart, built.cfg)
         except (ConfigError, OutputError, SimulationError) as exc:
@@ -320,17 +325,21 @@ def _report(err, name, exc) -> None:
 
 def _finish(name, path, crane, tasks, sha, mine, out_dir, check, quiet, echo, err,
             t_start, chart_scale="auto", sectors=((), ()), extras=None,
-            jobs=None) -> tuple[bool, pd.DataFrame]:
+            jobs=None, slews=((), ())) -> tuple[bool, pd.DataFrame]:
     """Assemble, verify, compare and write one config's chart; (False if it failed or differs,
     the chart). ``crane``: the :class:`~charts.plan.BuiltCrane` the tasks were planned for;
-    ``sectors``: (sector tasks, their results) for the slewing-sector chart."""
+    ``sectors``: (sector tasks, their results) for the slewing-sector chart; ``slews``: (slew
+    tasks, their results) for the slewing-motion chart, whose rows join the envelope."""
+    from ..charts import slew_chart
     from ..charts.sectors import writer
+    from ..io.slew_figures import slew_chart_figure
 
     cfg, rigid = crane.cfg, crane.rigid
     extras = extras or dict(motion="full")
     motion = extras["motion"]
     rows = [row for r in mine for row in r["rows"]]
-    chart = assemble_chart(crane, rows)
+    slew_df, slew_rows = slew_chart.chart_parts(crane, *slews)  # docs/slewing_motion.md
+    chart = assemble_chart(crane, rows + slew_rows)
     verify_capacities(chart)
     n_sims = sum(r["n_simulations"] for r in mine)
     brackets = chart.loc[chart.curve == "dynamic", "bracket_kN"].astype(float)
@@ -369,13 +378,15 @@ def _finish(name, path, crane, tasks, sha, mine, out_dir, check, quiet, echo, er
                                         extras["safe_luffing"], extras["loads_kN"], jobs)
             except ExtrasError as exc:
                 raise SimulationError(str(exc)) from None
+        slew_write = slew_chart.writer(crane, *slews, slew_df, manifest, slew_chart_figure)
         _write(target, chart, manifest, cfg, run_log, chart_scale, motion, tables,
-               writer(crane, *sectors, manifest))
+               writer(crane, *sectors, manifest), slew_write)
         files = [chart_file_name(motion, "csv"), chart_file_name(motion, "png"),
                  chart_file_name(motion, "csv", "rated_chart"),
                  chart_file_name(motion, "png", "rated_chart"),
                  chart_file_name(motion, "json", "manifest")]
         files += [f"{k}.{ext}" for k in tables for ext in ("csv", "png")]
+        files += ["slew_chart.csv", "slew_chart.png"] if slew_write is not None else []
         _print_chart(echo, name, chart, manifest, f"wrote {target}/{', '.join(files)} "
                      f"({RUN_LOG_NAME}: timings, untracked)", quiet, run_log)
         if extras.get("report"):
@@ -439,7 +450,7 @@ def _check_against(name, chart, stored_path, tolerance_kN, echo, err, rel_tol=0.
 
 def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg, run_log: dict,
            chart_scale: str = "auto", motion: str = "full", tables: dict | None = None,
-           extra=None) -> None:
+           extra=None, slew_extra=None) -> None:
     rated_text, rated_fig = rated_chart_files(cfg, chart, motion)
     fig = load_chart_plot(cfg, chart, motion, chart_scale)
     with ChartDirectoryUpdate(target) as stage:
@@ -453,6 +464,8 @@ def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg, run_log: dict
             stage_extras(stage, tables)
         if extra is not None:  # e.g. the slewing-sector chart, published with the others
             extra(stage)
+        if slew_extra is not None:  # the slewing-motion chart (docs/slewing_motion.md)
+            slew_extra(stage)
         stage.write_json(chart_file_name(motion, "json", "manifest"),
                          manifest | {"files_sha256": stage.staged_sha256()})
         # after the manifest: its timings are not among the hashed, tracked files
