@@ -1,0 +1,155 @@
+"""The slewing chart and commands (docs/slewing_motion.md): `simulate --motion slew`, `sweep
+--slew-motion` (slew_chart.csv/png, the slewing curves in the envelope and the rated chart), the
+chart values against fresh simulations, and bad input."""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+from typer.testing import CliRunner
+
+from flexcrane_cli.charts.plan import BuiltCrane
+from flexcrane_cli.charts.slew_chart import slew_point
+from flexcrane_cli.cli import app
+from flexcrane_cli.dynamics.slew_motion import build_slew_crane, slew_settings_from_config
+from flexcrane_cli.dynamics.slew_simulate import simulate_slew_batch
+from flexcrane_cli.geometry.footprint import footprint_from_config
+
+REPO = Path(__file__).resolve().parents[1]
+runner = CliRunner()
+R_45 = 19.5 * math.cos(math.radians(45.0)) - 1.83
+
+
+def _config(tmp_path, edit) -> Path:
+    data = yaml.safe_load((REPO / "configs/coles930.yaml").read_text())
+    edit(data)
+    path = tmp_path / "crane.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def test_simulate_slew_writes_the_history(tmp_path):
+    out = tmp_path / "run"
+    res = runner.invoke(app, ["simulate", "configs/coles930.yaml", "--motion", "slew", "--radius",
+                              "11.96", "--slew-from", "0", "--slew-to", "90", "--time", "10",
+                              "--load", "30", "--rigid", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    df = pd.read_csv(out / "history.csv")
+    for col in ("t_s", "psi_deg", "swing_radial_deg", "swing_tangential_deg", "rope_tension_N",
+                *(f"margin_{e}_Nm" for e in ("front", "left", "rear", "right"))):
+        assert col in df, col
+    assert df.psi_deg.iloc[0] == 0.0 and df.psi_deg.iloc[-1] == pytest.approx(90.0)
+    assert df.t_s.iloc[-1] == pytest.approx(15.0)  # 10 s slew + operator_motions.dwell_s
+    assert (out / "slew.png").is_file()
+    assert "stable" in res.output and "left  edge" in res.output
+
+
+@pytest.mark.parametrize("args,key", [
+    (["--motion", "slew", "--time", "10"], "--radius"),
+    (["--motion", "slew", "--radius", "30", "--time", "10"], "--radius"),
+    (["--motion", "slew", "--radius", "12", "--time", "2"], "--ramp"),
+    (["--motion", "slew", "--radius", "12", "--time", "10", "--slew-to", "nan"], "--slew-to"),
+    (["--radius", "12", "--slew-to", "90", "--motion", "full"], "--slew-to"),
+])
+def test_simulate_slew_bad_options(tmp_path, args, key):
+    res = runner.invoke(app, ["simulate", "configs/coles930.yaml", *args, "--rigid", "--no-plots",
+                              "--out", str(tmp_path / "x")])
+    assert res.exit_code == 2, res.output
+    assert key in res.output and "Traceback" not in res.output
+
+
+def test_slewing_needs_the_superstructure_height(tmp_path):
+    path = _config(tmp_path, lambda d: d["footprint"].pop("superstructure_cg_z_m"))
+    res = runner.invoke(app, ["simulate", str(path), "--motion", "slew", "--radius", "12",
+                              "--time", "10", "--out", str(tmp_path / "x")])
+    assert res.exit_code == 2 and "footprint.superstructure_cg_z_m" in res.output, res.output
+    res = runner.invoke(app, ["sweep", str(path), "--slew-motion", "--rigid", "--quiet", "--out",
+                              str(tmp_path / "o")])
+    assert res.exit_code == 2 and "footprint.superstructure_cg_z_m" in res.output, res.output
+
+
+def test_sweep_slew_motion_needs_a_slewing_section(tmp_path):
+    path = _config(tmp_path, lambda d: d.pop("slewing"))
+    res = runner.invoke(app, ["sweep", str(path), "--slew-motion", "--rigid", "--quiet", "--out",
+                              str(tmp_path / "o")])
+    assert res.exit_code == 2 and "--slew-motion: the config has no slewing section" in res.output
+
+
+@pytest.fixture(scope="module")
+def rigid_sweep(tmp_path_factory):
+    out = tmp_path_factory.mktemp("slew_sweep")
+    res = runner.invoke(app, ["sweep", "configs/coles930.yaml", "--slew-motion", "--rigid",
+                              "--radii", "6,14", "--times", "10", "--directions", "up", "--jobs",
+                              "1", "--quiet", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    return out / "coles930"
+
+
+def test_sweep_writes_the_slew_chart_beside_the_statics(rigid_sweep):
+    df = pd.read_csv(rigid_sweep / "slew_chart.csv")
+    assert set(df.curve) == {"static_slew_range", "static_360", "dynamic"}
+    dyn = df[df.curve == "dynamic"]
+    assert sorted(set(dyn.slew_time_s)) == [10.0, 20.0] and sorted(set(dyn.radius_m)) == [6.0, 14.0]
+    static = df[df.curve == "static_slew_range"].set_index("radius_m").tipping_load_kN
+    assert np.all(dyn.tipping_load_kN.to_numpy() < dyn.radius_m.map(static).to_numpy())
+    assert np.allclose(dyn.ratio_to_static, dyn.tipping_load_kN / dyn.radius_m.map(static))
+    # faster slews tip at lower loads, at every radius
+    for r in (6.0, 14.0):
+        at = dyn[dyn.radius_m == r].set_index("slew_time_s").tipping_load_kN
+        assert at[10.0] < at[20.0]
+    assert (rigid_sweep / "slew_chart.png").is_file()
+    man = json.loads((rigid_sweep / "manifest.json").read_text())
+    assert man["slewing_motion"]["from_to_deg"] == [0.0, 90.0]
+    assert "slew_chart.csv" in man["files_sha256"]
+
+
+def test_the_envelope_and_rated_chart_include_the_slewing_motion(rigid_sweep):
+    chart = pd.read_csv(rigid_sweep / "load_chart.csv")
+    assert {"slewing", "slewing_static"} <= set(chart.curve)
+    for r, at in chart[chart.curve != "manufacturer"].groupby("radius_m"):
+        env = at[at.curve == "envelope"].iloc[0]
+        lowest = at[at.curve != "envelope"].tipping_load_kN.min()
+        assert env.tipping_load_kN == pytest.approx(lowest)
+    assert chart[chart.curve == "envelope"].governing_curve.str.startswith("slewing").all()
+    text = (rigid_sweep / "rated_chart.csv").read_text()
+    assert "slew_10s = slewing 0-90deg in 10 s" in text and "all motions + slewing (envelope)" in text
+    rated = pd.read_csv(rigid_sweep / "rated_chart.csv", comment="#")
+    assert {"slew_10s_kN", "slew_20s_kN", "slewing_at_rest_kN"} <= set(rated.columns)
+    assert np.all(rated.all_motions_kN <= rated.slew_10s_kN + 1e-9)
+
+
+def test_rigid_chart_value_tips_a_fresh_slew(cfg, rigid_sweep):
+    """The stored rigid value: a fresh slew (full post-processing) at 0.999 × W stands about
+    every edge, at 1.001 × W some edge's moment falls below zero."""
+    df = pd.read_csv(rigid_sweep / "slew_chart.csv")
+    row = df[(df.curve == "dynamic") & (df.radius_m == 14.0) & (df.slew_time_s == 10.0)].iloc[0]
+    crane = BuiltCrane.build(cfg, rigid=True)
+    cr = build_slew_crane(crane.run_model, footprint_from_config(cfg), 14.0, cfg)
+    st = slew_settings_from_config(cfg, 14.0, 10.0, dwell_s=row.dwell_s)
+    W = row.tipping_load_kN
+    lo, hi = simulate_slew_batch(cr, st, [0.999 * W, 1.001 * W])
+    assert lo.margins_Nm.min() > 0 > hi.margins_Nm.min()
+
+
+def test_flexible_chart_value_brackets_the_tipping_load(cfg):
+    """A flexible chart point (a short slew, tolerance 0.25 kN): a fresh run at the bracket's low
+    end stands, one at its high end tips; the flexible boom's value lies within 5 % of the
+    rigid one (measured: +0.4 % here; −1.8 % for the 10 s slew at 11.96 m)."""
+    crane = BuiltCrane.build(cfg)
+    slew = (0.0, math.pi / 2)
+    p = slew_point(crane, 14.0, 6.0, slew, 0.25, settings_overrides=dict(dwell_s=0.0))
+    rigid = slew_point(BuiltCrane.build(cfg, rigid=True), 14.0, 6.0, slew, 0.25,
+                       settings_overrides=dict(dwell_s=0.0))
+    W, half = p["tipping_load_kN"], 0.5 * p["bracket_kN"]
+    assert 0 < p["bracket_kN"] <= 0.25
+    cr = build_slew_crane(crane.run_model, footprint_from_config(cfg), 14.0, cfg,
+                          cfg.slewing.lateral_modes)
+    st = slew_settings_from_config(cfg, 14.0, 6.0, dwell_s=p["dwell_s"])
+    lo, hi = simulate_slew_batch(cr, st, [W - half, W + half])
+    assert lo.margins_Nm.min() > 0 > hi.margins_Nm.min()
+    assert W != rigid["tipping_load_kN"] and abs(W / rigid["tipping_load_kN"] - 1) < 0.05
