@@ -153,3 +153,67 @@ def test_flexible_chart_value_brackets_the_tipping_load(cfg):
     lo, hi = simulate_slew_batch(cr, st, [W - half, W + half])
     assert lo.margins_Nm.min() > 0 > hi.margins_Nm.min()
     assert W != rigid["tipping_load_kN"] and abs(W / rigid["tipping_load_kN"] - 1) < 0.05
+
+
+def _doc_rows(first_cell: str) -> list[list[str]]:
+    """The rows of the table in docs/slewing_motion.md whose header starts with first_cell."""
+    lines = [ln for ln in (REPO / "docs/slewing_motion.md").read_text().splitlines()
+             if ln.startswith("| ")]
+    head = next(i for i, ln in enumerate(lines) if ln.startswith(f"| {first_cell} |"))
+    rows = []
+    for ln in lines[head + 1:]:
+        cells = [c.strip() for c in ln.strip("|").split("|")]
+        if not cells[0][:1].isdigit():
+            break
+        rows.append(cells)
+    return rows
+
+
+def _kN(cell: str) -> float:
+    return float(cell.split()[0])
+
+
+def test_doc_numbers_of_the_issue_case(cfg, model):
+    """docs/slewing_motion.md §7: θ = 45°, slew 0 → 90°, 1.5 s ramps, 5 s at rest, rigid boom:
+    the static and dynamic tipping loads over the side (the 5 s and the chart's one-period
+    dwell give the same rigid values)."""
+    from flexcrane_cli.charts.slewing import Sector, static_sector_tipping_kN
+
+    text = (REPO / "docs/slewing_motion.md").read_text()
+    static = static_sector_tipping_kN(model, footprint_from_config(cfg),
+                                      Sector("side", math.pi / 2, math.pi / 2),
+                                      model.geometry.theta_at_radius(np.array([R_45])))[0]
+    assert f"**{static:.2f} kN**" in text
+    crane = BuiltCrane.build(cfg, rigid=True)
+    cr = build_slew_crane(crane.run_model, footprint_from_config(cfg), R_45, cfg)
+    rows = {r[0]: r for r in _doc_rows("slew time")}
+    for T in (20.0, 10.0):
+        st = slew_settings_from_config(cfg, R_45, T)
+        assert (st.ramp_s, st.dwell_s) == (1.5, 5.0)
+        t, M = simulate_slew_batch(cr, st, [10.0, 20.0], margins_only=True)
+        slope = (M[1] - M[0]) / 10.0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            W = np.where(slope < 0, -(M[0] - 10.0 * slope) / slope, np.inf).min()
+        doc = _kN(rows[f"{T:g} s"][1])
+        assert W == pytest.approx(doc, abs=0.006)
+        chart = slew_point(crane, R_45, T, (0.0, math.pi / 2), 0.1)["tipping_load_kN"]
+        assert chart == pytest.approx(doc, abs=0.006)
+        assert rows[f"{T:g} s"][2] == f"{100 * (doc / static - 1):.1f} %".replace("-", "−")
+
+
+def test_doc_chart_table_rigid_and_static_columns(cfg, model):
+    """docs/slewing_motion.md §7 chart table: the static column at every radius (closed form)
+    and the rigid columns at the smallest and largest radius (the chart's own search)."""
+    from flexcrane_cli.charts.slewing import Sector, static_sector_tipping_kN
+
+    rows = _doc_rows("R (m)")
+    radii = np.array([float(r[0]) for r in rows])
+    static = static_sector_tipping_kN(model, footprint_from_config(cfg),
+                                      Sector("range", 0.0, math.pi / 2),
+                                      model.geometry.theta_at_radius(radii))
+    assert np.abs(np.array([_kN(r[1]) for r in rows]) - static).max() < 0.051
+    crane = BuiltCrane.build(cfg, rigid=True)
+    for r in (rows[0], rows[-1]):
+        for col, T in ((2, 20.0), (3, 10.0)):
+            W = slew_point(crane, float(r[0]), T, (0.0, math.pi / 2), 0.1)["tipping_load_kN"]
+            assert W == pytest.approx(_kN(r[col]), abs=0.051)

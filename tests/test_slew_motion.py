@@ -217,3 +217,37 @@ def test_lateral_sway_matches_the_full_fe_statics(cfg, model, fp):
     d[dofs] = np.linalg.solve(K[np.ix_(dofs, dofs)], load[dofs])
     assert w_tip < -0.01  # the tip lags behind the turning boom
     assert w_tip == pytest.approx(d[fe.n_dof - 2], rel=0.01)
+
+
+def test_lateral_second_moment_of_a_box_is_the_closed_form():
+    """I_lat of a b × h box (wall t, no chamfer), bending out of the plane of h:
+    (h b³ − (h − 2t)(b − 2t)³) / 12; the in-plane one is the transposed formula."""
+    from flexcrane_cli.model.sections import lateral_section_properties, section_properties
+
+    h, b, t = 0.55, 0.30, 0.012
+    A, I_lat = lateral_section_properties("box", h, b, t, 0.0)
+    _, I_in = section_properties("box", h, b, t, 0.0)
+    assert I_lat[0] == pytest.approx((h * b**3 - (h - 2 * t) * (b - 2 * t) ** 3) / 12, rel=1e-12)
+    assert I_in[0] == pytest.approx((b * h**3 - (b - 2 * t) * (h - 2 * t) ** 3) / 12, rel=1e-12)
+    assert A[0] == pytest.approx(h * b - (h - 2 * t) * (b - 2 * t), rel=1e-12)
+
+
+def test_uniform_lateral_cantilever_frequencies(cfg):
+    """A uniform boom clamped at A0: the lateral modes' frequencies are the Euler–Bernoulli
+    cantilever's, (β_n L)² / (2π L²) √(E I_lat / μ), β_n L = 1.8751, 4.6941, 7.8548 (0.5 %
+    with 24 elements)."""
+    from flexcrane_cli.model.beam import BoomSpec
+    from flexcrane_cli.model.lateral import lateral_boom
+    from flexcrane_cli.model.sections import lateral_section_properties
+
+    base = BoomSpec.from_config(cfg)
+    h, b = 0.5, 0.35
+    spec = replace(base, station_s_m=(0.0, base.length_m), station_height_m=(h, h),
+                   station_width_m=(b, b), breakpoints_m=(0.0, base.interface_station_m, base.length_m),
+                   elements_per_segment=(8, 16), node_stations_m=())
+    lat = lateral_boom(spec, 3, 0.0)
+    A, I = lateral_section_properties(spec.shape, h, b, spec.wall_thickness_m, spec.chamfer_m)
+    mu, L = spec.density_kg_m3 * A[0], spec.length_m
+    exact = [(bl**2) / (2 * math.pi * L**2) * math.sqrt(spec.youngs_modulus_Pa * I[0] / mu)
+             for bl in (1.8751, 4.6941, 7.8548)]
+    np.testing.assert_allclose(lat.frequency_Hz, exact, rtol=5e-3)

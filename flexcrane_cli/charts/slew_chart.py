@@ -290,7 +290,10 @@ def writer(crane, stasks: list, results: list, df, manifest: dict, figure):
     lo, hi = cfg.slewing.from_to_deg
     manifest["slewing_motion"] = dict(
         from_to_deg=[lo, hi], times_s=[t.motion_time_s for t in stasks], ramp_s=cfg.slewing.ramp_s,
-        dwell_s=cfg.operator_motions.dwell_s, lateral_modes=cfg.slewing.lateral_modes,
+        dwell_rule=f"at rest after the slew for max(operator_motions.dwell_s = "
+                   f"{cfg.operator_motions.dwell_s:g} s, one swing period); per radius: "
+                   f"slew_chart.csv dwell_s",
+        lateral_modes=cfg.slewing.lateral_modes,
         n_simulations=sum(r["n_simulations"] for r in results),
         tasks=[{k: r[k] for k in ("label", "n_simulations", "n_batches")} for r in results])
     note = rating_basis(cfg.chart)["text"]
