@@ -217,3 +217,11 @@ def test_doc_chart_table_rigid_and_static_columns(cfg, model):
         for col, T in ((2, 20.0), (3, 10.0)):
             W = slew_point(crane, float(r[0]), T, (0.0, math.pi / 2), 0.1)["tipping_load_kN"]
             assert W == pytest.approx(_kN(r[col]), abs=0.051)
+
+
+def test_bad_slewing_section_is_one_line(tmp_path):
+    path = _config(tmp_path, lambda d: d["slewing"].update(times_s=[2.0, 10.0]))
+    res = runner.invoke(app, ["validate", str(path)])
+    assert res.exit_code == 2, res.output
+    assert ("slewing.times_s[0]: 2: must be longer than its two ramps of slewing.ramp_s = 1.5 s"
+            in res.output) and "Traceback" not in res.output

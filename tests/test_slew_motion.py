@@ -251,3 +251,23 @@ def test_uniform_lateral_cantilever_frequencies(cfg):
     exact = [(bl**2) / (2 * math.pi * L**2) * math.sqrt(spec.youngs_modulus_Pa * I[0] / mu)
              for bl in (1.8751, 4.6941, 7.8548)]
     np.testing.assert_allclose(lat.frequency_Hz, exact, rtol=5e-3)
+
+
+@pytest.mark.parametrize("profile", ["cycloidal", "trapezoidal"])
+def test_compiled_right_hand_side_is_the_numpy_form(cfg, model, rigid, fp, profile):
+    """The integrator's compiled right-hand side (dynamics/slew_compiled.py) against the numpy
+    form of the same equations, rigid and flexible (in-plane and lateral modes, geometric
+    stiffness), at random states, in every phase of the profile (a second implementation,
+    bookkeeping for the equations themselves)."""
+    from flexcrane_cli.dynamics.slew_simulate import SlewEquations
+
+    rng = np.random.default_rng(7)
+    for m in (rigid, model):
+        cr = build_slew_crane(m, fp, 9.0, cfg, lateral_modes=2)
+        st = replace(slew_settings_from_config(cfg, 9.0, 10.0, 40.0), profile=profile,
+                     swing_damping_per_s=0.3, dwell_s=3.0)
+        eqs = SlewEquations(cr, st, np.array([2500.0, 4000.0]))
+        x = (eqs.initial_state() + 0.05 * rng.standard_normal((2, eqs.k))).ravel()
+        for t in (0.0, 0.4, 1.5, 5.0, 9.2, 10.0, 12.0):
+            a, b = eqs.rhs(t, x), eqs.rhs_numpy(t, x)
+            assert np.abs(a - b).max() < 1e-11 * np.abs(b).max()

@@ -31,7 +31,7 @@ def run_curve(task: CurveTask, progress=None) -> dict:
     if task.sectors:
         return run_sector_task(task)
     if task.slew:
-        return run_slew_task(task)
+        return run_slew_task(task, progress)
     if task.motion != "full":
         return run_operator_task(task)
     return run_task(task, progress)

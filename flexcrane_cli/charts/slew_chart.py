@@ -194,8 +194,10 @@ def bracket_root(g_of_loads, guess_kN: float, tolerance_kN: float, scan_factors=
     return (float(W[j - 1]) if j else 0.0), (float(W[j]) if j is not None else math.inf)
 
 
-def run_slew_task(task: CurveTask) -> dict:
-    """Dynamic tipping loads of one slew time at every chart radius: rows plus statistics."""
+def run_slew_task(task: CurveTask, progress=None) -> dict:
+    """Dynamic tipping loads of one slew time at every chart radius: rows plus statistics.
+    ``progress``: None or a callable receiving an event dict per radius done (as
+    :func:`~flexcrane_cli.charts.chart.run_task`'s 'batch' events)."""
     t0 = time.perf_counter()
     crane = task.crane
     log = SearchLog()
@@ -203,6 +205,13 @@ def run_slew_task(task: CurveTask) -> dict:
     rows = []
     for r in task.radii_m:
         p = slew_point(crane, r, task.motion_time_s, task.slew, task.tolerance_kN, log)
+        if progress is not None:
+            try:
+                progress(dict(tag=task.tag, label=task.label, event="batch",
+                              n_batches=log.n_batches, n_simulations=log.n_simulations,
+                              elapsed_s=time.perf_counter() - t0))
+            except Exception:  # progress must never break the computation
+                pass
         rows.append(dict(curve="dynamic", slew_from_deg=math.degrees(lo), slew_to_deg=math.degrees(hi),
                          slew_time_s=task.motion_time_s, radius_m=r,
                          theta_deg=math.degrees(float(crane.model.geometry.theta_at_radius(r))),
