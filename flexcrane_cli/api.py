@@ -116,19 +116,19 @@ def run_settings(crane: "Crane", time_s: float = 10.0, load_kN: float | None = N
 
 #: The argument names of :meth:`Crane.slew`, as messages name them.
 SLEW_ARGUMENTS = dict(time="time_s", load="load_kN", radius="radius_m", slew_from="slew_from_deg",
-                      slew_to="slew_to_deg", ramp="ramp_s", motion="slew")
+                      slew_to="slew_to_deg", ramp="ramp_s", motion="slew", profile="profile")
 
 
 def slew_settings(crane: "Crane", radius_m: float | None, time_s: float = 10.0,
                   load_kN: float | None = None, slew_from_deg: float | None = None,
                   slew_to_deg: float | None = None, ramp_s: float | None = None,
-                  names: dict | None = None):
+                  names: dict | None = None, profile: str | None = None):
     """The validated :class:`~dynamics.slew_motion.SlewSettings` of one slew of ``crane``
     (docs/slewing_motion.md): from ``slew_from_deg`` to ``slew_to_deg`` (default
     ``slewing.from_to_deg``) in ``time_s`` with ramps ``ramp_s`` (default ``slewing.ramp_s``, else
     the luffing ramp rule), then ``operator_motions.dwell_s`` at rest, the boom at the chart
-    radius ``radius_m``. A bad value raises ConfigError naming the argument as ``names`` calls
-    it."""
+    radius ``radius_m``; ``profile`` (default ``motion.profile``): the ramps' shape. A bad value
+    raises ConfigError naming the argument as ``names`` calls it."""
     from .charts.slew_chart import slew_problems
     from .dynamics.slew_motion import build_slew_crane, slew_settings_from_config
     from .dynamics.slew_simulate import SlewError, output_times_s
@@ -168,8 +168,10 @@ def slew_settings(crane: "Crane", radius_m: float | None, time_s: float = 10.0,
     if not (math.isfinite(ramp) and ramp > 0 and 2 * ramp < time_s):
         _bad(names, "ramp", ramp, f"ramps must be positive and their sum shorter than the slew "
                                   f"time {time_s:g} s")
+    if profile is not None and profile not in ("cycloidal", "trapezoidal"):
+        _bad(names, "profile", profile, "allowed: cycloidal, trapezoidal")
     st = slew_settings_from_config(cfg, radius_m, time_s, load_kN, slew_from_rad=math.radians(ends[0]),
-                                   slew_to_rad=math.radians(ends[1]), ramp_s=ramp)
+                                   slew_to_rad=math.radians(ends[1]), ramp_s=ramp, profile=profile)
     try:
         output_times_s(build_slew_crane(crane.model, footprint_from_config(cfg), radius_m, cfg,
                                         sl.lateral_modes if sl is not None else 0), st)
@@ -227,7 +229,7 @@ class Crane:
 
     def slew(self, radius_m: float, time_s: float = 10.0, load_kN: float | None = None, *,
              slew_from_deg: float | None = None, slew_to_deg: float | None = None,
-             ramp_s: float | None = None) -> "SlewSimulation":
+             ramp_s: float | None = None, profile: str | None = None) -> "SlewSimulation":
         """One slew with the load swinging (docs/slewing_motion.md): the boom at the chart radius
         ``radius_m``, the superstructure turning from ``slew_from_deg`` to ``slew_to_deg``
         (default ``slewing.from_to_deg``) in ``time_s``, then ``operator_motions.dwell_s`` at
@@ -236,7 +238,8 @@ class Crane:
         from .dynamics.slew_simulate import simulate_slew
         from .geometry.footprint import footprint_from_config
 
-        st = slew_settings(self, radius_m, time_s, load_kN, slew_from_deg, slew_to_deg, ramp_s)
+        st = slew_settings(self, radius_m, time_s, load_kN, slew_from_deg, slew_to_deg, ramp_s,
+                           profile=profile)
         sl = self.cfg.slewing
         cr = build_slew_crane(self.model, footprint_from_config(self.cfg), radius_m, self.cfg,
                               sl.lateral_modes if sl is not None else 0)

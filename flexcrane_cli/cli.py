@@ -200,7 +200,7 @@ def simulate(
     """
     if motion == "slew":
         return _simulate_slew(config, time, load, rigid, ramp, out, no_plots, radius, slew_from,
-                              slew_to)
+                              slew_to, profile)
     for opt, value in (("--slew-from", slew_from), ("--slew-to", slew_to)):
         if value is not None:
             _bad(opt, value, "only with --motion slew")
@@ -229,10 +229,11 @@ def simulate(
 
 
 SLEW_OPTIONS = dict(time="--time", load="--load", radius="--radius", slew_from="--slew-from",
-                    slew_to="--slew-to", ramp="--ramp", motion="--motion slew")
+                    slew_to="--slew-to", ramp="--ramp", motion="--motion slew", profile="--profile")
 
 
-def _simulate_slew(config, time, load, rigid, ramp, out, no_plots, radius, slew_from, slew_to):
+def _simulate_slew(config, time, load, rigid, ramp, out, no_plots, radius, slew_from, slew_to,
+                   profile=None):
     """``simulate --motion slew``: one slew, history.csv and slew.png (docs/slewing_motion.md)."""
     import numpy as np
 
@@ -242,14 +243,16 @@ def _simulate_slew(config, time, load, rigid, ramp, out, no_plots, radius, slew_
     from .io.commit import OutputLock, StagedOutput, ensure_writable_dir
 
     crane = load_crane(config, rigid=rigid)
-    st = slew_settings(crane, radius, time, load, slew_from, slew_to, ramp, names=SLEW_OPTIONS)
+    st = slew_settings(crane, radius, time, load, slew_from, slew_to, ramp, names=SLEW_OPTIONS,
+                       profile=profile)
     lo, hi = (math.degrees(a) for a in (st.slew_from_rad, st.slew_to_rad))
     if out is None:
         out = Path("out") / (f"{config_name(config)}-slew-{lo:g}-{hi:g}deg-{time:g}s-R{radius:g}m"
                              f"{'-rigid' if crane.model.rigid else ''}")
     ensure_writable_dir(out)
     with OutputLock(out):
-        sim = crane.slew(radius, time, load, slew_from_deg=lo, slew_to_deg=hi, ramp_s=st.ramp_s)
+        sim = crane.slew(radius, time, load, slew_from_deg=lo, slew_to_deg=hi, ramp_s=st.ramp_s,
+                         profile=st.profile)
         df = sim.to_dataframe()
         with StagedOutput(out) as stage:
             stage.write_csv("history.csv", df)

@@ -271,3 +271,17 @@ def test_compiled_right_hand_side_is_the_numpy_form(cfg, model, rigid, fp, profi
         for t in (0.0, 0.4, 1.5, 5.0, 9.2, 10.0, 12.0):
             a, b = eqs.rhs(t, x), eqs.rhs_numpy(t, x)
             assert np.abs(a - b).max() < 1e-11 * np.abs(b).max()
+
+
+def test_slewing_to_the_right_mirrors_slewing_to_the_left(cfg, rigid, fp):
+    """The footprint is symmetric about the boom plane at ψ = 0: a slew 0 → −90° gives the right
+    edge the left edge's moments of the slew 0 → +90° (front and rear unchanged), and the load's
+    swing mirrored (tangential sign flipped)."""
+    cr = build_slew_crane(rigid, fp, 12.0, cfg)
+    st = replace(slew_settings_from_config(cfg, 12.0, 10.0, 30.0), rtol=1e-10, atol=1e-12)
+    left = simulate_slew(cr, st)
+    right = simulate_slew(cr, replace(st, slew_to_rad=-st.slew_to_rad))
+    scale = np.abs(left.margins_Nm).max()
+    assert np.abs(right.margins_Nm[:, [0, 3, 2, 1]] - left.margins_Nm).max() < 1e-8 * scale
+    (rl, tl, _), (rr, tr, _) = left.swing_angles_rad(), right.swing_angles_rad()
+    assert np.abs(rr - rl).max() < 1e-9 and np.abs(tr + tl).max() < 1e-9

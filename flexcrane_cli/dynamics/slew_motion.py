@@ -37,7 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..geometry.footprint import Footprint, support_edges
+from ..geometry.footprint import Footprint
 from ..model.beam import BoomSpec
 from ..model.crane import CraneModel
 from ..model.lateral import LateralBoom, lateral_boom
@@ -92,20 +92,24 @@ class SlewSettings:
 def slew_settings_from_config(cfg, radius_m: float, slew_time_s: float, load_kN: float | None = None,
                               **overrides) -> SlewSettings:
     """Settings of one slew with the config's defaults: ``slewing.from_to_deg`` and
-    ``slewing.ramp_s`` (if the config has them), ``operator_motions.dwell_s`` at rest after the
-    slew, ``motion.profile``, the solver tolerances (at least as tight as 1e-8 / 1e-10: the
-    pendulum is lightly loaded by the slew and its swing must be resolved) and validity limits."""
+    ``slewing.ramp_s`` (without a slewing section the slew angles must be given as overrides
+    and the ramps follow the luffing ramp rule), ``operator_motions.dwell_s`` at rest after the
+    slew, ``motion.profile``, the solver tolerances and the validity limits."""
     sl = getattr(cfg, "slewing", None)
-    lo, hi = sl.from_to_deg if sl is not None else (0.0, 90.0)
-    base = dict(radius_m=float(radius_m), slew_from_rad=math.radians(lo),
-                slew_to_rad=math.radians(hi), slew_time_s=float(slew_time_s),
+    base = dict(radius_m=float(radius_m), slew_time_s=float(slew_time_s),
                 load_kN=float(cfg.motion.hook_load_kN if load_kN is None else load_kN),
                 ramp_s=float(sl.ramp_s) if sl is not None else float(cfg.ramp_s(slew_time_s)),
                 dwell_s=float(cfg.operator_motions.dwell_s), profile=cfg.motion.profile,
                 rtol=cfg.solver.rtol, atol=cfg.solver.atol,
                 output_step_s=cfg.solver.output_step_s, max_swing_deg=cfg.validity.max_swing_deg,
                 max_tip_deflection_fraction=cfg.validity.max_tip_deflection_fraction)
+    if sl is not None:
+        base.update(slew_from_rad=math.radians(sl.from_to_deg[0]),
+                    slew_to_rad=math.radians(sl.from_to_deg[1]))
     base.update({k: v for k, v in overrides.items() if v is not None})
+    if "slew_from_rad" not in base or "slew_to_rad" not in base:
+        raise ValueError("the slew angles: the config has no slewing section; give slew_from_rad "
+                         "and slew_to_rad")
     return SlewSettings(**base)
 
 
@@ -283,8 +287,3 @@ def build_slew_crane(model: CraneModel, footprint: Footprint, radius_m: float, c
     ell = A0[1] + L * s_th - model.rope_anchor_height_m
     return SlewCrane(model, fp, theta, float(radius_m), float(ell), n_in, n_lat, lat, m, r0, N,
                      tip_r0, tip_N, M, G, h, Q, c, p, K, D, KGw, KGt, rigid, fp.ground_z_m)
-
-
-def edge_geometry(footprint: Footprint):
-    """Edges of the support polygon (:func:`~flexcrane_cli.geometry.footprint.support_edges`)."""
-    return support_edges(footprint.jacks_xy_m)
