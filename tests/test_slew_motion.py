@@ -285,3 +285,45 @@ def test_slewing_to_the_right_mirrors_slewing_to_the_left(cfg, rigid, fp):
     assert np.abs(right.margins_Nm[:, [0, 3, 2, 1]] - left.margins_Nm).max() < 1e-8 * scale
     (rl, tl, _), (rr, tr, _) = left.swing_angles_rad(), right.swing_angles_rad()
     assert np.abs(rr - rl).max() < 1e-9 and np.abs(tr + tl).max() < 1e-9
+
+
+def test_flexible_energy_balance_with_the_drive_work(cfg, fp):
+    """The flexible crane (in-plane and lateral modes, the weight's geometric stiffness, the
+    load), undamped, slewing 0 → 90° in 4 s: the change of the whole system's energy (kinetic
+    of every cloud point, rigid part, rod and the load; potential; elastic ½ qᵀ(K + K_G)q)
+    equals the work of the slew drive, ∫ τ ψ̇ dt with τ = dH_z/dt the rate of the moving parts'
+    angular momentum about the slew axis, to 1e-8 of that work."""
+    from flexcrane_cli.dynamics.slew_motion import j3, j3sq
+
+    c2 = cfg.model_copy(update={"boom": cfg.boom.model_copy(update={"damping_ratio": 0.0})})
+    cr = build_slew_crane(build_model(c2), fp, 12.0, c2, lateral_modes=2)
+    st = replace(slew_settings_from_config(c2, 12.0, 4.0, 30.0), dwell_s=0.0, rtol=1e-8,
+                 atol=1e-10, output_step_s=0.005)
+    res = simulate_slew(cr, st)
+    q, qd, qdd, g = res.q, res.q_dot, res.q_ddot, cr.gravity
+    w, wd = res.psi_dot[:, None, None], res.psi_ddot[:, None, None]
+    rg = cr.cloud_r0[None] + np.einsum("gak,tk->tga", cr.cloud_N, q)
+    vrel = np.einsum("gak,tk->tga", cr.cloud_N, qd)
+    ag = (np.einsum("gak,tk->tga", cr.cloud_N, qdd) + 2 * w * j3(vrel) + wd * j3(rg)
+          + w**2 * j3sq(rg))
+    rp = cr.rigid
+    J_z = (rp.J_kg_m2 * (1 - rp.axis[:, 2] ** 2)).sum()  # the rods' inertia about the vertical
+    mL = res.load_mass_kg
+    E = (0.5 * (cr.cloud_m * ((vrel + w * j3(rg)) ** 2).sum(-1)).sum(1)
+         + g * (cr.cloud_m * rg[..., 2]).sum(1)
+         + 0.5 * (rp.m_kg * (j3(rp.r_m) ** 2).sum(-1)).sum() * res.psi_dot**2
+         + g * (rp.m_kg * rp.r_m[:, 2]).sum() + 0.5 * J_z * res.psi_dot**2
+         + 0.5 * mL * (res.load_v**2).sum(1) + mL * g * res.load_r[:, 2]
+         + 0.5 * np.einsum("ti,ij,tj->t", q, cr.stiffness(mL)[0], q))
+
+    def cross_z(r, a):
+        return r[..., 0] * a[..., 1] - r[..., 1] * a[..., 0]
+
+    a_rigid = res.psi_ddot[:, None, None] * j3(rp.r_m)[None] + res.psi_dot[:, None, None] ** 2 * j3sq(rp.r_m)[None]
+    tau = ((cr.cloud_m * cross_z(rg, ag)).sum(1) + (rp.m_kg * cross_z(rp.r_m[None], a_rigid)).sum(1)
+           + mL * cross_z(res.load_r, res.load_a) + J_z * res.psi_ddot)
+    prof = slew_profile(st)
+    work = _simpson(res.t, tau * res.psi_dot, [0.0, prof.t1, prof.t2, st.slew_time_s])
+    ok = np.isfinite(work)
+    assert np.abs(work[ok]).max() > 1e5  # the drive does work (J)
+    assert np.abs(E[ok] - E[0] - work[ok]).max() < 1e-8 * np.abs(work[ok]).max()

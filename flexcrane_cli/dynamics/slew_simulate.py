@@ -255,6 +255,8 @@ class SlewResult:
     n_rhs: int = 0
     warnings: list = field(default_factory=list)
     flags: dict = field(default_factory=dict)
+    q_dot: np.ndarray | None = None  # (nt, n_b) modal rates
+    q_ddot: np.ndarray | None = None  # (nt, n_b) modal accelerations
 
     @property
     def load_mass_kg(self) -> float:
@@ -377,6 +379,7 @@ def postprocess(crane: SlewCrane, settings: SlewSettings, eqs: SlewEquations, t,
                      F, M, np.zeros((len(t), 4)), np.zeros(4))
     Ff, Mf = res.fixed(F), res.fixed(M)
     res.margins_Nm, res.edge_lever_m = edge_margins(crane.footprint, Ff, Mf)
+    res.q_dot, res.q_ddot = qd, qdd
     res.flags = dict(slack_rope=res.tension_N <= 0.0,
                      large_swing=np.degrees(res.swing_angles_rad()[2]) > settings.max_swing_deg,
                      large_deflection=np.linalg.norm(rC - crane.tip_r0, axis=1)
