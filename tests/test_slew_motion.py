@@ -327,3 +327,19 @@ def test_flexible_energy_balance_with_the_drive_work(cfg, fp):
     ok = np.isfinite(work)
     assert np.abs(work[ok]).max() > 1e5  # the drive does work (J)
     assert np.abs(E[ok] - E[0] - work[ok]).max() < 1e-8 * np.abs(work[ok]).max()
+
+
+def test_second_order_sag_is_the_planar_models(cfg, model, fp):
+    """boom.theory second_order: the slewing model's in-plane static sag (K + K_G of the weight
+    and of the hook load, from the FE geometric stiffness) equals the planar model's P-δ sag
+    (its foreshortening matrices G_w, G_C, another construction), and the lateral sag is zero."""
+    from flexcrane_cli.dynamics.equations import static_equilibrium
+
+    assert model.boom.second_order
+    for R, W in ((4.0, 150.0), (12.0, 30.0)):
+        cr = build_slew_crane(model, fp, R, cfg, lateral_modes=2)
+        m = W * 1e3 / model.gravity
+        q = cr.static_state(m)[0]
+        eta = static_equilibrium(model, cr.theta_rad, m)[0]
+        assert np.abs(q[:cr.n_in] - eta).max() < 1e-9 * np.abs(eta).max()
+        assert np.abs(q[cr.n_in:]).max() == 0.0
