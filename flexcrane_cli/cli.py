@@ -189,6 +189,7 @@ def simulate(
     """
     from .api import Simulation, load_crane, run_settings
     from .dynamics.simulate import simulate as run
+    from .dynamics.warm_up import ensure_compiled
     from .geometry.stations import boom_points
     from .io.commit import OutputLock, StagedOutput, ensure_writable_dir
 
@@ -201,6 +202,7 @@ def simulate(
     ensure_writable_dir(out)
     points = boom_points(cfg.plots.stations, cfg.station_names_m(), model.boom.fe.s_nodes)
     with OutputLock(out):  # one writer per --out, taken before any work
+        ensure_compiled([model], cfg, typer.echo)  # says so when numba compiles
         sim = Simulation(crane, run(model, settings), motion, radius)
         res = sim.result
         with StagedOutput(out) as stage:
@@ -424,10 +426,41 @@ def luffing_time(
     jobs: Optional[int] = typer.Option(None, "--jobs", help="Worker processes (default: all cores)."),
     out: Path = typer.Option(Path("out/luffing_time"), "--out", help="Output directory."),
 ):
-    """Shortest safe motion time (fastest luffing) per radius and load: safe_luffing_time.csv/png."""
+    """Shortest safe motion time (fastest luffing) per radius and load.
+
+    For every chart radius and load (the static chart's rated load, then --loads) and every
+    direction (or the one of --motion): the shortest motion time T between
+    safe_luffing.shortest_time_s and longest_time_s for which the rear-jack reaction F_A stays
+    >= safe_luffing.margin_kN over the part of the motion that decides the radius, by a
+    conservative bracket search on T (docs/safe_luffing.md). Where the margin is not monotone
+    in T the row says so.
+
+    \b
+    Writes into --out DIR (all files or none):
+      safe_luffing_time.csv  one row per motion, direction, radius and load: shortest_time_s
+                             (inf: unsafe at every time considered), bracket_low_s, the
+                             stroke and boom speeds, status, non_monotone, validity flags of
+                             the run at that time
+      safe_luffing_time.png  shortest safe T [s] vs radius [m], one line per direction and
+                             load; flagged points marked
+    A line per row is printed.
+
+    \b
+    Defaults: CONFIG = the built-in COLES 930; --radii = chart.radii_m; --directions =
+    motion.directions; --motion full; --jobs = all cores; --out out/luffing_time.
+    Exit codes: 0 done, 1 numerical failure, 2 bad option or config, 130 interrupted.
+
+    \b
+    Example:
+      crane-chart luffing-time configs/coles930.yaml --radii 8,12,16 --loads 40,60
+    """
     from .charts.chart import assemble_chart, with_overrides
     from .charts.plan import BuiltCrane
-    from .config.reading import load_config
+    import hashlib
+
+    from .config.reading import load_config, read_config_bytes
+    from .dynamics.warm_up import ensure_compiled
+    from .io.layout import provenance
     from .run.extras import ExtrasError, safe_luffing_table
     from .io.operator_figures import safe_luffing_figure
     from .io.commit import StagedOutput, ensure_writable_dir
@@ -435,18 +468,22 @@ def luffing_time(
     _check_motion(motion)
     if jobs is not None and jobs < 1:
         _bad("--jobs", jobs, "must be at least 1")
-    cfg = with_overrides(load_config(config), directions=_directions(directions),
+    data = read_config_bytes(config)  # read once: the figure's stamp hashes these bytes
+    cfg = with_overrides(load_config(config, data), directions=_directions(directions),
                          radii_m=_csv_floats(radii, "--radii"))
     ensure_writable_dir(out)
     crane = BuiltCrane.build(cfg, rigid)
     chart = assemble_chart(crane, [])
+    ensure_compiled([crane.run_model], cfg, typer.echo)  # once, before the workers start
     try:
         df = safe_luffing_table(crane, chart, motion, _csv_floats(loads, "--loads"), jobs)
     except ExtrasError as exc:
         _err(str(exc))
         raise typer.Exit(EXIT_FAILED)
     sl = cfg.safe_luffing
-    fig = safe_luffing_figure(df, dict(crane_name=cfg.name, margin_kN=sl.margin_kN, ramp_s=sl.ramp_s,
+    stamp = provenance(config, hashlib.sha256(data).hexdigest(), crane.run_model.rigid,
+                       cfg.boom.theory)
+    fig = safe_luffing_figure(df, dict(stamp, crane_name=cfg.name, margin_kN=sl.margin_kN, ramp_s=sl.ramp_s,
                                        shortest_time_s=sl.shortest_time_s,
                                        longest_time_s=sl.longest_time_s))
     with StagedOutput(out) as stage:
@@ -466,7 +503,30 @@ def report(
     config: Optional[Path] = typer.Option(None, "--config", help="Crane YAML (default: the one named in the manifest)."),
     no_checks: bool = typer.Option(False, "--no-checks", help="Do not run the quick self-checks."),
 ):
-    """Write report.html per crane: inputs, rated chart, figures, validity, verification, provenance."""
+    """Write report.html per crane folder: a self-contained page to hand on.
+
+    FOLDER is one crane's chart folder (charts/coles930, with manifest.json) or a folder of
+    them (charts/: one report per crane). The report reads the folder's load_chart*.csv,
+    rated_chart*.csv, manifest*.json, the PNG figures and the extras' tables, and the crane
+    description named in the manifest (or --config), and runs quick self-checks on the crane's
+    model (docs/report.md).
+
+    \b
+    Writes into each crane folder:
+      report.html   provenance (versions, config hash, dates), the rated chart as printed,
+                    the tipping loads per curve, every figure (embedded as base64 PNG: no
+                    external link), the validity flags in words, the checks run, the inputs
+                    and every assumption
+
+    \b
+    Defaults: the crane description of the manifest; checks on (--no-checks: none, faster).
+    Exit codes: 0 done, 1 a numerical failure in a check, 2 not a chart folder or bad option.
+
+    \b
+    Example:
+      crane-chart sweep configs/coles930.yaml --lmi --safe-luffing
+      crane-chart report charts/coles930
+    """
     from .io.report import ReportError, write_report
 
     if not folder.is_dir():

@@ -252,6 +252,8 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
         for name, _, _, tasks, _ in crane:
             echo(f"{name}: {len(tasks)} chart curves ({', '.join(t.label for t in tasks)}) on "
                  f"{min(n_workers, len(flat))} worker process(es)")
+    if scheduler is None:  # compile once here: forked workers inherit it (docs/install.md)
+        _warm_up(crane[0][2], None if quiet else echo)
     results = [None] * len(flat)
     # per-batch progress events need a queue the workers reach; not on a Dask cluster
     q, close_channel = (_progress_channel(executor, len(flat)) if not (quiet or scheduler)
@@ -280,7 +282,9 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
             pump.join(timeout=5)
         close_channel()
         progress.close()
-    charts = {}
+    from ..io.layout import provenance
+
+    charts, stamps = {}, {}
     for ci, (name, path, built, tasks, sha) in enumerate(crane):
         mine = [results[i] for i, (c, _) in enumerate(flat) if c == ci]
         mine, sectors = sector_chart.split(mine)
@@ -298,6 +302,7 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
                                   extras, jobs)
             ok &= done
             charts[name] = (chart, built.cfg)
+            stamps[name] = provenance(path, sha, built.run_model.rigid, built.cfg.boom.theory)
         except (ConfigError, OutputError, SimulationError) as exc:
             _report(err, name, exc)
             ok = False
@@ -309,8 +314,17 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
     if out_dir is not None:
         from ..io.family_summary import write_family_summaries
 
-        ok = write_family_summaries(out_dir, inputs, charts, err) and ok
+        ok = write_family_summaries(out_dir, inputs, charts, err, stamps) and ok
     return 0 if ok else 1
+
+
+def _warm_up(built: BuiltCrane, echo) -> None:
+    """Compile (or load) the solver in this process before any worker starts, saying so when
+    it really compiles; the models are the crane's and its rigid twin (the first guess)."""
+    from ..dynamics.warm_up import ensure_compiled
+
+    model = built.run_model
+    ensure_compiled([model] if model.rigid else [model, model.as_rigid()], built.cfg, echo)
 
 
 def _report(err, name, exc) -> None:
@@ -324,9 +338,11 @@ def _finish(name, path, crane, tasks, sha, mine, out_dir, check, quiet, echo, er
     """Assemble, verify, compare and write one config's chart; (False if it failed or differs,
     the chart). ``crane``: the :class:`~charts.plan.BuiltCrane` the tasks were planned for;
     ``sectors``: (sector tasks, their results) for the slewing-sector chart."""
-    from ..charts.sectors import writer
+    from ..io.layout import provenance
+    from ..io.sector_figures import writer
 
     cfg, rigid = crane.cfg, crane.rigid
+    stamp = provenance(path, sha, crane.run_model.rigid, cfg.boom.theory)  # on every figure
     extras = extras or dict(motion="full")
     motion = extras["motion"]
     rows = [row for r in mine for row in r["rows"]]
@@ -370,7 +386,7 @@ def _finish(name, path, crane, tasks, sha, mine, out_dir, check, quiet, echo, er
             except ExtrasError as exc:
                 raise SimulationError(str(exc)) from None
         _write(target, chart, manifest, cfg, run_log, chart_scale, motion, tables,
-               writer(crane, *sectors, manifest))
+               writer(crane, *sectors, manifest, stamp), stamp)
         files = [chart_file_name(motion, "csv"), chart_file_name(motion, "png"),
                  chart_file_name(motion, "csv", "rated_chart"),
                  chart_file_name(motion, "png", "rated_chart"),
@@ -439,9 +455,9 @@ def _check_against(name, chart, stored_path, tolerance_kN, echo, err, rel_tol=0.
 
 def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg, run_log: dict,
            chart_scale: str = "auto", motion: str = "full", tables: dict | None = None,
-           extra=None) -> None:
-    rated_text, rated_fig = rated_chart_files(cfg, chart, motion)
-    fig = load_chart_plot(cfg, chart, motion, chart_scale)
+           extra=None, stamp: dict | None = None) -> None:
+    rated_text, rated_fig = rated_chart_files(cfg, chart, motion, stamp)
+    fig = load_chart_plot(cfg, chart, motion, chart_scale, stamp)
     with ChartDirectoryUpdate(target) as stage:
         stage.write_csv(chart_file_name(motion, "csv"), chart, float_format="%.6g")
         stage.save_figure(chart_file_name(motion, "png"), fig)
@@ -450,7 +466,7 @@ def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg, run_log: dict
         if tables:
             from .extras import stage_extras
 
-            stage_extras(stage, tables)
+            stage_extras(stage, tables, stamp)
         if extra is not None:  # e.g. the slewing-sector chart, published with the others
             extra(stage)
         stage.write_json(chart_file_name(motion, "json", "manifest"),
