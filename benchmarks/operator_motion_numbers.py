@@ -174,11 +174,11 @@ def lmi_section(args) -> None:
     print("\nLMI excursion around the calibration (rated load, % of p_rest), per run:")
     for (boom, T), df in tables.items():
         dyn = df[df.motion != "rest"]
-        print(f"  {boom} {T} s: min {_span(dyn.dynamic_min_percent, '{:.1f}')} %, "
-              f"max {_span(dyn.dynamic_max_percent, '{:.1f}')} %")
+        print(f"  {boom} {T} s: min {_span(dyn.excursion_min_percent_at_angle, '{:.1f}')} %, "
+              f"max {_span(dyn.excursion_max_percent_at_angle, '{:.1f}')} %")
         for d, g in dyn.groupby("direction"):
             print(f"    {d}: " + ", ".join(f"{r:g} m {a:+.0f}/{b:+.0f}" for r, a, b in
-                                           zip(g.radius_m, g.dynamic_min_percent, g.dynamic_max_percent)))
+                                           zip(g.radius_m, g.excursion_min_percent_at_angle, g.excursion_max_percent_at_angle)))
     df = tables["flexible", 10]
     rest = df[(df.case == "rest, rated load") & (df.radius_m == 12)].iloc[0]
     up = df[(df.motion != "rest") & (df.direction == "up") & (df.radius_m == 12)].iloc[0]

@@ -15,7 +15,7 @@ explain a bad value the same way.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from .charts.plan import BuiltCrane
@@ -33,9 +33,13 @@ ARGUMENTS = dict(time="time_s", load="load_kN", direction="direction", ramp="ram
 def load_crane(path: str | Path | None = None, *, rigid: bool = False) -> "Crane":
     """The crane of a YAML description (None: the built-in COLES 930), checked as
     ``crane-chart validate`` checks it; ``rigid``: every run with a rigid boom."""
-    from .config.reading import load_config
+    import hashlib
 
-    return Crane.from_config(load_config(path), rigid=rigid, source=path)
+    from .config.reading import load_config, read_config_bytes
+
+    data = read_config_bytes(path)  # read once: the stamp's hash is of the parsed bytes
+    crane = Crane.from_config(load_config(path, data), rigid=rigid, source=path)
+    return replace(crane, config_sha256=hashlib.sha256(data).hexdigest())
 
 
 def _bad(names: dict, arg: str, value, allowed: str):
@@ -121,6 +125,7 @@ class Crane:
 
     built: BuiltCrane
     source: str | Path | None = None
+    config_sha256: str | None = None  # of the bytes it was parsed from (load_crane)
 
     @classmethod
     def from_config(cls, cfg, rigid: bool = False, source=None) -> "Crane":
@@ -147,6 +152,13 @@ class Crane:
     @property
     def name(self) -> str:
         return self.cfg.name
+
+    @property
+    def provenance(self) -> dict:
+        """What every figure of this crane is stamped with (docs/figures.md)."""
+        from .io.layout import provenance
+
+        return provenance(self.source, self.config_sha256, self.model.rigid, self.cfg.boom.theory)
 
     def simulate(self, time_s: float = 10.0, load_kN: float | None = None, direction: str = "up",
                  *, motion: str = "full", radius_m: float | None = None,
@@ -225,8 +237,8 @@ class Simulation:
 
         cfg, model, s = self.crane.cfg, self.crane.model, self.result.settings
         points = boom_points(cfg.plots.stations, cfg.station_names_m(), model.boom.fe.s_nodes)
-        meta = dict(load_kN=s.load_kN, motion_time_s=s.motion_time_s, direction=s.direction,
-                    crane_name=cfg.name, rigid=model.rigid,
+        meta = dict(self.crane.provenance, load_kN=s.load_kN, motion_time_s=s.motion_time_s,
+                    direction=s.direction, crane_name=cfg.name, rigid=model.rigid,
                     node_stations={p.node: station_text(p) for p in points})
         if self.motion != "full":
             meta["direction"] = f"{s.direction} ({self.motion}, R = {self.radius_m:g} m)"

@@ -95,6 +95,9 @@ def test_installed_console_script(tmp_path):
                  "manifest.json", "run_log.json", "default: charts", "Exit codes", "Example"]),
     (["validate"], ["Exit codes", "Example"]),
     (["schema"], ["Exit codes", "Example"]),
+    (["luffing-time"], ["safe_luffing_time.csv", "safe_luffing_time.png", "[s]", "Defaults",
+                        "Exit codes", "Example"]),
+    (["report"], ["report.html", "Defaults", "Exit codes", "Example"]),
 ])
 def test_help_reads_like_a_manual(command, must_name):
     """Every command's --help says what it writes, its defaults and units, the exit codes and

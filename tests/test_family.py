@@ -90,7 +90,10 @@ def test_family_sweep_writes_members_and_summary(tmp_path):
     for m in members:
         chart = pd.read_csv(fam / m.label / "load_chart.csv")
         env = chart[chart.curve == "envelope"].set_index("radius_m")
-        np.testing.assert_allclose(table[m.label], env.rated_load_kN / 9.81, rtol=1e-3)
+        # the member's rated chart as printed (step rule, rounded down), value for value
+        rated = pd.read_csv(fam / m.label / "rated_chart.csv", comment="#").set_index("radius_m")
+        np.testing.assert_array_equal(table[m.label].to_numpy(), rated.all_motions_t.to_numpy())
+        assert np.all(table[m.label] <= env.rated_load_kN / 9.81 + 1e-12)
         mine = long[long.member == m.label]
         assert len(mine) == len(chart) and set(mine.outriggers) == {m.values["outriggers"]}
     # more counterweight never lowers a tipping load; retracted outriggers never raise one

@@ -85,7 +85,12 @@ def test_table_pressures_and_dynamic_peaks(cfg, model):
     rest = df[df.case == "rest, rated load"].set_index("radius_m").pressure_bar
     for _, r in dyn.iterrows():  # start-up and braking swing the reading both ways
         assert r.pressure_min_bar < rest[r.radius_m] < r.pressure_max_bar
-        assert r.dynamic_min_percent < 0 < r.dynamic_max_percent
+        assert r.excursion_min_percent_at_angle < 0 < r.excursion_max_percent_at_angle
+        # the band columns are reproduced from the row itself (docs/lmi.md, Columns)
+        assert r.rest_pressure_bar == pytest.approx(rest[r.radius_m], rel=1e-3)
+        assert r.band_min_percent == pytest.approx(100 * (r.pressure_min_bar / r.rest_pressure_bar - 1), abs=1e-9)
+        assert r.band_max_percent == pytest.approx(100 * (r.pressure_max_bar / r.rest_pressure_bar - 1), abs=1e-9)
+        assert r.band_min_percent < 0 < r.band_max_percent
 
 
 def test_rest_curve_interpolation(cfg, model):

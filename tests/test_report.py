@@ -7,6 +7,7 @@ import json
 import subprocess
 from html.parser import HTMLParser
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -71,8 +72,21 @@ def test_report_content(chart_dir):
     p.close()
     chart = pd.read_csv(chart_dir / "load_chart.csv")
     env = chart[chart.curve == "envelope"].sort_values("radius_m")
+    # the "Rated load chart" section is the rated chart (manufacturers' form), cell for cell
+    rated_csv = pd.read_csv(chart_dir / "rated_chart.csv", comment="#")
     rated = p.tables["rated-chart"]
-    header, rows = rated[0], rated[1:]
+    assert rated[0] == list(rated_csv.columns)
+    for row, (_, want) in zip(rated[1:], rated_csv.iterrows()):
+        for cell, value in zip(row, want):
+            if isinstance(value, float) and not np.isfinite(value):
+                assert cell == ""
+            elif isinstance(value, float):
+                assert float(cell) == pytest.approx(value, rel=1e-3)
+            else:
+                assert cell == str(value)
+    assert "step rule" in text.split('id="rated-chart"')[0].rsplit("<h2>", 1)[1]
+    tipping = p.tables["tipping-loads"]
+    header, rows = tipping[0], tipping[1:]
     assert len(rows) == len(env) == 3
     for row, (_, e) in zip(rows, env.iterrows()):
         cells = dict(zip(header, row))
@@ -84,7 +98,9 @@ def test_report_content(chart_dir):
             assert float(cells[f"{d.motion_time_s:g} s {d.direction} (kN)"]) == pytest.approx(
                 d.tipping_load_kN, rel=1e-3)
     op = pd.read_csv(chart_dir / "load_chart_to_radius.csv")
-    op_header, op_rows = p.tables["rated-chart-to_radius"][0], p.tables["rated-chart-to_radius"][1:]
+    op_header, op_rows = p.tables["tipping-loads-to_radius"][0], p.tables["tipping-loads-to_radius"][1:]
+    assert p.tables["rated-chart-to_radius"][0] == list(
+        pd.read_csv(chart_dir / "rated_chart_to_radius.csv", comment="#").columns)
     op_env = op[op.curve == "envelope"].sort_values("radius_m")
     assert [float(r[0]) for r in op_rows] == list(op_env.radius_m)
     assert [float(r[op_header.index("rated_kN")]) for r in op_rows] == pytest.approx(

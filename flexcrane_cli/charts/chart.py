@@ -19,7 +19,7 @@ from .tipping import (SearchLog, dynamic_tipping_loads, first_guess_kN, rated_lo
 COLUMNS = ["curve", "direction", "motion_time_s", "radius_m", "theta_deg", "tipping_load_kN",
            "rated_load_kN", "governing_curve", "bracket_kN", "fragile_plus_kN",
            "fragile_minus_kN", "validity", "manufacturer_kN", "ratio_to_manufacturer",
-           "rating_basis"]
+           "rating_basis", "boom"]
 
 
 #: Full runs (every history column) integrated together by the validity check: bounds its
@@ -162,6 +162,7 @@ def assemble_chart(crane, dynamic_rows: list[dict]) -> pd.DataFrame:
     df["rated_load_kN"] = rated_load_kN(df.tipping_load_kN, ch.safety_factor, ch.stability_percent,
                                         ch.structural_limit_kN)
     df["rating_basis"] = rating_basis(ch)["text"]
+    df["boom"] = boom_text(cfg, crane.run_model.rigid)
     if ch.manufacturer_kN:
         man_r = np.array(sorted(ch.manufacturer_kN), float)
         man_w = np.array([ch.manufacturer_kN[k] for k in sorted(ch.manufacturer_kN)], float)
@@ -174,12 +175,17 @@ def assemble_chart(crane, dynamic_rows: list[dict]) -> pd.DataFrame:
         df = pd.concat([df, man], ignore_index=True)
     for c in COLUMNS:
         if c not in df:
-            df[c] = np.nan if c not in ("governing_curve", "validity", "rating_basis") else ""
+            df[c] = np.nan if c not in ("governing_curve", "validity", "rating_basis", "boom") else ""
     order = {"static": 0, "dynamic": 1, "envelope": 2, "manufacturer": 3}
     df["_o"] = df.curve.map(order)
     df = df.sort_values(["_o", "motion_time_s", "direction", "radius_m"],
                         ascending=[True, False, False, True], na_position="first")
     return df[COLUMNS].reset_index(drop=True)
+
+
+def boom_text(cfg, rigid: bool) -> str:
+    """The boom of a chart's runs, as its files name it: 'rigid' or 'flexible, <boom.theory>'."""
+    return "rigid" if rigid else f"flexible, {cfg.boom.theory}"
 
 
 def rating_basis(chart_cfg) -> dict:

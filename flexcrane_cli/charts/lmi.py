@@ -60,7 +60,7 @@ def lmi_table(model, cfg, radii_m, rated_kN, tipping_kN, motion: str = "full") -
     Dynamic rows: the reading when the boom passes (or stops at) θ_R, and the band an LMI
     sees around its calibration: p_rest(θ_R) + min and max over the deciding part of the
     motion (θ ≥ θ_R for the full-range motion, the whole run for the operator motions) of the
-    excursion p(t) − p_rest(θ(t)) of the same load; also as percentages of p_rest."""
+    excursion p(t) − p_rest(θ(t)) of the same load (docs/lmi.md, "Columns")."""
     A = piston_area_m2(cfg)
     geo = model.geometry
     radii_m = np.asarray(radii_m, float)
@@ -111,14 +111,25 @@ def _dynamic_row(case, motion, d, T, r, th, w, res, rest, A):
     F_R_rest = float(np.interp(th, grid, F_rest))
     F_R = float(res.piston_force_N[np.argmin(np.abs(res.theta - th))])  # first pass at θ_R
     row = _row(case, motion, d, T, r, th, w, F_R, min(F_R_rest + excursion.min(), F_R),
-               max(F_R_rest + excursion.max(), F_R), A)
-    rel = excursion / np.interp(res.theta[part], grid, F_rest)
-    row.update(dynamic_min_percent=100 * rel.min(), dynamic_max_percent=100 * rel.max())
+               max(F_R_rest + excursion.max(), F_R), A, F_R_rest)
+    rel = excursion / np.interp(res.theta[part], grid, F_rest)  # against p_rest at θ(t) itself
+    i_min, i_max = int(np.argmin(rel)), int(np.argmax(rel))
+    th_part = res.theta[part]
+    row.update(excursion_min_percent_at_angle=100 * rel[i_min],
+               excursion_min_theta_deg=math.degrees(th_part[i_min]),
+               excursion_max_percent_at_angle=100 * rel[i_max],
+               excursion_max_theta_deg=math.degrees(th_part[i_max]))
     return row
 
 
-def _row(case, motion, d, T, r, th, w, F_at, F_min, F_max, A):
+def _row(case, motion, d, T, r, th, w, F_at, F_min, F_max, A, F_rest=None):
+    """One row; ``band_*_percent`` = 100 (pressure_*_bar / rest_pressure_bar − 1), from the
+    row's own columns (docs/lmi.md)."""
+    F_rest = F_at if F_rest is None else F_rest
     return dict(case=case, motion=motion, direction=d, motion_time_s=T, radius_m=r,
                 theta_deg=math.degrees(th), load_kN=w, piston_force_kN=F_at / KN,
-                pressure_bar=F_at / A / BAR, pressure_min_bar=F_min / A / BAR,
-                pressure_max_bar=F_max / A / BAR, dynamic_min_percent=0.0, dynamic_max_percent=0.0)
+                pressure_bar=F_at / A / BAR, rest_pressure_bar=F_rest / A / BAR,
+                pressure_min_bar=F_min / A / BAR, pressure_max_bar=F_max / A / BAR,
+                band_min_percent=100 * (F_min / F_rest - 1), band_max_percent=100 * (F_max / F_rest - 1),
+                excursion_min_percent_at_angle=0.0, excursion_min_theta_deg=math.degrees(th),
+                excursion_max_percent_at_angle=0.0, excursion_max_theta_deg=math.degrees(th))

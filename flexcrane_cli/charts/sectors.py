@@ -1,4 +1,5 @@
-"""Load charts per slewing sector (README "Slewing sectors"): orchestration over :mod:`~flexcrane_cli.charts.slewing`.
+"""Load charts per slewing sector (docs/slewing.md): orchestration over :mod:`~flexcrane_cli.charts.slewing`
+(the files and the figure: :mod:`~flexcrane_cli.io.sector_figures`).
 
 One task per motion time and direction covers every requested sector: each simulated hook
 load gives V(t) and M_S(t) once (the moving bodies' loads on the chassis, about the slew axis);
@@ -149,58 +150,8 @@ def assemble_sector_chart(crane, tasks: list[CurveTask], dynamic_rows: list[dict
     return df[SECTOR_COLUMNS].reset_index(drop=True)
 
 
-def sector_chart_figure(df: pd.DataFrame, crane_name: str, rating_note: str):
-    """Envelope tipping load (solid) and rated load (dashed) per sector over the radius."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(8, 5.2))
-    ax = fig.add_subplot(111)
-    env = df[df.curve == "envelope"]
-    for k, (name, d) in enumerate(env.groupby("sector", sort=False)):
-        d = d.replace([np.inf, -np.inf], np.nan)
-        lo, hi = d.slew_from_deg.iloc[0], d.slew_to_deg.iloc[0]
-        span = f"{lo:.0f}°" if lo == hi else f"{lo:.0f}° to {hi:.0f}°"
-        lw = max(1.0, 3.5 - 0.7 * k)  # later curves thinner: coinciding sectors stay visible
-        line, = ax.plot(d.radius_m, d.tipping_load_kN, "o-", lw=lw, ms=2 + lw,
-                        label=f"{name} ({span}): tipping")
-        ax.plot(d.radius_m, d.rated_load_kN, "--", lw=lw, color=line.get_color(), label=f"{name}: rated")
-    ax.set_yscale("log")
-    ax.set_xlabel("radius from the slew axis R (m)")
-    ax.set_ylabel("hook load (kN)")
-    ax.set_title(f"{crane_name}: envelope per slewing sector ({rating_note})")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    return fig
-
-
 # --- glue for ``crane-chart sweep --slew`` --------------------------------------------------
 def split(results: list) -> tuple[list, list]:
     """(chart results and failed sector results, successful sector results)."""
     sec = [r for r in results if r.get("kind") == "sector" and "error" not in r]
     return [r for r in results if not (r.get("kind") == "sector" and "error" not in r)], sec
-
-
-def writer(crane, stasks: list, results: list, manifest: dict):
-    """A function staging sector_chart.csv and sector_chart.png with the crane's chart (and
-    noting the sectors in the manifest), or None without sector tasks."""
-    if not stasks:
-        return None
-    cfg = crane.cfg
-    df = assemble_sector_chart(crane, stasks, [row for r in results for row in r["rows"]])
-    ch = cfg.chart
-    note = (f"rated = tipping x {ch.stability_percent:g} %" if ch.stability_percent is not None
-            else f"rated = tipping / {ch.safety_factor:g}")
-    manifest["slewing"] = dict(
-        sectors={n: [math.degrees(lo), math.degrees(hi)] for n, lo, hi in stasks[0].sectors},
-        n_simulations=sum(r["n_simulations"] for r in results),
-        tasks=[{k: r[k] for k in ("label", "n_simulations", "n_batches")} | {"wall_s": round(r["wall_s"], 2)}
-               for r in results])
-
-    def write(stage):
-        stage.write_csv("sector_chart.csv", df, float_format="%.6g")
-        stage.save_figure("sector_chart.png", sector_chart_figure(df, cfg.name, note))
-    return write

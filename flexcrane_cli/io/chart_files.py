@@ -1,4 +1,4 @@
-"""The files of one crane's chart (README, "Load charts"): their names, the load-chart figure,
+"""The files of one crane's chart (docs/reading_charts.md): their names, the load-chart figure,
 and the rated chart as CSV text (with its '#' header: basis, step rule, configurations, flags)
 and as a printed table. Pure functions of the assembled chart: nothing is written here."""
 from __future__ import annotations
@@ -23,27 +23,41 @@ def flag_notes(cfg) -> dict[str, str]:
             "slack_rope": "rope tension ≤ 0"}
 
 
+def _provenance(chart: pd.DataFrame, provenance: dict | None) -> dict:
+    """The figures' stamp: ``provenance``, with ``rigid`` from the chart's ``boom`` column when
+    it is not given (a chart made through the Python API)."""
+    prov = dict(provenance or {})
+    if "rigid" not in prov and "boom" in chart and len(chart):
+        prov["rigid"] = bool((chart["boom"] == "rigid").any())
+    return prov
+
+
 def _crane_title(cfg, motion: str) -> str:
     return cfg.name if motion == "full" else f"{cfg.name} (motion: {motion})"
 
 
-def load_chart_plot(cfg, chart: pd.DataFrame, motion: str = "full", scale: str = "auto"):
-    """``load_chart.png``: capacity over the radius, every curve, flagged points marked."""
+def load_chart_plot(cfg, chart: pd.DataFrame, motion: str = "full", scale: str = "auto",
+                    provenance: dict | None = None):
+    """``load_chart.png``: capacity over the radius, every curve, flagged points marked;
+    ``provenance``: the stamp's (:func:`~flexcrane_cli.io.layout.provenance`)."""
     from ..charts.chart import rating_basis
     from .figures import load_chart_figure
 
     basis = rating_basis(cfg.chart)
     plotted = chart.replace([np.inf, -np.inf], np.nan)
-    return load_chart_figure(plotted, dict(crane_name=_crane_title(cfg, motion),
+    return load_chart_figure(plotted, dict(_provenance(chart, provenance), crane_name=_crane_title(cfg, motion),
                                            rating_note=basis["text"],
                                            rated_label=basis["envelope_label"],
                                            gravity_m_s2=cfg.gravity_m_s2,
                                            flag_notes=flag_notes(cfg)), scale=scale)
 
 
-def rated_chart_files(cfg, chart: pd.DataFrame, motion: str = "full") -> tuple[str, object]:
-    """``rated_chart.csv`` (text: '#' header lines, then the table) and ``rated_chart.png``."""
-    from ..charts.chart import STEP_RULE, rated_chart, rated_configurations, rating_basis
+def rated_chart_files(cfg, chart: pd.DataFrame, motion: str = "full",
+                      provenance: dict | None = None) -> tuple[str, object]:
+    """``rated_chart.csv`` (text: '#' header lines, then the table) and ``rated_chart.png``;
+    ``provenance``: the stamp's (boom, config and its hash)."""
+    from ..charts.chart import (STEP_RULE, boom_text, rated_chart, rated_configurations,
+                                rating_basis)
     from .figures import rated_chart_figure
 
     basis = rating_basis(cfg.chart)
@@ -51,11 +65,13 @@ def rated_chart_files(cfg, chart: pd.DataFrame, motion: str = "full") -> tuple[s
     plotted = chart.replace([np.inf, -np.inf], np.nan)
     table = rated_chart(plotted, cfg.gravity_m_s2, cfg.chart.structural_limit_kN)
     heads = {stem: text for stem, text, _ in rated_configurations(plotted)}
-    fig = rated_chart_figure(table, dict(crane_name=_crane_title(cfg, motion),
+    prov = _provenance(chart, provenance)
+    fig = rated_chart_figure(table, dict(prov, crane_name=_crane_title(cfg, motion),
                                          rating_note=basis["text"], step_rule=STEP_RULE,
                                          configurations=heads, flag_notes=notes))
     header = [f"{cfg.name}: rated loads per radius (m) and configuration, in t (the mass whose "
               f"weight is the rated load, g = {cfg.gravity_m_s2:g} m/s^2) and kN",
+              f"boom: {boom_text(cfg, prov.get('rigid', False))}",
               f"rating basis: {basis['text']}", STEP_RULE,
               "configurations: " + "; ".join(f"{k} = {v}" for k, v in heads.items()),
               "flags: model-validity flags of the chart points behind the values: "

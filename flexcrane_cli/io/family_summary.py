@@ -1,8 +1,9 @@
-"""The family summary (README "Chart families"): every member's chart in one long table, the
+"""The family summary (docs/families.md): every member's chart in one long table, the
 rated-load table (radius x member, t) and the comparison figure, written together into
 ``<out>/<family>/`` only when every member's chart was made."""
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -12,8 +13,11 @@ from .commit import StagedOutput
 
 
 def family_summary(members: list[tuple[str, dict, pd.DataFrame, object]]):
-    """Long table of every member's chart, and the rated-load table (radius × member, t) of
-    the envelope. members: (label, values, chart, cfg)."""
+    """Long table of every member's chart, and the rated-load table (radius × member, t): each
+    member's ``all_motions_t`` column of its rated chart (step rule, rounded down to 0.01 t:
+    the value its ``rated_chart.csv`` prints). members: (label, values, chart, cfg)."""
+    from ..charts.chart import rated_chart
+
     long = []
     for label, values, chart, _ in members:
         d = chart.copy()
@@ -24,44 +28,65 @@ def family_summary(members: list[tuple[str, dict, pd.DataFrame, object]]):
     long_df = pd.concat(long, ignore_index=True)
     rated = {}
     for label, _, chart, cfg in members:
-        env = chart[chart.curve == "envelope"].set_index("radius_m")
-        rated[label] = env.rated_load_kN.astype(float) / cfg.gravity_m_s2  # kN -> t
+        plotted = chart.replace([np.inf, -np.inf], np.nan)
+        table = rated_chart(plotted, cfg.gravity_m_s2, cfg.chart.structural_limit_kN)
+        rated[label] = table.set_index("radius_m")["all_motions_t"]
     table = pd.DataFrame(rated)
     table.index.name = "radius_m"
     return long_df, table.reset_index()
 
 
-def family_figure(family: str, table: pd.DataFrame, members):
-    """Rated load (t) over the radius, one line per member, and the envelope tipping loads."""
-    import matplotlib
-
-    matplotlib.use("Agg")
+def family_figure(family: str, table: pd.DataFrame, members, meta: dict | None = None):
+    """Left: each member's rated load (t) as the steps of its rated chart (a value holds from
+    the next smaller radius up to its own, charts.chart.STEP_RULE); right: the envelope
+    tipping loads (t, log axis, plain numbers). ``meta``: the provenance stamp's."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(11, 5))
-    ax1, ax2 = fig.add_subplot(121), fig.add_subplot(122)
+    from .figures import plain_log_ticks
+    from .layout import fit_suptitle, stamp
+
+    ncols = max(1, min(3, len(members)))
+    legend_in = 0.2 * math.ceil(len(members) / ncols) + 0.2
+    fig = Figure(figsize=(11, 4.8 + legend_in), layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplot_mosaic([["rated", "tipping"], ["legend", "legend"]],
+                              height_ratios=[4.8, legend_in])
+    ax1, ax2 = axes["rated"], axes["tipping"]
+    axes["legend"].set_axis_off()
     last = [str(list(v.values())[-1]) for _, v, _, _ in members]  # last varied key: line style
     styles = {v: ("-", "--", ":", "-.")[k % 4] for k, v in enumerate(dict.fromkeys(last))}
+    tipping = []
     for (label, _, chart, cfg), ls in zip(members, (styles[v] for v in last)):
-        env = chart[chart.curve == "envelope"].replace([np.inf, -np.inf], np.nan)
-        line, = ax1.plot(table.radius_m, table[label], "o", ls=ls, ms=3, label=label)
-        ax2.plot(env.radius_m, env.tipping_load_kN.astype(float) / cfg.gravity_m_s2, "o", ls=ls,
-                 ms=3, color=line.get_color())
-    ax1.set_title(f"{family}: rated load (envelope / safety factor, capped)")
-    ax2.set_title("envelope tipping load")
+        env = chart[chart.curve == "envelope"].replace([np.inf, -np.inf], np.nan).sort_values("radius_m")
+        line, = ax1.plot(table.radius_m, table[label], marker="o", ls=ls, ms=3, label=label,
+                         drawstyle="steps-pre", gid=f"rated_{label}")
+        w_t = env.tipping_load_kN.astype(float) / cfg.gravity_m_s2
+        ax2.plot(env.radius_m, w_t, marker="o", ls=ls, lw=1.0, ms=3, color=line.get_color())
+        tipping.append(w_t)
+    ax1.set_title("rated load, all motions (rated_chart.csv; step rule)", fontsize=10)
+    ax2.set_title("envelope tipping load (markers: computed radii)", fontsize=10)
     for ax in (ax1, ax2):
-        ax.set_xlabel("radius R (m)")
-        ax.set_ylabel("load (t)")
+        ax.set_xlabel("radius R [m]")
+        ax.set_ylabel("load [t]")
         ax.grid(True, which="both", alpha=0.3)
-    ax2.set_yscale("log")
-    ax1.legend(fontsize=7)
-    fig.tight_layout()
+    values = pd.concat(tipping) if tipping else pd.Series(dtype=float)
+    values = values[np.isfinite(values) & (values > 0)]
+    if len(values):
+        ax2.set_yscale("log")
+        ax2.set_ylim(values.min() / 1.3, values.max() * 1.3)
+        plain_log_ticks(ax2.yaxis, *ax2.get_ylim())
+    axes["legend"].legend(*ax1.get_legend_handles_labels(), loc="center", ncols=ncols, fontsize=8,
+                          frameon=False)
+    fit_suptitle(fig, f"{family}: {len(members)} member(s)" + (" (rigid boom)" if (meta or {}).get("rigid") else ""))
+    stamp(fig, meta or {})
     return fig
 
 
-def write_family_summaries(out: Path, inputs, charts: dict, err) -> bool:
+def write_family_summaries(out: Path, inputs, charts: dict, err, stamps: dict | None = None) -> bool:
     """family_chart.csv, family_rated_t.csv and family_comparison.png in out/<family>/, written
-    together, only when every member's chart was made."""
+    together, only when every member's chart was made. ``stamps``: member name -> the
+    provenance of its figures (:func:`layout.provenance`)."""
     ok = True
     families = {}
     for inp in inputs:
@@ -75,9 +100,9 @@ def write_family_summaries(out: Path, inputs, charts: dict, err) -> bool:
             continue
         members = [(i.name.split("/", 1)[1], i.values, *charts[i.name]) for i in inps]
         long_df, table = family_summary(members)
-        fig = family_figure(fam, table, members)
+        fig = family_figure(fam, table, members, (stamps or {}).get(inps[0].name))
         with StagedOutput(Path(out) / fam) as stage:
             stage.write_csv("family_chart.csv", long_df, float_format="%.6g")
-            stage.write_csv("family_rated_t.csv", table, float_format="%.4g")
+            stage.write_csv("family_rated_t.csv", table, float_format="%.6g")
             stage.save_figure("family_comparison.png", fig)
     return ok

@@ -9,7 +9,6 @@ from __future__ import annotations
 from typing import Any, Mapping, Sequence
 
 import re
-import textwrap
 
 import matplotlib
 import matplotlib.ticker
@@ -22,6 +21,8 @@ from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from scipy import signal as sp_signal  # noqa: E402
+
+from .layout import fit_suptitle, stamp, stamp_height_in, text_height_in, wrap_to_width  # noqa: E402
 
 __all__ = [
     "amplitude_spectrum",
@@ -94,7 +95,7 @@ def amplitude_spectrum(
 
 
 def first_tipping_angle_deg(theta_deg: Sequence[float], F_A_N: Sequence[float]) -> float | None:
-    """Boom angle where the support force F_A first reaches zero, else None.
+    """Boom angle where the rear-jack reaction F_A first reaches zero, else None.
 
     Interpolates linearly between the last positive and first non-positive
     sample; returns the first angle if F_A starts non-positive.
@@ -187,9 +188,11 @@ def _new_figure(nrows: int = 1, figsize_in: tuple[float, float] = (8.0, 5.0), **
 
 
 def _set_titles(fig: Figure, what: str, meta: Mapping[str, Any]) -> None:
-    """Figure title: what is shown, plus the run description on a second line."""
+    """Figure title: what is shown, plus the run description on a second line (wrapped to
+    the figure's width); the provenance stamp at the bottom (:func:`layout.stamp`)."""
     label = _run_label(meta)
-    fig.suptitle(f"{what}\n{label}" if label else what, fontsize=12)
+    fit_suptitle(fig, f"{what}\n{label}" if label else what)
+    stamp(fig, meta)
 
 
 # ---------------------------------------------------------------------------
@@ -402,7 +405,8 @@ def _mark_spectrum_peak(ax: Axes, freq_Hz: np.ndarray, amp: np.ndarray, min_Hz: 
 
 
 def tipping_figure(history: pd.DataFrame, meta: Mapping[str, Any]) -> Figure:
-    """Support force F_A [kN] vs boom angle θ with the tipping region F_A ≤ 0 shaded."""
+    """Rear-jack reaction F_A [kN] (paper eq. 21) vs boom angle θ, the tipping region F_A ≤ 0
+    shaded: the crane tips about the front jacks when the rear jacks lift off."""
     _require_columns(history, ("theta_deg", "F_A_N"), "history")
     theta_deg = history["theta_deg"].to_numpy(dtype=float)
     F_A_kN = history["F_A_N"].to_numpy(dtype=float) / _N_PER_KN
@@ -423,9 +427,9 @@ def tipping_figure(history: pd.DataFrame, meta: Mapping[str, Any]) -> Figure:
         ax.plot([tip_deg], [0.0], "x", color="red", ms=10, mew=2, label=f"tips at θ = {tip_deg:.1f}°")
 
     ax.set_xlabel("boom angle θ [deg]")
-    ax.set_ylabel("support force F_A [kN]")
+    ax.set_ylabel("rear-jack reaction F_A [kN]")
     ax.legend(loc="best")
-    _set_titles(fig, "Front support force (tipping criterion)", meta)
+    _set_titles(fig, "Rear-jack reaction F_A (the crane tips when it reaches 0)", meta)
     return fig
 
 
@@ -499,7 +503,7 @@ def _curve_style(chart: pd.DataFrame):
     return out
 
 
-def _log_ticks(axis, lo: float, hi: float) -> None:
+def plain_log_ticks(axis, lo: float, hi: float) -> None:
     """Ticks 1, 2, 3, 5 x 10^k between lo and hi, written as plain numbers."""
     ticks = [v * 10.0**k for k in range(-2, 6) for v in (1, 2, 3, 5) if lo <= v * 10.0**k <= hi]
     axis.set_major_locator(matplotlib.ticker.FixedLocator(ticks))
@@ -564,7 +568,7 @@ def load_chart_figure(chart: pd.DataFrame, meta: Mapping[str, Any], scale: str =
         # a log axis keeps the working range readable
         ax.set_yscale("log")
         ax.set_ylim(values.min() / 1.3, values.max() * 1.3)
-        _log_ticks(ax.yaxis, *ax.get_ylim())
+        plain_log_ticks(ax.yaxis, *ax.get_ylim())
         ax.grid(True, which="minor", alpha=0.2)
     elif not values.empty:
         ax.set_ylim(0.0, values.max() * 1.08)
@@ -574,13 +578,23 @@ def load_chart_figure(chart: pd.DataFrame, meta: Mapping[str, Any], scale: str =
         sec.set_ylabel("capacity [t]")
         if use_log:
             lo, hi = ax.get_ylim()
-            _log_ticks(sec.yaxis, lo / g, hi / g)
+            plain_log_ticks(sec.yaxis, lo / g, hi / g)
     if len(ax.lines) > 1:
         ax.legend(loc="upper right", fontsize=8)
     title = f"{meta['crane_name']}: tipping-load chart" if meta.get("crane_name") else "Tipping-load chart"
+    title += _boom_note(meta)
     note = meta.get("rating_note")
-    fig.suptitle(f"{title}\n{note}" if note else title, fontsize=12)
+    fit_suptitle(fig, f"{title}\n{note}" if note else title)
+    stamp(fig, meta)
     return fig
+
+
+def _boom_note(meta: Mapping[str, Any]) -> str:
+    """' (rigid boom)' for a chart of the rigid boom, '' otherwise (flexible: the stamp says)."""
+    return " (rigid boom)" if meta.get("rigid") else ""
+
+
+_TITLE_PT, _TABLE_PT, _NOTE_PT = 11, 8, 7.5
 
 
 def rated_chart_figure(table: pd.DataFrame, meta: Mapping[str, Any]) -> Figure:
@@ -612,29 +626,39 @@ def rated_chart_figure(table: pd.DataFrame, meta: Mapping[str, Any]) -> Figure:
         lines.append("* shaded: the chart point behind the value is outside the model's validity: "
                      + "; ".join(f"{k} = {v}" for k, v in notes.items()))
     width_in = 1.5 + 1.55 * len(stems)
-    wrap = int(width_in * 15)
-    text = "\n".join(textwrap.fill(x, wrap) for x in lines if x)
-    note_in = 0.16 * (text.count("\n") + 1) + 0.15
-    title_in, table_in = 0.5, 0.45 * (n_rows + 1.4)
-    height_in = title_in + table_in + note_in
+    col_in = (width_in - 0.9) / max(len(stems), 1)
+    text = "\n".join(wrap_to_width(x, width_in - 0.25, _NOTE_PT) for x in lines if x)
+    heads_text = [wrap_to_width(heads.get(s, s).replace(" (", "\n(").replace(" in ", "\nin "),
+                                col_in - 0.12, _TABLE_PT, "bold") for s in stems]
+    head_lines = max((h.count("\n") + 1 for h in heads_text), default=1)
+    title = (f"{meta['crane_name']}: rated loads" if meta.get("crane_name") else "Rated loads")
+    title = wrap_to_width(f"{title}{_boom_note(meta)} (radius from the slewing axis; 1 t = weight "
+                          f"of 1000 kg)", width_in - 0.3, _TITLE_PT)
+    stamp_in = stamp_height_in(meta, width_in)
+    note_in = text_height_in(text, _NOTE_PT) + 0.1
+    title_in = text_height_in(title, _TITLE_PT) + 0.2
+    row_in, head_in = 0.45, max(0.45, text_height_in("x" * head_lines, _TABLE_PT) + 0.1)
+    table_in = row_in * n_rows + head_in
+    height_in = title_in + table_in + note_in + stamp_in
     fig = Figure(figsize=(width_in, height_in))
     FigureCanvasAgg(fig)
-    ax = fig.add_axes((0.8 / width_in, note_in / height_in, 1 - 0.9 / width_in, table_in / height_in))
+    ax = fig.add_axes((0.8 / width_in, (note_in + stamp_in) / height_in, 1 - 0.9 / width_in,
+                       table_in / height_in))
     ax.set_axis_off()
     tab = ax.table(cellText=cells, cellColours=colours,
-                   rowLabels=[f"{r:g} m" for r in table["radius_m"]],
-                   colLabels=[heads.get(s, s).replace(" (", "\n(").replace(" in ", "\nin ") for s in stems],
+                   rowLabels=[f"{r:g} m" for r in table["radius_m"]], colLabels=heads_text,
                    bbox=(0.0, 0.0, 1.0, 1.0), cellLoc="center")
     tab.auto_set_font_size(False)
-    tab.set_fontsize(8)
+    tab.set_fontsize(_TABLE_PT)
     for (r, c), cell in tab.get_celld().items():
+        cell.set_height(head_in if r == 0 else row_in)  # relative: the bbox scales them
         if r == 0:
             cell.set_text_props(weight="bold")
         if c >= 0 and r > 0 and stems[c] == "all_motions":
             cell.set_text_props(weight="bold")
     tab.set_gid("rated_table")
-    fig.text(0.1 / width_in, 0.08 / height_in, text, fontsize=7.5, va="bottom", ha="left", gid="rated_notes")
-    title = f"{meta['crane_name']}: rated loads" if meta.get("crane_name") else "Rated loads"
-    fig.suptitle(f"{title} (radius from the slewing axis; 1 t = weight of 1000 kg)", fontsize=11,
-                 y=1 - 0.12 / height_in, va="top")
+    fig.text(0.1 / width_in, (stamp_in + 0.05) / height_in, text, fontsize=_NOTE_PT, va="bottom",
+             ha="left", gid="rated_notes")
+    fig.suptitle(title, fontsize=_TITLE_PT, y=1 - 0.1 / height_in, va="top")
+    stamp(fig, meta)
     return fig

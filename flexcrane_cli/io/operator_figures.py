@@ -7,18 +7,26 @@ import matplotlib
 import numpy as np
 import pandas as pd
 
-from .figures import _new_figure
+from .figures import _FLAG_STYLE, _OTHER_FLAG_STYLE, _new_figure
+from .layout import fit_suptitle, stamp
+
+#: Validity entries of the safe-luffing table that are not model-validity flags.
+_NOT_FLAGS = ("ok", "", "nan", "no safe time found")
 
 
 def safe_luffing_figure(table: pd.DataFrame, meta: Mapping[str, Any]) -> Any:
     """Shortest safe full-range motion time [s] vs radius [m], one line per motion and load.
 
     Points safe at the shortest time considered are drawn at that time with ▽; points unsafe
-    at every time up to the longest considered (above the static capacity) as × at the top.
+    at every time up to the longest considered (above the static capacity) as × at the top;
+    points whose run at the reported time is outside the model's validity (``validity``:
+    large_deflection, large_swing, slack_rope, buckling) with that flag's open symbol, as on
+    the load chart.
     """
     fig, (ax,) = _new_figure(figsize_in=(8.0, 5.5))
     shortest, longest = meta["shortest_time_s"], meta["longest_time_s"]
     groups = list(table.groupby(["motion", "direction", "load_case"], sort=False))
+    flagged: dict[str, list] = {}
     cmap = matplotlib.colormaps["tab10"]
     for k, ((motion, direction, load_case), g) in enumerate(groups):
         g = g.sort_values("radius_m")
@@ -33,6 +41,12 @@ def safe_luffing_figure(table: pd.DataFrame, meta: Mapping[str, Any]) -> Any:
         ax.plot(g.radius_m[unsafe], np.full(unsafe.sum(), longest), "x", color=color, ms=9, mew=2)
         mono = g.non_monotone.astype(bool).to_numpy() & np.isfinite(T)
         ax.plot(g.radius_m[mono], T[mono], "s", color=color, ms=10, mfc="none")
+        validity = g["validity"].astype(str).to_numpy() if "validity" in g else np.array([])
+        for k_flag, v in enumerate(validity):
+            if v in _NOT_FLAGS or not np.isfinite(T[k_flag]):
+                continue
+            for flag in v.split("+"):
+                flagged.setdefault(flag, []).append((float(g.radius_m.iloc[k_flag]), T[k_flag]))
     ax.set_yscale("log")
     finite = table.shortest_time_s.astype(float)
     top = longest if (~np.isfinite(finite)).any() else min(longest, finite.max() * 1.5)
@@ -43,12 +57,18 @@ def safe_luffing_figure(table: pd.DataFrame, meta: Mapping[str, Any]) -> Any:
     plain = matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}")
     ax.yaxis.set_major_formatter(plain)
     ax.yaxis.set_minor_formatter(plain if top / shortest < 20 else matplotlib.ticker.NullFormatter())
+    for flag, pts in sorted(flagged.items()):
+        style = dict(_FLAG_STYLE.get(flag, _OTHER_FLAG_STYLE))
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], ls="none", mfc="none", mew=1.6,
+                zorder=6, gid=f"flag_{flag}", label=f"flagged: {flag}", **style)
     ax.set_xlabel("radius [m]")
     ax.set_ylabel("shortest safe full-range motion time T [s]")
     ax.legend(loc="best", fontsize=8, title="▽ safe at the fastest, × never safe, □ not monotone in T",
               title_fontsize=8)
-    fig.suptitle(f"{meta.get('crane_name', '')}: safe luffing time (F_A ≥ {meta['margin_kN']:g} kN)\n"
-                 f"shorter T = faster luffing; ramps {meta['ramp_s']:g} s", fontsize=12)
+    fit_suptitle(fig, f"{meta.get('crane_name', '')}: safe luffing time (F_A ≥ {meta['margin_kN']:g} kN)"
+                      + (" (rigid boom)" if meta.get("rigid") else "")
+                      + f"\nshorter T = faster luffing; ramps {meta['ramp_s']:g} s")
+    stamp(fig, meta)
     return fig
 
 
@@ -74,8 +94,9 @@ def lmi_figure(table: pd.DataFrame, meta: Mapping[str, Any]) -> Any:
     ax.set_xlabel("boom angle θ [deg]")
     ax.set_ylabel("cylinder pressure [bar]")
     ax.legend(loc="best", fontsize=8)
-    fig.suptitle(f"{meta.get('crane_name', '')}: LMI table (pressure = piston force / bore area, "
-                 f"d = {meta['bore_mm']:g} mm)\ndynamic band: rest value + min/max of p(t) − p_rest(θ(t)) "
-                 f"over the part of the motion at θ ≥ θ_R",
-                 fontsize=11)
+    fit_suptitle(fig, f"{meta.get('crane_name', '')}: LMI table (pressure = piston force / bore area, "
+                      f"d = {meta['bore_mm']:g} mm)" + (" (rigid boom)" if meta.get("rigid") else "")
+                      + "\ndynamic band: rest value + min/max of p(t) − p_rest(θ(t)) over the part of "
+                      "the motion at θ ≥ θ_R", fontsize=11)
+    stamp(fig, meta)
     return fig

@@ -79,7 +79,17 @@ def table_html(df: pd.DataFrame, table_id: str, caption: str = "") -> str:
             f"<tbody>\n{body}\n</tbody></table></div>")
 
 
-def rated_chart_table(chart: pd.DataFrame) -> pd.DataFrame:
+def rated_chart_csv(folder: Path, motion: str) -> tuple[pd.DataFrame, list[str]] | None:
+    """The rated chart of the folder (``rated_chart[_<motion>].csv``: the manufacturers' form)
+    and its '#' header lines (basis, step rule, configurations), or None if it is absent."""
+    f = Path(folder) / ("rated_chart.csv" if motion == "full" else f"rated_chart_{motion}.csv")
+    if not f.is_file():
+        return None
+    header = [ln[1:].strip() for ln in f.read_text().splitlines() if ln.startswith("#")]
+    return pd.read_csv(f, comment="#", keep_default_na=False, na_values=[""]), header
+
+
+def tipping_table(chart: pd.DataFrame) -> pd.DataFrame:
     """One row per radius: static, every dynamic curve, envelope, rated load and governing curve."""
     radii = sorted(chart.loc[chart.curve == "envelope", "radius_m"].astype(float))
     out = []
@@ -226,8 +236,15 @@ def build_report(folder: Path, config_path=None, run_checks: bool = True) -> str
     parts.append("<h2>Provenance</h2>" + table_html(prov, "provenance"))
     for motion, ch, _ in charts:
         what = "" if motion == "full" else f" (motion: {motion}, docs/operator_motions.md)"
-        parts.append(f"<h2>Rated load chart{_esc(what)}</h2>" + table_html(
-            rated_chart_table(ch), "rated-chart" if motion == "full" else f"rated-chart-{motion}",
+        sfx = "" if motion == "full" else f"-{motion}"
+        rated = rated_chart_csv(folder, motion)
+        if rated is not None:  # the manufacturers' form, as rated_chart.csv prints it
+            table, header = rated
+            parts.append(f"<h2>Rated load chart{_esc(what)}</h2>"
+                         + "".join(f"<p>{_esc(h)}</p>" for h in header[1:])
+                         + table_html(table, f"rated-chart{sfx}", header[0] if header else ""))
+        parts.append(f"<h2>Tipping loads{_esc(what)}</h2>" + table_html(
+            tipping_table(ch), f"tipping-loads{sfx}",
             "tipping loads per curve, envelope, rated load (kN) and the governing curve"))
     figs = sorted(folder.glob("*.png"), key=lambda q: (q.name != "load_chart.png", q.name))
     parts.append("<h2>Figures</h2>" + "\n".join(_figure_html(f) for f in figs))

@@ -92,14 +92,15 @@ def compute_extras(crane, chart, motion="full", lmi=False, safe_luffing=False,
     return tables
 
 
-def stage_extras(stage, tables: dict) -> list[str]:
-    """Stage the computed extras (CSV + figure each) in an open output stage."""
+def stage_extras(stage, tables: dict, stamp: dict | None = None) -> list[str]:
+    """Stage the computed extras (CSV + figure each) in an open output stage; ``stamp``: the
+    figures' provenance (:func:`~flexcrane_cli.io.layout.provenance`)."""
     from ..io.operator_figures import lmi_figure, safe_luffing_figure
 
     figure = {"lmi": lmi_figure, "safe_luffing": safe_luffing_figure}
     written = []
     for stem, (df, kind, meta) in tables.items():
         stage.write_csv(f"{stem}.csv", df, float_format="%.6g")
-        stage.save_figure(f"{stem}.png", figure[kind](df, meta))
+        stage.save_figure(f"{stem}.png", figure[kind](df, dict(stamp or {}, **meta)))
         written += [f"{stem}.csv", f"{stem}.png"]
     return written
