@@ -1,4 +1,4 @@
-"""Family sweep on the local process pool vs a 2-worker dask LocalCluster (README "Distributed runs").
+"""Family sweep on the local process pool vs a 2-worker dask LocalCluster (docs/dask.md).
 
 The example family configs/coles930_family.yaml (6 made-up COLES 930 variants) x 2 directions
 x 2 motion times = 24 chart curves, the config's radii and tolerance, run back to back:

@@ -1,4 +1,4 @@
-"""Whole-process start-up time of the light commands (README, Speed / Start-up).
+"""Whole-process start-up time of the light commands (docs/speed.md, Start-up).
 
 Each command runs as a fresh ``python`` process, N times; the table gives the minimum wall
 time and the minimum CPU time (user + system) of the process: other work on the machine only

@@ -1,4 +1,4 @@
-"""Simulation counts, first-guess errors and peak memory of the load-chart sweep (README "Speed").
+"""Simulation counts, first-guess errors and peak memory of the load-chart sweep (docs/speed.md).
 
 Run: python benchmarks/bench_sweep.py [--quick] [--memory]   (prints tables; not a test)
 

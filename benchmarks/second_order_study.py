@@ -1,4 +1,4 @@
-"""The study behind the second-order boom (README "Second-order boom"): the first loaded boom
+"""The study behind the second-order boom (docs/second_order.md): the first loaded boom
 frequency at rest and the static tip sag, term by term.
 
   linear       the paper's model: 4 fixed-interface modes, no second-order terms

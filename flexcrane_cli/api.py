@@ -53,7 +53,7 @@ def _plausible(names: dict, arg: str, value: float, config_key: str) -> None:
     lo, hi = PLAUSIBLE[config_key]
     if not lo <= value <= hi:
         _bad(names, arg, value, f"outside the plausible range {lo:g} .. {hi:g} of {config_key} "
-                                f"(README, plausibility bounds)")
+                                f"(docs/robustness.md, plausibility bounds)")
 
 
 def check_motion_kind(motion: str, name: str = "motion") -> None:
@@ -222,7 +222,7 @@ class Simulation:
     radius_m: float | None = None
 
     def to_dataframe(self):
-        """The table of ``history.csv`` (one row per output step; README, history columns)."""
+        """The table of ``history.csv`` (one row per output step; docs/simulate.md, history.csv)."""
         from .dynamics.response import history_table
 
         return history_table(self.result, self.crane.model)

@@ -18,7 +18,7 @@ import typer
 from ._version import __version__
 
 # Only typer at import time: `--help`, `--version` and every `COMMAND --help` must start fast
-# (README, Speed / Start-up); each command imports the config and physics modules it needs.
+# (docs/speed.md, Start-up); each command imports the config and physics modules it needs.
 
 # plain (click) help: laid out like a manual page, flags shown as flags
 app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
@@ -138,7 +138,7 @@ def _plausible(key: str, value: float, config_key: str) -> None:
     lo, hi = PLAUSIBLE[config_key]
     if not lo <= value <= hi:
         _bad(key, value, f"outside the plausible range {lo:g} .. {hi:g} (as "
-                         f"{config_key.replace('[]', '')}; README, plausibility bounds)")
+                         f"{config_key.replace('[]', '')}; docs/robustness.md, plausibility bounds)")
 
 
 @app.command()
@@ -553,7 +553,7 @@ def _directions(text: Optional[str]) -> Optional[list[str]]:
 
 
 def _one_blas_thread() -> None:
-    """One OpenBLAS thread for a light command, unless the user chose (README, Speed /
+    """One OpenBLAS thread for a light command, unless the user chose (docs/speed.md,
     Start-up): its dense problems are small, and starting the thread pool alone costs about
     40 ms. Only before numpy is first imported (it reads the setting when it loads)."""
     if "numpy" not in sys.modules:

@@ -1,4 +1,4 @@
-"""The compiled Radau engine (``solver.engine: compiled``, README "Speed") against scipy's
+"""The compiled Radau engine (``solver.engine: compiled``, docs/speed.md) against scipy's
 ``solve_ivp(method="Radau")`` on the same equations, and its parts against their numpy twins.
 
 What these prove: the compiled integrator solves the reduced equations to its tolerance (two

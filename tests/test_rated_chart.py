@@ -1,4 +1,4 @@
-"""The rated chart (manufacturers' form) and the single rating basis (README, "Rated chart")."""
+"""The rated chart (manufacturers' form) and the single rating basis (docs/reading_charts.md, "The rated chart")."""
 from __future__ import annotations
 
 from pathlib import Path

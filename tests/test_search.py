@@ -177,7 +177,7 @@ def test_search_reproduces_the_repository_chart_with_few_simulations(cfg, model)
 
 
 def test_batches_are_bounded_whatever_the_number_of_radii(monkeypatch):
-    """Bookkeeping for the memory bound (README "Fewer simulations"): the search integrates at
+    """Bookkeeping for the memory bound (docs/chart_search.md, "Fewer simulations"): the search integrates at
     most tipping.BATCH_LOADS loads at once and the validity check at most
     chart.VALIDITY_BATCH_LOADS full runs, however many radii; the flags still reach every
     radius."""

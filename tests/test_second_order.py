@@ -1,4 +1,4 @@
-"""Second-order boom (README "Second-order boom"): geometric stiffness, foreshortening kinematics,
+"""Second-order boom (docs/second_order.md): geometric stiffness, foreshortening kinematics,
 buckling, the stressed frequencies and the equations of motion.
 
 Independent references: closed-form beam-columns (Euler loads, the pinned–pinned frequency

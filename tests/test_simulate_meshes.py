@@ -1,5 +1,5 @@
 """`simulate`, `modes` and `sweep` on other meshes: plotted points chosen by boom station,
-columns named by node and station (README, "Plotted boom points"), frequencies converging with
+columns named by node and station (docs/simulate.md, "Plotted boom points"), frequencies converging with
 the mesh, a mesh-independent rigid chart."""
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Start-up (README, Speed / Start-up): what the light commands import, and the preflight's
+"""Start-up (docs/speed.md, Start-up): what the light commands import, and the preflight's
 scipy-free model against the full one. No timing here (benchmarks/bench_startup.py times)."""
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The CI workflow (.github/workflows/charts.yml) runs the README's commands over every config."""
+"""The CI workflow (.github/workflows/charts.yml, docs/ci.md) runs the README's commands over every config."""
 from __future__ import annotations
 
 import glob
@@ -39,14 +39,20 @@ def test_runs_on_push_and_uploads_the_output_folder():
     assert upload["with"]["path"].rstrip("/") == out and upload.get("if") == "always()"
 
 
-def test_commands_are_the_readmes():
-    readme = (REPO / "README.md").read_text()
+def test_commands_are_the_documented_ones():
+    """docs/ci.md lists the workflow's commands; the first two are the README's test command;
+    .ci/run runs the README's two set-up commands in the README's order."""
+    page = (REPO / "docs" / "ci.md").read_text()
     runs = _runs()
     for r in runs:
-        assert r in readme, f"workflow command not in the README: {r}"
-    install, test = "pip install -e '.[test]' && pytest".split(" && ")
-    assert runs[:2] == [install, test]
-    assert (REPO / ".ci" / "run").read_text().count("pytest") >= 1
+        assert r in page, f"workflow command not in docs/ci.md: {r}"
+    readme_test = "pip install -e '.[test]' && pytest"
+    assert readme_test in (REPO / "README.md").read_text()
+    assert runs[:2] == readme_test.split(" && ")
+    ci = (REPO / ".ci" / "run").read_text()
+    steps = [ci.index(s) for s in ("python -m pip install .\n", "crane-chart sweep configs/coles930.yaml --out",
+                                   "python -m pip install -e '.[test]'", 'python -m pytest "$@"')]
+    assert steps == sorted(steps)
 
 
 def test_every_config_is_validated_and_rebuilt_with_check():

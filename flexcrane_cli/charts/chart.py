@@ -189,7 +189,7 @@ def boom_text(cfg, rigid: bool) -> str:
 
 
 def rating_basis(chart_cfg) -> dict:
-    """The config's single rating basis (README, "Rated chart"): the rule, its value, the
+    """The config's single rating basis (docs/reading_charts.md, "The rated chart"): the rule, its value, the
     structural cap and one line of text for plots, CSV and manifest."""
     ch = chart_cfg
     if ch.stability_percent is not None:
@@ -207,7 +207,7 @@ def rating_basis(chart_cfg) -> dict:
     return dict(rule=rule, value=value, structural_limit_kN=cap, text=text, envelope_label=label)
 
 
-#: How to read the rated chart (printed on rated_chart.csv/.png; README, "Rated chart").
+#: How to read the rated chart (printed on rated_chart.csv/.png; docs/reading_charts.md, "The rated chart").
 STEP_RULE = ("step rule: a value holds for radii above the next smaller radius of the table up "
              "to its own radius (between two rows read the row of the larger radius, never "
              "interpolate); values never rise with the radius; radii outside the table are "

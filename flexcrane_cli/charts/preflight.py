@@ -1,6 +1,6 @@
 """Checks of a crane that need its model, run by ``validate`` and before any simulation.
 
-* The unloaded crane must stand over the whole working range (README, "Unloaded stability"):
+* The unloaded crane must stand over the whole working range (docs/robustness.md, "Unloaded stability"):
   with no hook load the moment of all weights about the tipping edge (the front jack, x_B),
 
       M0(θ) = F_C·C − Σ m_i g (x_i(θ) − x_B) = W_tip(θ) · (x_C(θ) − x_B),
@@ -10,7 +10,7 @@
 * The output grid of every run fits the resource bound (:func:`~flexcrane_cli.dynamics.simulate.output_times_s`).
 
 Both need less than the full crane model: :func:`preflight_model` builds it without the modal
-reduction's scipy eigensolver, so ``crane-chart validate`` starts fast (README, Speed /
+reduction's scipy eigensolver, so ``crane-chart validate`` starts fast (docs/speed.md,
 Start-up).
 """
 from __future__ import annotations
@@ -86,7 +86,7 @@ def preflight_problems(cfg, model) -> list[str]:
             output_times_s(model, st, key=f"motion.times_s[{i}]")
         except ConfigError as exc:
             problems.extend(exc.problems)
-    if not problems:  # the slewing data (README, Slewing sectors), once the crane stands
+    if not problems:  # the slewing data (docs/slewing.md), once the crane stands
         problems.extend(footprint_problems(cfg))
     return problems
 

@@ -35,7 +35,7 @@ def sector_tasks(crane, slew: str) -> list[CurveTask]:
     cfg = crane.cfg
     if cfg.footprint is None:
         raise ConfigError([f"--slew: {slew!r}: the config has no footprint section (jacks in "
-                           f"plan and the slewing weight split); see the README, Slewing sectors"])
+                           f"plan and the slewing weight split); see docs/slewing.md"])
     try:
         sectors = parse_slew(slew, footprint_from_config(cfg))
     except ValueError as exc:

@@ -1,4 +1,4 @@
-"""Slewing sectors: tipping about every edge of the outrigger footprint (README "Slewing sectors").
+"""Slewing sectors: tipping about every edge of the outrigger footprint (docs/slewing.md).
 
 The dynamics stay planar in the boom's vertical plane; the slew angle ψ turns that plane (and
 the superstructure with its counterweight) about the slew axis S, while the carrier and its

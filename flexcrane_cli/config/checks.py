@@ -244,7 +244,7 @@ def _check_plausible(cfg) -> list[str]:
             if not lo <= v <= hi:
                 unit = _key_unit(key.split(".")[-1].rstrip("[]"))
                 out.append(f"{path}: {_g(v)}: outside the plausible range {lo:g} .. {hi:g} {unit} "
-                           f"for a crane (README, plausibility bounds)".replace("  ", " "))
+                           f"for a crane (docs/robustness.md, plausibility bounds)".replace("  ", " "))
     ch = cfg.chart
     if ch.safety_factor is None and ch.stability_percent is None:
         out.append("chart.safety_factor: null: give a safety factor > 1 (or set "

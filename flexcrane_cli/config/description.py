@@ -45,7 +45,7 @@ class Chassis(_Model):
 
 
 class Footprint(_Model):
-    """Outrigger footprint in plan and the slewing weight split (README "Slewing sectors").
+    """Outrigger footprint in plan and the slewing weight split (docs/slewing.md).
 
     Plan coordinates: x as in ``points`` (the boom plane at slew angle 0), y lateral (to the
     left); the jack contacts lie at the height of ``points.jack_front_m``."""
@@ -252,7 +252,7 @@ class Chart(_Model):
 
 
 class Plots(_Model):
-    """What `simulate` plots (README, "Plotted boom points")."""
+    """What `simulate` plots (docs/simulate.md, "Plotted boom points")."""
 
     stations: list[PlotStation] = Field(
         default_factory=lambda: list(DEFAULT_STATIONS), min_length=1,

@@ -1,4 +1,4 @@
-"""Chart families (README "Chart families"): a base crane plus named variations, expanded to
+"""Chart families (docs/families.md): a base crane plus named variations, expanded to
 one validated crane per combination (the family summary of their charts:
 :mod:`flexcrane_cli.io.family_summary`).
 

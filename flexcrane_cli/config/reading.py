@@ -14,7 +14,7 @@ from .description import CraneConfig
 from .messages import ConfigError, _one_line, _show
 
 BUILTIN_NAME = "coles930"
-#: A crane description larger than this is refused before it is read (README "Limits").
+#: A crane description larger than this is refused before it is read (docs/robustness.md, "Limits").
 MAX_CONFIG_BYTES = 1 << 20
 
 

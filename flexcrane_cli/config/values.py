@@ -1,6 +1,6 @@
 """Value types of a crane description and their limits: the scalar converters (numbers must be
 finite, booleans true/false, a number written with a unit gets a hint in the key's unit) and
-the resource and plausibility bounds (README, "Plausibility bounds").
+the resource and plausibility bounds (docs/robustness.md, "Plausibility bounds").
 
 Converters raise ``PydanticCustomError`` with our own types; the wording is made by
 :mod:`.validation_errors`, which knows the key path."""
@@ -20,7 +20,7 @@ STATION_TOL_M = 1e-9
 MAX_ELEMENTS = 1000
 #: Whole numbers (counts) beyond this are typos, not meshes.
 MAX_COUNT = 10**9
-#: A crane description larger than this is refused before it is read (README "Limits").
+#: A crane description larger than this is refused before it is read (docs/robustness.md, "Limits").
 MAX_CONFIG_BYTES = 1 << 20
 #: Output steps of one run allowed by solver.output_step_s (simulate.MAX_OUTPUT_STEPS is the
 #: bound of the refined grid, checked with the model).
@@ -28,7 +28,7 @@ MAX_OUTPUT_STEPS = 200_000
 
 #: Physical plausibility bounds (inclusive, in the key's unit): a value outside cannot
 #: describe a mobile crane (5 t .. 100 t cranes use about a tenth to a hundredth of each
-#: range). Documented in the README, "Plausibility bounds". ``[]`` = every list item.
+#: range). Documented in the docs/robustness.md, "Plausibility bounds". ``[]`` = every list item.
 PLAUSIBLE = {
     "gravity_m_s2": (0.1, 100.0),
     "chassis.weight_N": (1e3, 1e9),

@@ -1,4 +1,4 @@
-"""The compiled engine (``solver.engine: compiled``, README "Speed"): the reduced equations,
+"""The compiled engine (``solver.engine: compiled``, docs/speed.md): the reduced equations,
 the F_A resultants and the Radau IIA integrator, compiled with numba.
 
 One module on purpose: numba caches each module's compiled functions keyed on that file
@@ -34,7 +34,7 @@ slowly, and the collocation polynomial as dense output. What differs is only the
 the right-hand side (above), the Jacobian (forward differences), the LU
 factorisations and the loop over steps are compiled, and every hook load of a batch is
 integrated on its own (its own steps; a batch's results do not depend on its other loads).
-The tests compare it with ``scipy.integrate.solve_ivp(method="Radau")`` (README "Speed").
+The tests compare it with ``scipy.integrate.solve_ivp(method="Radau")`` (docs/speed.md).
 """
 from __future__ import annotations
 

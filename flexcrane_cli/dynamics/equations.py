@@ -14,7 +14,7 @@ with the rope force on the boom F_rope = −m_L (p̈ + g ŷ). Both are assembled
 recovered afterwards from Newton–Euler balances (:mod:`forces`).
 Everything here is vectorised over leading axes (time steps, or hook loads).
 
-``boom.theory = second_order`` (README "Second-order boom"): every mass point of the boom
+``boom.theory = second_order`` (docs/second_order.md): every mass point of the boom
 and the tip C also move axially by the foreshortening u_g = −½ ηᵀG_gη, so their partial
 velocities are B_g = Φ_g − e_x (G_gη)ᵀ. Kane's equations with these exact kinematics,
 
@@ -473,7 +473,7 @@ class EquationsOfMotion:
 
 def _second_order_operator(b, tip_x0: float, tip_load_kg: float = 0.0):
     """The boom's second-order terms as one linear operator on the monomials z = v⊗v⊗v,
-    v = (η, η̇, 1) (README "Second-order boom"). Rows, per coefficient group
+    v = (η, η̇, 1) (docs/second_order.md). Rows, per coefficient group
     (1, θ̇, θ̈, θ̇², g sin θ, g cos θ) of the boom's generalised force −Σ m B_gᵀ(a_g + gŷ¹) − Kη − Dη̇:
 
       1:    −Dη̇ − Kη + T_x(η̇,η̇) − Q(η; η̇,η̇)
@@ -565,7 +565,7 @@ def static_equilibrium(model: CraneModel, theta: float, load_mass) -> np.ndarray
     K η = −g (sin θ P_x + cos θ P_y) − m_L g Φ_Cᵀ Rᵀ ŷ.
 
     Second order: the potential of gravity on the foreshortened points adds
-    −g sin θ (G_w + m_L G_C) η (README "Second-order boom"); the equilibrium stays linear in η
+    −g sin θ (G_w + m_L G_C) η (docs/second_order.md); the equilibrium stays linear in η
     for the quadratic foreshortening, (K − g sin θ (G_w + m_L G_C)) η = f: the P-δ-amplified sag.
     """
     b = model.boom

@@ -75,7 +75,7 @@ def _stack(*parts: MassPoints) -> MassPoints:
 
 def boom_points(model: CraneModel, R, th, thd, thdd, eta, etad, etadd) -> MassPoints:
     """Body 1: the boom's mass cloud, q_g = q0_g + Φ_g η in n¹ (second order: + e_x u_g with
-    the foreshortening u_g = −½ ηᵀG_gη, README "Second-order boom")."""
+    the foreshortening u_g = −½ ηᵀG_gη, docs/second_order.md)."""
     b = model.boom
     nt = len(th)
     A0 = np.asarray(model.geometry.A0)

@@ -5,7 +5,7 @@ M_lin q̈ + K_lin q = 0 with q = (η, φ),
 M_lin = [[M + m_L Φ_CᵀΦ_C, m_L ℓ Φ_Cᵀ Rᵀ e_t], [·, m_L ℓ²]],  K_lin = diag(K_modal, m_L g ℓ)
 (the same terms as the equations of :mod:`~flexcrane_cli.dynamics.equations` with θ̇ = θ̈ = 0).
 
-Second order (README "Second-order boom"): linearised about the P-δ-amplified static sag η*
+Second order (docs/second_order.md): linearised about the P-δ-amplified static sag η*
 (:func:`~flexcrane_cli.dynamics.static_equilibrium`): the mass matrix is taken at η*,
 Σ m B_gᵀB_g + m_L B_CᵀB_C with B = Φ − e_x (Gη*)ᵀ (the tip's direction of motion turned by the
 sag), and the stiffness is the Hessian of the potential, K − g sin θ (G_w + m_L G_C).

@@ -4,7 +4,7 @@ The quasi-static deflection at boom angle θ is the static equilibrium of the bo
 under gravity and the hook load on a vertical rope (:func:`~flexcrane_cli.dynamics.equations.static_equilibrium`,
 K η = −g (sin θ P_x + cos θ P_y) − m_L g Φ_Cᵀ Rᵀ ŷ). Subtracted from a run's deflection it leaves
 the dynamic part — boom vibration and the effect of the load swing — which is what the
-spectrum and the spectrogram of ``tip_response.png`` analyse (README, "simulate plots").
+spectrum and the spectrogram of ``tip_response.png`` analyse (docs/simulate.md).
 A slow run converges to it (tests/test_response.py).
 """
 from __future__ import annotations

@@ -22,7 +22,7 @@ from .motion import PistonMotion, luffing_motion, operator_motion
 
 KN = 1000.0
 
-#: Output-grid resolution (README "Output grid"): tipping is searched on the output steps, so
+#: Output-grid resolution (docs/robustness.md, the output grid): tipping is searched on the output steps, so
 #: the step is the finest of solver.output_step_s, the motion time / MIN_STEPS_PER_MOTION, a
 #: ramp / STEPS_PER_RAMP and the period of the boom's lowest mode / STEPS_PER_PERIOD.
 MIN_STEPS_PER_MOTION = 200
@@ -349,7 +349,7 @@ def _integrate(eom: EquationsOfMotion, x0, breakpoints, t_out, settings: RunSett
 
 def _integrate_compiled(eom: EquationsOfMotion, x0, breakpoints, t_out, settings: RunSettings,
                         what: str):
-    """:func:`_integrate` with the compiled Radau IIA (README "Speed")."""
+    """:func:`_integrate` with the compiled Radau IIA (docs/speed.md)."""
     try:
         from .compiled import (OK, TOO_SMALL_STEP, drive_parameters, integrate_rows,
                                sparse_operator, work_size)
@@ -528,7 +528,7 @@ def postprocess(model: CraneModel, settings: RunSettings, eom: EquationsOfMotion
         theory="second_order" if b.second_order else "linear")
     if not model.rigid:
         # the rope force's component along the boom axis (tension positive) and the frame's
-        # θ̇: the axial force state N(s, t) of the boom (README "Second-order boom")
+        # θ̇: the axial force state N(s, t) of the boom (docs/second_order.md)
         axis = np.stack([np.cos(th), np.sin(th)], -1)
         res.buckling_ratio = buckling_ratio_history(model, th, thd, (jf["F_rope"] * axis).sum(-1))
     if drift > settings.max_drift_m:

@@ -1,4 +1,4 @@
-"""Points along the boom chosen by station (README, "Plotted boom points").
+"""Points along the boom chosen by station (docs/simulate.md, "Plotted boom points").
 
 A station is a distance s (m) from the boom foot A0 along the undeformed boom, or a name:
 

@@ -4,7 +4,7 @@ Every writer goes through a temporary file in the target's own directory
 followed by ``os.replace``, so a reader never sees a half-written file and an
 interrupted run (error, Ctrl-C, SIGTERM) leaves the previous artifact untouched.
 
-Sets of files (README, "Output: nothing wrong said, nothing lost"):
+Sets of files (docs/robustness.md):
 
 * ``ChartDirectoryUpdate`` replaces a chart directory (``charts/<name>/``) as a
   whole: the new set is built in a sibling directory and swapped in by renames
@@ -581,7 +581,7 @@ class ChartDirectoryUpdate(_Writers):
     """Replace the whole directory ``target`` (the tool's own, e.g. ``charts/coles930``) by a
     complete new one, so that it never holds files of two runs.
 
-    Design (README, "Output: nothing wrong said, nothing lost"):
+    Design (docs/robustness.md):
 
     1. under the :class:`OutputLock` of the parent directory, the new set is written into the
        sibling ``.crane-chart-new-<name>-XXXX/`` (entries of the old directory that are not

@@ -295,7 +295,7 @@ def spectrogram_over_angle(t_s, theta_deg, signal, window_s: float):
 
 def tip_response_figure(history: pd.DataFrame, meta: Mapping[str, Any], node: int | None = None,
                         modes: pd.DataFrame | None = None) -> Figure:
-    """Response of a boom node (default: the tip, the last node), README "simulate plots".
+    """Response of a boom node (default: the tip, the last node), docs/simulate.md.
 
     (a) deflection [mm] vs time and its quasi-static part (the boom at rest at the same θ,
     column ``quasi_static_defl_…``); (b) amplitude spectrum of the dynamic part (deflection
@@ -457,7 +457,7 @@ def _dynamic_label(direction: str, motion_time_s: float) -> str:
     return f"dynamic {motion_time_s:g} s {direction}".rstrip()
 
 
-#: Marker style of each model-validity flag on the load chart (README, "Load charts").
+#: Marker style of each model-validity flag on the load chart (docs/reading_charts.md).
 _FLAG_STYLE = {
     "large_deflection": dict(marker="^", color="red", ms=10),
     "large_swing": dict(marker="o", color="magenta", ms=12),

@@ -37,8 +37,8 @@ def sector_chart_figure(df: pd.DataFrame, meta: Mapping[str, Any]):
         rated = d.rated_load_kN.astype(float).to_numpy()
         stepped = np.fmin.accumulate(np.where(np.isfinite(rated), rated, np.inf))
         ax.plot(d.radius_m, np.where(np.isfinite(stepped), stepped, np.nan), "--", lw=lw,
-                color=line.get_color(), drawstyle="steps-pre", label=f"{name}: rated (step rule)",
-                gid=f"rated_{name}")
+                marker="s", ms=3, color=line.get_color(), drawstyle="steps-pre",
+                label=f"{name}: rated (step rule)", gid=f"rated_{name}")
     values = pd.concat([env.tipping_load_kN, env.rated_load_kN]).astype(float)
     values = values[np.isfinite(values) & (values > 0)]
     ax.set_yscale("log")

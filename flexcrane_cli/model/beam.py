@@ -260,8 +260,8 @@ def consistent_load(fe: BoomFE, field_xy: np.ndarray) -> np.ndarray:
     return np.einsum("g,gcd,c->d", fe.cloud_m, fe.cloud_S, np.asarray(field_xy, float))
 
 
-# --------------------------------------------------------------------- second order (README
-# "Second-order boom"): slopes of the bending interpolation and their integrals
+# --------------------------------------------------------------------- second order (docs/
+# second_order.md): slopes of the bending interpolation and their integrals
 
 
 def _slope_rows(xi: np.ndarray, L: float) -> np.ndarray:

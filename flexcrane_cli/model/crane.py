@@ -41,7 +41,7 @@ class ReducedBoom:
     q0_g = (s_g, 0):  M = Σ m ΦᵀΦ,  G = Σ m ΦᵀJΦ (J = 90° rotation),  b = Σ m s Φ_y,
     c = Σ m s Φ_x,  P_x = Σ m Φ_x,  P_y = Σ m Φ_y.
 
-    Second order (README "Second-order boom"): G_g = ∫₀^{s_g} Φ_w′ᵀΦ_w′ ds (foreshortening
+    Second order (docs/second_order.md): G_g = ∫₀^{s_g} Φ_w′ᵀΦ_w′ ds (foreshortening
     u_g = −½ ηᵀG_gη of each mass point), G_C at the tip, and the invariant K_G parts
     G_w = Σ m G_g (weight, ∝ g sin θ) and G_ws = Σ m s G_g (centrifugal, ∝ θ̇²). All zero
     for ``theory = linear``.

@@ -16,7 +16,7 @@ product, eigenvalues 1/ω²), v ← A v converges to the first mode at the rate 
 meshes, where a dense eigensolver loses digits to the highest modes (eps·ω²_max/ω²₁). It is the
 eigenproblem :func:`beam.family_modes` solves with scipy's generalised solver, by a second
 method that needs no scipy (whose import alone takes longer than ``crane-chart validate``
-may; README, Speed / Start-up).
+may; docs/speed.md, Start-up).
 """
 from __future__ import annotations
 

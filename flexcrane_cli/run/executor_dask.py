@@ -1,4 +1,4 @@
-"""A ``dask.distributed`` engine with the :mod:`executor` interface (README "Distributed runs").
+"""A ``dask.distributed`` engine with the :mod:`executor` interface (docs/dask.md).
 
 ``DaskExecutor(address).run(fn, tasks)`` sends every task (one chart curve) to an existing Dask
 cluster and yields ``(index, result)`` as they finish, like the local process pool. The

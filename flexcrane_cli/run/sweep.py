@@ -7,7 +7,7 @@ an unreadable ``--check`` reference, a full disk) is reported by name; the other
 finish. Exit code 0 only if every chart was made (and, with --check, matches); 2 if no config
 could be started; 1 otherwise.
 
-Output (README, "Output: nothing wrong said, nothing lost"): the whole ``--out`` directory is
+Output (docs/robustness.md): the whole ``--out`` directory is
 locked against a second run before any work; each chart directory ``--out/<name>/`` is replaced
 as a whole (:class:`~flexcrane_cli.io.commit.ChartDirectoryUpdate`). The manifest holds the SHA-256 of the config
 bytes that were parsed (read once) and of every file of the set. ``--check DIR`` never writes
@@ -365,7 +365,7 @@ def _finish(name, path, crane, tasks, sha, mine, out_dir, check, quiet, echo, er
         n_simulations=n_sims,
         largest_bracket_kN=float(brackets.max()) if len(brackets) else 0.0,
         tasks=[{k: r[k] for k in ("label", "n_simulations", "n_batches")} for r in mine])
-    # wall times change on every run: kept out of the tracked manifest (README, "Load charts")
+    # wall times change on every run: kept out of the tracked manifest (docs/reading_charts.md)
     run_log = dict(crane=cfg.name, created_utc=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
                    wall_time_s=round(time.perf_counter() - t_start, 2),
                    tasks=[dict(label=r["label"], wall_s=round(r["wall_s"], 2)) for r in mine])

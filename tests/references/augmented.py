@@ -25,7 +25,7 @@ Coordinates q (all in the fixed frame n):
   properties are updated with s_B, without a Ṁ q̇ term (the production model's convention);
 * load:                p (a point mass m_L = W/g).
 
-Second-order boom (``boom.theory = second_order``, README "Second-order boom"): every cloud
+Second-order boom (``boom.theory = second_order``, docs/second_order.md): every cloud
 point and the tip also move along the boom axis by the foreshortening u_g = −½ ηᵀG_gη, so
 q_g = q0_g + Φ_gη + e_x u_g, the η-columns of V_g become R B_g with B_g = Φ_g − e_x (G_gη)ᵀ and
 V̇_g q̇ gains −R e_x η̇ᵀG_gη̇; M and Q are then summed over the mass cloud
