@@ -203,6 +203,10 @@ class Crane:
         check_motion_kind(motion)
         cfg = with_overrides(self.cfg, times_s, directions, radii_m, tolerance_kN)
         built = BuiltCrane(cfg, self.built.model, self.built.rigid)
+        if jobs != 1:  # compile (or load) once here, not in every worker (docs/install.md)
+            from .dynamics.warm_up import ensure_compiled
+
+            ensure_compiled([built.run_model, built.run_model.as_rigid()], cfg)
         results = run_all(make_executor(jobs), run_curve_safely, plan_curves(built, motion))
         failed = [r for r in results if "error" in r]
         if failed:

@@ -15,7 +15,7 @@ ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
 FIRST_SCREEN_LINES = 50
 #: Pages other work of the same round writes (linked by the name agreed for it).
-PAGES_OF_OTHER_WORK = {"mutation_testing.md"}
+PAGES_OF_OTHER_WORK = {"mutation_testing.md", "slewing_motion.md", "load_cases.md"}
 
 
 def test_short():
