@@ -102,7 +102,7 @@ def test_the_compile_line_only_when_numba_compiles(model, cfg, monkeypatch):
     monkeypatch.setattr(warm_up, "needs_compiling", lambda: True)
     assert warm_up.ensure_compiled([model], cfg, lines.append) is not None
     assert len(lines) == 2
-    assert lines[0].startswith("compiling the solver once (30 s to 2 min, once; cached in ")
+    assert lines[0].startswith("compiling the solver once (30 s to 3 min, once; cached in ")
     assert lines[1].startswith("compiled the solver in ") and "later runs load it" in lines[1]
     scipy_cfg = cfg.model_copy(update={"solver": cfg.solver.model_copy(update={"engine": "scipy"})})
     assert warm_up.ensure_compiled([model], scipy_cfg, lines.append) is None and len(lines) == 2

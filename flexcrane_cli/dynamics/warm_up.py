@@ -15,9 +15,9 @@ import time
 from typing import Callable
 
 #: Shown before a compilation. Measured 2026-12-17 on the 2-core x86_64 sandbox (shared): 34 s
-#: of CPU, 76-77 s wall at a load average of 4-7; two workers compiling at once took 97 s each
-#: before this module (issue 18).
-COMPILE_ESTIMATE = "30 s to 2 min, once"
+#: of CPU; 76-77 s wall at a load average of 4-7, 134 s at 11 (docs/install.md); two workers
+#: compiling at once took 97 s each before this module (issue 18), 744 s at a load of 12.
+COMPILE_ESTIMATE = "30 s to 3 min, once"
 
 #: The compiled functions that Python calls (the others are compiled into them).
 ENTRY_POINTS = ("integrate_rows", "load_resultants")
