@@ -114,6 +114,9 @@ def test_rated_chart_figure_fits(shape):
     chart = chart_of(**shape)
     table = rated_chart(chart, 9.81, 98.1)
     heads = {stem: text for stem, text, _ in rated_configurations(chart)}
+    if len(heads) > 3:  # the longest headings a chart of operator motions can have
+        first = next(k for k in heads if k not in ("static", "all_motions"))
+        heads[first] = "luffing up in 60 s: full range, start at R, stop at R, LMI stop 0.3 s"
     fig = plots.rated_chart_figure(table, dict(META, step_rule=STEP_RULE, configurations=heads,
                                                flag_notes={"large_swing": "load swing > 10°"}))
     assert_fits(fig)

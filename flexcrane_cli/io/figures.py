@@ -637,7 +637,7 @@ def rated_chart_figure(table: pd.DataFrame, meta: Mapping[str, Any]) -> Figure:
     stamp_in = stamp_height_in(meta, width_in)
     note_in = text_height_in(text, _NOTE_PT) + 0.1
     title_in = text_height_in(title, _TITLE_PT) + 0.2
-    row_in, head_in = 0.45, max(0.45, text_height_in("x" * head_lines, _TABLE_PT) + 0.1)
+    row_in, head_in = 0.45, max(0.45, text_height_in("\n".join(["x"] * head_lines), _TABLE_PT) + 0.1)
     table_in = row_in * n_rows + head_in
     height_in = title_in + table_in + note_in + stamp_in
     fig = Figure(figsize=(width_in, height_in))
