@@ -15,7 +15,7 @@ explain a bad value the same way.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from .charts.plan import BuiltCrane
@@ -33,9 +33,13 @@ ARGUMENTS = dict(time="time_s", load="load_kN", direction="direction", ramp="ram
 def load_crane(path: str | Path | None = None, *, rigid: bool = False) -> "Crane":
     """The crane of a YAML description (None: the built-in COLES 930), checked as
     ``crane-chart validate`` checks it; ``rigid``: every run with a rigid boom."""
-    from .config.reading import load_config
+    import hashlib
 
-    return Crane.from_config(load_config(path), rigid=rigid, source=path)
+    from .config.reading import load_config, read_config_bytes
+
+    data = read_config_bytes(path)  # read once: the stamp's hash is of the parsed bytes
+    crane = Crane.from_config(load_config(path, data), rigid=rigid, source=path)
+    return replace(crane, config_sha256=hashlib.sha256(data).hexdigest())
 
 
 def _bad(names: dict, arg: str, value, allowed: str):
@@ -49,7 +53,7 @@ def _plausible(names: dict, arg: str, value: float, config_key: str) -> None:
     lo, hi = PLAUSIBLE[config_key]
     if not lo <= value <= hi:
         _bad(names, arg, value, f"outside the plausible range {lo:g} .. {hi:g} of {config_key} "
-                                f"(README, plausibility bounds)")
+                                f"(docs/robustness.md, plausibility bounds)")
 
 
 def check_motion_kind(motion: str, name: str = "motion") -> None:
@@ -187,6 +191,7 @@ class Crane:
 
     built: BuiltCrane
     source: str | Path | None = None
+    config_sha256: str | None = None  # of the bytes it was parsed from (load_crane)
 
     @classmethod
     def from_config(cls, cfg, rigid: bool = False, source=None) -> "Crane":
@@ -213,6 +218,13 @@ class Crane:
     @property
     def name(self) -> str:
         return self.cfg.name
+
+    @property
+    def provenance(self) -> dict:
+        """What every figure of this crane is stamped with (docs/figures.md)."""
+        from .io.layout import provenance
+
+        return provenance(self.source, self.config_sha256, self.model.rigid, self.cfg.boom.theory)
 
     def simulate(self, time_s: float = 10.0, load_kN: float | None = None, direction: str = "up",
                  *, motion: str = "full", radius_m: float | None = None,
@@ -275,6 +287,10 @@ class Crane:
         check_motion_kind(motion)
         cfg = with_overrides(self.cfg, times_s, directions, radii_m, tolerance_kN)
         built = BuiltCrane(cfg, self.built.model, self.built.rigid)
+        if jobs != 1:  # compile (or load) once here, not in every worker (docs/install.md)
+            from .dynamics.warm_up import ensure_compiled
+
+            ensure_compiled([built.run_model, built.run_model.as_rigid()], cfg)
         results = run_all(make_executor(jobs), run_curve_safely, plan_curves(built, motion))
         failed = [r for r in results if "error" in r]
         if failed:
@@ -294,7 +310,7 @@ class Simulation:
     radius_m: float | None = None
 
     def to_dataframe(self):
-        """The table of ``history.csv`` (one row per output step; README, history columns)."""
+        """The table of ``history.csv`` (one row per output step; docs/simulate.md, history.csv)."""
         from .dynamics.response import history_table
 
         return history_table(self.result, self.crane.model)
@@ -309,8 +325,8 @@ class Simulation:
 
         cfg, model, s = self.crane.cfg, self.crane.model, self.result.settings
         points = boom_points(cfg.plots.stations, cfg.station_names_m(), model.boom.fe.s_nodes)
-        meta = dict(load_kN=s.load_kN, motion_time_s=s.motion_time_s, direction=s.direction,
-                    crane_name=cfg.name, rigid=model.rigid,
+        meta = dict(self.crane.provenance, load_kN=s.load_kN, motion_time_s=s.motion_time_s,
+                    direction=s.direction, crane_name=cfg.name, rigid=model.rigid,
                     node_stations={p.node: station_text(p) for p in points})
         if self.motion != "full":
             meta["direction"] = f"{s.direction} ({self.motion}, R = {self.radius_m:g} m)"

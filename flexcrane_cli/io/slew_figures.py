@@ -8,7 +8,7 @@ import matplotlib
 import numpy as np
 import pandas as pd
 
-from .figures import _log_ticks, _new_figure
+from .figures import _new_figure, plain_log_ticks
 
 EDGES = ("front", "left", "rear", "right")
 _EDGE_COLOURS = {"front": "C0", "left": "C3", "rear": "C2", "right": "C1"}
@@ -93,7 +93,7 @@ def slew_chart_figure(df: pd.DataFrame, crane_name: str, rating_note: str):
     vals = vals[np.isfinite(vals) & (vals > 0)]
     if len(vals):
         ax.set_ylim(vals.min() / 1.3, vals.max() * 1.3)
-        _log_ticks(ax.yaxis, *ax.get_ylim())
+        plain_log_ticks(ax.yaxis, *ax.get_ylim())
     ax.set_ylabel("hook load [kN]")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8, loc="upper right")
