@@ -13,6 +13,7 @@ points:
   jack_front_m: [4.60, -1.77]         # jack B, load side: the tipping edge (B2 = 2.25, B1 = 1.77)
   jack_rear_m: [-0.90, -1.77]         # jack A (jack span A = 5.50 m)
   chassis_cg_x_m: 1.23                # weight F_C acts here (C = 3.37 m from jack B)
+  chassis_cg_y_m: -0.50               # assumed: its height, 1.27 m above the jack contacts (used on a slope)
   slew_axis_x_m: 1.83                 # radius R = 19.5 cos(theta) - 1.83
 
 chassis:
@@ -106,6 +107,23 @@ chart:
 
 plots:                                # what `simulate` plots (README, "Plotted boom points")
   stations: [G, 10.75, tip]           # the paper's nodes 3, 8, 13: G, middle of G-C, tip C
+
+# Load cases (docs/load_cases.md). The shipped charts are for still air on level ground (speed
+# and tilt 0 change nothing); `crane-chart sweep --wind 0,9.8,13.9` charts other wind speeds with
+# the areas and coefficients below, `crane-chart simulate --motion lift_off` lifts the load off.
+wind:                                 # horizontal, in the boom plane, pushing the load outward
+  speed_m_s: 0.0                      # still air
+  air_density_kg_m3: 1.25
+  load_area_m2_per_t: 1.0             # assumed: c x A = 1.2 m2 per t, as load charts assume
+  load_drag_coefficient: 1.2
+  boom_drag_coefficient: 1.6          # assumed: box section on its projected area
+ground:
+  tilt_percent: 0.0                   # level (ASME B30.5 rates on ground level within 1 %)
+  tilt_direction_deg: 0.0             # the ground falls toward the load at slew angle 0
+hoist:
+  hook_speed_m_s: 0.5                 # assumed: steady hoisting speed of the hook
+  rope_axial_stiffness_N: 1.2e+7      # assumed: E A of one fall (16 mm rope, ~120 mm2, ~100 GPa)
+  parts_of_line: 4                    # assumed: 2.5 t per fall at the 10 t rating
 
 # Slewing sectors (crane-chart sweep --slew ...): the outrigger footprint in plan and the part
 # of the chassis weight that turns with the superstructure. All values here are assumptions

@@ -37,6 +37,9 @@ def static_tipping_load_N(model: CraneModel, theta) -> np.ndarray:
     the cylinder tube and the oil column; the rope hangs vertically from the tip.
     """
     theta = np.atleast_1d(np.asarray(theta, float))
+    lc = model.load_case
+    if lc.tilt_rad != 0.0 or lc.has_wind:
+        return _static_tipping_load_cases_N(model, theta)
     geo, g = model.geometry, model.gravity
     xB = geo.jack_front[0]
     b = model.boom
@@ -55,6 +58,66 @@ def static_tipping_load_N(model: CraneModel, theta) -> np.ndarray:
     return (model.chassis_weight_N * geo.arm_chassis_m - g * moment) / (x_tip - xB)
 
 
+def dead_mass_points(model: CraneModel, theta):
+    """Masses (k,) and rigid positions x, y (nt, k) of every moving body's mass at boom angles
+    θ (nt,), the hook load excepted: the boom's cloud, bracket, piston, tube and oil column."""
+    geo = model.geometry
+    b = model.boom
+    c, s_ = np.cos(theta)[:, None], np.sin(theta)[:, None]
+    xs = [geo.A0[0] + c * b.fe.cloud_s[None]]
+    ys = [geo.A0[1] + s_ * b.fe.cloud_s[None]]
+    ang = theta + model.bracket_angle_rad
+    xs.append((geo.A0[0] + model.bracket.centroid_m * np.cos(ang))[:, None])
+    ys.append((geo.A0[1] + model.bracket.centroid_m * np.sin(ang))[:, None])
+    D = geo.eye_position(theta)
+    rel = D - np.asarray(geo.B0)
+    sl = np.hypot(rel[:, 0], rel[:, 1])
+    ex, ey = rel[:, 0] / sl, rel[:, 1] / sl
+    head = sl - geo.piston_length
+    masses = [np.broadcast_to(b.fe.cloud_m, (len(theta), len(b.fe.cloud_m))),
+              np.full((len(theta), 1), model.bracket.mass_kg)]
+    for along, m in ((head + model.piston.centroid_m, model.piston.mass_kg),
+                     (np.full_like(head, model.cylinder.centroid_m), model.cylinder.mass_kg),
+                     (head / 2, model.oil_density * model.oil_area_m2 * head)):
+        xs.append((geo.B0[0] + along * ex)[:, None])
+        ys.append((geo.B0[1] + along * ey)[:, None])
+        masses.append(np.broadcast_to(np.asarray(m, float), head.shape)[:, None])
+    return np.concatenate(masses, 1), np.concatenate(xs, 1), np.concatenate(ys, 1)
+
+
+def _static_tipping_load_cases_N(model: CraneModel, theta) -> np.ndarray:
+    """:func:`static_tipping_load_N` in wind and on a tilted stand (docs/load_cases.md §4).
+
+    Moments about the tipping edge B, counter-clockwise; with α the slope, X̂ = (cos α, sin α)
+    the wind's direction and γ = g (−sin α, cos α) (crane frame):
+
+      A F_A = M_C − Σ m g [(x − x_B) cos α + (y − y_B) sin α]         dead masses
+                  + F_b Σ λ_g [(x_g − x_B) sin α − (y_g − y_B) cos α]     the boom's drag
+                  − W (r_x cos α + r_y sin α) + F_w (r_x sin α − r_y cos α),
+
+    r = C − B the undeformed tip (the rope force m_L g⃗ + F_w X̂ acts at the tip, whatever the
+    rope's angle), M_C the chassis' moment (:attr:`CraneModel.chassis_moment_Nm`) and the
+    load's drag F_w = β W + F_0 (β = q c A_per_kg / g, F_0 = q c A). F_A = 0 gives W_tip."""
+    geo, g, lc = model.geometry, model.gravity, model.load_case
+    a = lc.tilt_rad
+    ca, sa = np.cos(a), np.sin(a)
+    xB, yB = geo.jack_front
+    m, x, y = dead_mass_points(model, theta)
+    H_dead = g * (m * ((x - xB) * ca + (y - yB) * sa)).sum(1)
+    M = model.chassis_moment_Nm - H_dead
+    if lc.has_wind and lc.boom_width_area_m2 is not None:
+        b = model.boom
+        xg = geo.A0[0] + np.cos(theta)[:, None] * b.fe.cloud_s[None]
+        yg = geo.A0[1] + np.sin(theta)[:, None] * b.fe.cloud_s[None]
+        M = M + lc.boom_wind_N(theta) * (lc.boom_width_area_m2 * ((xg - xB) * sa - (yg - yB) * ca)).sum(1)
+    rx = geo.A0[0] + geo.tip_station * np.cos(theta) - xB
+    ry = geo.A0[1] + geo.tip_station * np.sin(theta) - yB
+    q = lc.dynamic_pressure_Pa if lc.has_wind else 0.0
+    beta, F0 = q * lc.load_drag_area_m2_per_kg / g, q * lc.load_drag_area_m2
+    c_wind = rx * sa - ry * ca
+    return (M + F0 * c_wind) / (rx * ca + ry * sa - beta * c_wind)
+
+
 def jack_reaction_at_rest_N(model: CraneModel, theta: float, loads_kN) -> np.ndarray:
     """F_A of the crane at rest at boom angle θ with the boom in static equilibrium (sagged
     under its weight and the hook load, rope vertical; docs/model.md §6.2), per load (kN).
@@ -64,7 +127,8 @@ def jack_reaction_at_rest_N(model: CraneModel, theta: float, loads_kN) -> np.nda
     acceleration zero, the load hanging below the sagged tip."""
     loads = np.atleast_1d(np.asarray(loads_kN, float))
     m_load = loads * 1e3 / model.gravity
-    eta = static_equilibrium(model, theta, m_load)  # (n_loads, n)
+    eta = static_equilibrium(model, theta, m_load)  # (n_loads, n); steady wind, if any
+    wind = np.ones(1) if model.load_case.has_wind else None
     b = model.boom
     out = np.empty(len(loads))
     zero = np.zeros(1)
@@ -75,7 +139,7 @@ def jack_reaction_at_rest_N(model: CraneModel, theta: float, loads_kN) -> np.nda
         tip = np.asarray(model.geometry.A0) + rot(np.array([theta]))[0] @ q_tip
         out[k] = jack_rear_from_invariants(model, np.array([theta]), zero, zero, e[None],
                                            np.zeros_like(e)[None], np.zeros_like(e)[None],
-                                           tip[None], np.zeros((1, 2)), float(m))[0]
+                                           tip[None], np.zeros((1, 2)), float(m), wind)[0]
     return out
 
 

@@ -290,6 +290,39 @@ def _check_crane(cfg) -> list[str]:
     out.extend(_check_counterweight(cfg))
     if cfg.footprint is not None:
         out.extend(_check_footprint(cfg))
+    out.extend(_check_tilt(cfg))
+    return out
+
+
+def _check_wind(w) -> list[str]:
+    """Exactly one load area: wind.load_area_m2_per_t XOR wind.load_area_m2."""
+    a, b = w.load_area_m2_per_t, w.load_area_m2
+    if (a is None) == (b is None):
+        what = "both are given" if a is not None else "neither is given"
+        return [f"wind.load_area_m2_per_t: {_g(a) if a is not None else 'missing'}: give either "
+                f"wind.load_area_m2_per_t (m² per t of the hook load) or wind.load_area_m2 "
+                f"(m², any load), not both; {what}"]
+    return []
+
+
+def _check_tilt(cfg) -> list[str]:
+    """A tilted stand needs the heights of the fixed weights (docs/load_cases.md §2)."""
+    gr = getattr(cfg, "ground", None)
+    if gr is None or gr.tilt_percent == 0:
+        return []
+    p, c = cfg.points, cfg.chassis
+    out = []
+    if p.chassis_cg_y_m is None:
+        out.append(f"points.chassis_cg_y_m: missing: needed with ground.tilt_percent = "
+                   f"{_g(gr.tilt_percent)} (y of the centre of chassis.weight_N, m: on a slope "
+                   f"its height moves its weight's line of action)")
+    elif not p.chassis_cg_y_m > p.jack_front_m[1]:
+        out.append(f"points.chassis_cg_y_m: {_g(p.chassis_cg_y_m)}: must lie above the jack "
+                   f"contacts (points.jack_front_m y = {_g(p.jack_front_m[1])} m)")
+    if c.counterweight_N > 0 and c.counterweight_y_m is None:
+        out.append(f"chassis.counterweight_y_m: missing: needed with chassis.counterweight_N = "
+                   f"{_g(c.counterweight_N)} and ground.tilt_percent = {_g(gr.tilt_percent)} "
+                   f"(y of the counterweight's centre, m)")
     return out
 
 

@@ -14,7 +14,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from ..geometry.stations import DEFAULT_STATIONS, named_stations_m
 from .checks import (_check_boom, _check_crane, _check_cylinder, _check_motion, _check_piston,
                      _check_plots, _check_points, _check_rating_basis, _check_safe_luffing,
-                     _raise_problems)
+                     _check_wind, _raise_problems)
 from .values import (Count, Flag, NonNegative, Number, PlotStation, Point, Positive,
                      PositiveCount, Text, _choice, _Kind)
 
@@ -28,6 +28,9 @@ class Points(_Model):
     jack_front_m: Point = Field(description="front (load-side) jack contact, the tipping edge")
     jack_rear_m: Point = Field(description="rear jack contact")
     chassis_cg_x_m: Number = Field(description="x of the chassis + superstructure weight")
+    chassis_cg_y_m: Optional[Number] = Field(
+        None, description="y of the chassis + superstructure weight (its centre's height in the "
+                          "frame n); required with ground.tilt_percent > 0 (docs/load_cases.md)")
     slew_axis_x_m: Number = Field(description="x of the slewing axis (radius reference)")
 
     @model_validator(mode="after")
@@ -42,6 +45,9 @@ class Chassis(_Model):
                                          "superstructure (turns with it); adds to F_C")
     counterweight_x_m: Optional[Number] = Field(None, description="x of the counterweight's "
                                                 "centre in the boom plane (at slew angle 0)")
+    counterweight_y_m: Optional[Number] = Field(None, description="y of the counterweight's "
+                                                "centre; required with a counterweight and "
+                                                "ground.tilt_percent > 0")
 
 
 class Footprint(_Model):
@@ -287,6 +293,53 @@ class SafeLuffing(_Model):
         return self
 
 
+class Wind(_Model):
+    """In-service wind, horizontal in the boom plane, pushing the load outward (docs/load_cases.md
+    §1): q = ½ ρ v², drag F = q · c · A on the hook load and on the boom's projected area."""
+
+    speed_m_s: NonNegative = Field(description="in-service wind speed v (the gust peak of the "
+                                               "dynamic curves); 0: still air")
+    air_density_kg_m3: Positive = Field(1.25, description="air density ρ")
+    load_area_m2_per_t: Optional[NonNegative] = Field(
+        None, description="projected area of the hook load per t of its mass (give this or "
+                          "load_area_m2)")
+    load_area_m2: Optional[NonNegative] = Field(
+        None, description="projected area of the hook load, whatever its mass (give this or "
+                          "load_area_m2_per_t)")
+    load_drag_coefficient: NonNegative = Field(description="drag coefficient c of the hook load")
+    boom_drag_coefficient: NonNegative = Field(
+        description="drag coefficient of the boom on its projected area (section width x length "
+                    "x sin of the boom's elevation)")
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        _raise_problems(_check_wind, self, "wind")
+        return self
+
+
+class Ground(_Model):
+    """The stand's slope (docs/load_cases.md §2): gravity tilted in the boom plane toward the
+    load (and, with a footprint, toward ``tilt_direction_deg`` in plan)."""
+
+    tilt_percent: NonNegative = Field(description="slope of the stand in % (100 tan α), toward "
+                                                  "the load: the worst case; 0: level")
+    tilt_direction_deg: Number = Field(0.0, description="direction in plan in which the ground "
+                                                        "falls, from the carrier's x (toward "
+                                                        "the load at slew angle 0), for the "
+                                                        "slewing sectors")
+
+
+class Hoist(_Model):
+    """Lifting the load off the ground (``simulate --motion lift_off``, docs/load_cases.md §3)."""
+
+    hook_speed_m_s: Positive = Field(description="hoisting speed v_h of the hook when the "
+                                                 "rope becomes taut (steady hoisting)")
+    rope_axial_stiffness_N: Positive = Field(description="E·A of one fall of the hoist rope")
+    parts_of_line: PositiveCount = Field(description="falls n between boom head and hook block: "
+                                                     "rope stiffness k = n·EA/ℓ, ℓ the hanging "
+                                                     "length")
+
+
 class CraneConfig(_Model):
     name: Text
     gravity_m_s2: Positive = 9.81
@@ -305,6 +358,9 @@ class CraneConfig(_Model):
     operator_motions: OperatorMotions = OperatorMotions()
     safe_luffing: SafeLuffing = SafeLuffing()
     footprint: Optional[Footprint] = None
+    wind: Optional[Wind] = None
+    ground: Optional[Ground] = None
+    hoist: Optional[Hoist] = None
 
     @model_validator(mode="after")
     def _consistent(self):

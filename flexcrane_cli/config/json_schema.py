@@ -18,7 +18,8 @@ _BOUND_KEYWORDS = {"gt": "exclusiveMinimum", "ge": "minimum", "lt": "exclusiveMa
                    "le": "maximum"}
 
 #: unit suffix of a key -> unit (longest suffixes first)
-_UNITS = (("_kg_m3", "kg/m³"), ("_m_s2", "m/s²"), ("_kN", "kN"), ("_Pa", "Pa"), ("_deg", "deg"),
+_UNITS = (("_kg_m3", "kg/m³"), ("_m_s2", "m/s²"), ("_m2_per_t", "m²/t"), ("_m_s", "m/s"),
+          ("_m2", "m²"), ("_percent", "%"), ("_kN", "kN"), ("_Pa", "Pa"), ("_deg", "deg"),
           ("_N", "N"), ("_m", "m"), ("_s", "s"))
 
 #: a JSON object key that reads as a positive number (a YAML float key becomes "30.0" in JSON)
@@ -43,6 +44,10 @@ SECTION_DESCRIPTIONS = {
     "Solver": "time integration (docs/model.md §5)",
     "Validity": "limits beyond which runs are flagged (docs/model.md §7)",
     "Chart": "load-chart radii, search and rating (docs/model.md §6)",
+    "Wind": "in-service wind in the boom plane, pushing the load outward (docs/load_cases.md §1)",
+    "Ground": "the stand's slope: gravity tilted toward the load (docs/load_cases.md §2)",
+    "Hoist": "lifting the load off the ground, crane-chart simulate --motion lift_off "
+             "(docs/load_cases.md §3)",
 }
 
 

@@ -70,7 +70,8 @@ def _show(v, limit: int = 60) -> str:
 
 
 # the unit of a key, from its name (messages name the key's unit)
-_KEY_UNITS = (("_kg_m3", "kg/m3"), ("_m_s2", "m/s2"), ("_Pa", "Pa"), ("_kN", "kN"), ("_N", "N"),
+_KEY_UNITS = (("_kg_m3", "kg/m3"), ("_m_s2", "m/s2"), ("_m2_per_t", "m2/t"), ("_m_s", "m/s"),
+              ("_m2", "m2"), ("_percent", "%"), ("_Pa", "Pa"), ("_kN", "kN"), ("_N", "N"),
               ("_deg", "deg"), ("_m", "m"), ("_s", "s"))
 _UNIT_OVERRIDES = {"ramp_s_by_time": "s", "stability_percent": "%"}
 

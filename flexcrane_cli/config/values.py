@@ -54,6 +54,19 @@ PLAUSIBLE = {
     "motion.times_s[]": (1e-3, 1e4),
     "motion.hook_load_kN": (1e-3, 1e6),
     "chart.structural_limit_kN": (1e-3, 1e6),
+    # load cases (docs/load_cases.md): in-service wind well past a storm, air from high
+    # mountains to cold sea level, slopes a crane can stand on, hoists of real cranes
+    "wind.speed_m_s": (0.0, 70.0),
+    "wind.air_density_kg_m3": (0.5, 2.0),
+    "wind.load_area_m2_per_t": (0.0, 100.0),
+    "wind.load_area_m2": (0.0, 1e4),
+    "wind.load_drag_coefficient": (0.0, 5.0),
+    "wind.boom_drag_coefficient": (0.0, 5.0),
+    "ground.tilt_percent": (0.0, 30.0),
+    "ground.tilt_direction_deg": (-360.0, 360.0),
+    "hoist.hook_speed_m_s": (1e-3, 10.0),
+    "hoist.rope_axial_stiffness_N": (1e3, 1e11),
+    "hoist.parts_of_line": (1, 100),
 }
 
 

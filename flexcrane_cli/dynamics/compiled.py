@@ -19,9 +19,8 @@ compiled integrator below:
 - the load's mass m_L B_CᵀB_C added to the boom's A₁₁(η), the block elimination of φ̈ and a
   Cholesky solve of the symmetric positive definite A₁₁.
 
-Drive parameters (one float64 vector, :func:`drive_parameters`):
-  [profile (0 cycloidal, 1 trapezoidal), s_start, v0, t1, t2, t3, K0, P, Q, branch sign,
-   A0_y, tip station L, rope anchor height]
+Drive and load-case parameters: one float64 vector, :mod:`.compiled_inputs` (wind and tilt:
+docs/load_cases.md; zero adds nothing).
 
 ## The integrator
 
@@ -43,20 +42,10 @@ import math
 import numpy as np
 from numba import njit
 
+from .compiled_inputs import (DP_BOOM, DP_LOAD, DP_TILT, DP_WIND, PROFILE_CODE,  # noqa: F401
+                              drive_parameters, geometry_parameters, sparse_operator, work_size)
+
 TWO_PI = 2.0 * math.pi
-PROFILE_CODE = {"cycloidal": 0, "trapezoidal": 1}
-
-
-def drive_parameters(drive) -> np.ndarray:
-    """The float vector of a :class:`~flexcrane_cli.dynamics.equations.Drive` (see the module docstring)."""
-    mot = drive.motion
-    geo = drive.model.geometry
-    K0, P, Q = geo._stroke_coefficients()
-    phase = math.atan2(Q, P)
-    sign = math.copysign(1.0, math.sin(drive.theta_start - phase) or 1.0)
-    return np.array([PROFILE_CODE[mot.profile], mot.s_start, mot.v0, mot.t1, mot.t2,
-                     mot.motion_time_s, K0, P, Q, sign, geo.A0[1], geo.tip_station,
-                     drive.model.rope_anchor_height_m], float)
 
 
 @njit(cache=True)
@@ -108,8 +97,21 @@ def drive_at(t, dp):
     thd = sd / ds
     thdd = (sdd - d2s * thd * thd) / ds
     L = dp[11]
+    if dp[13] != 0.0:  # tilted stand: the load keeps its height along gravity
+        sn, cs = math.sin(th - dp[13]), math.cos(th - dp[13])
     return (th, thd, thdd, dp[10] + L * sn - dp[12], L * cs * thd,
             L * (cs * thdd - sn * thd * thd))
+
+
+@njit(cache=True)
+def wind_factor(t, rise):
+    """q(t)/q: the (1 − cos) gust from still air over ``rise`` s, or 1 (steady, rise 0)."""
+    if rise <= 0.0 or t >= rise:
+        return 1.0
+    if t <= 0.0:
+        return 0.0
+    f = 0.5 * (1.0 - math.cos(math.pi * t / rise))
+    return f * f
 
 
 @njit(cache=True)
@@ -147,7 +149,7 @@ def rhs(t, x, out, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n, gravity, m_l
         for p in range(W_ptr[r_], W_ptr[r_ + 1]):
             acc += W_val[p] * z[W_col[p]]
         Y[r_] = acc
-    sth, cth = math.sin(th), math.cos(th)
+    sth, cth = math.sin(th - dp[13]), math.cos(th - dp[13])  # θ − α: gravity of a tilted stand
     thd2 = thd * thd
     c0, c1, c2, c3, c4, c5 = 1.0, thd, thdd, thd2, gravity * sth, gravity * cth
     for i in range(n):
@@ -164,6 +166,17 @@ def rhs(t, x, out, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n, gravity, m_l
           + 2 * elld * phid * cr - ph2 * sr + gravity * sth)
     wy = (2 * thd * vCx + thdd * qCx - thd2 * qCy - elldd * cr
           + 2 * elld * phid * sr + ph2 * cr + gravity * cth)
+    if dp[14] != 0.0:  # wind: drag on the load (in w) and on the boom (docs/load_cases.md)
+        q = dp[14] * wind_factor(t, dp[15])
+        fL = q * (dp[16] + dp[17] / m_load)
+        wx -= fL * cth
+        wy += fL * sth
+        Fb = q * dp[18] * abs(sth)
+        for i in range(n):
+            fx = dp[19 + i]
+            for j in range(n):
+                fx -= dp[19 + 2 * n + i * n + j] * x[j]
+            fe[i] += Fb * (cth * fx - sth * dp[19 + n + i])
     mle = m_load * ell
     for i in range(n):
         bx[i] = phi_tip[0, i] - Y[oc + i]
@@ -215,59 +228,30 @@ def rhs(t, x, out, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n, gravity, m_l
     out[m + n] = phidd
 
 
-def work_size(op, n: int) -> int:
-    """Length of the scratch vector of :func:`rhs`."""
-    return 2 * n + 1 + len(op.a) + op.W.shape[0] + n * n + 3 * n + 8
-
-
-def sparse_operator(op):
-    """CSR arrays (row pointers, columns, values) of the operator's W, with its monomials."""
-    W = np.asarray(op.W, float)
-    ptr = np.zeros(W.shape[0] + 1, np.int64)
-    cols, vals = [], []
-    for r in range(W.shape[0]):
-        nzr = np.flatnonzero(W[r])
-        cols.append(nzr)
-        vals.append(W[r, nzr])
-        ptr[r + 1] = ptr[r] + len(nzr)
-    col = np.concatenate(cols).astype(np.int64) if cols else np.zeros(0, np.int64)
-    val = np.concatenate(vals) if vals else np.zeros(0)
-    return (ptr, col, val, np.asarray(op.a, np.int64), np.asarray(op.b, np.int64),
-            np.asarray(op.c, np.int64))
-
-
-
-
-def geometry_parameters(model) -> np.ndarray:
-    """The float vector of the rigid bodies and supports used by :func:`load_resultants`:
-    [A0 (2), B0 (2), rod eye d in n¹ (2), piston length, piston (centroid, mass, J),
-    cylinder (centroid, mass, J), bracket (centroid, mass, J, angle), oil density × bore area,
-    oil column radius, 0, 0]."""
-    geo = model.geometry
-    return np.array([*geo.A0, *geo.B0, *geo.eye_local, geo.piston_length,
-                     model.piston.centroid_m, model.piston.mass_kg, model.piston.inertia_kg_m2,
-                     model.cylinder.centroid_m, model.cylinder.mass_kg,
-                     model.cylinder.inertia_kg_m2, model.bracket.centroid_m,
-                     model.bracket.mass_kg, model.bracket.inertia_kg_m2,
-                     model.bracket_angle_rad, model.oil_density * model.oil_area_m2,
-                     model.oil_radius_m, 0.0, 0.0], float)
-
-
 @njit(cache=True)
-def _add_point(acc, rx, ry, ax, ay, m, gravity):
-    """acc += (m(a + gŷ), r × m(a + gŷ)) of one mass point (world frame)."""
-    fx = m * ax
-    fy = m * (ay + gravity)
+def _add_point(acc, rx, ry, ax, ay, m, gx, gy):
+    """acc += (m(a + γ), r × m(a + γ)) of one mass point (crane frame; γ = (0, g) level)."""
+    fx = m * (ax + gx)
+    fy = m * (ay + gy)
     acc[0] += fx
     acc[1] += fy
     acc[2] += rx * fy - ry * fx
 
 
 @njit(cache=True)
+def _add_force(acc, rx, ry, fx, fy):
+    """acc −= (F, r × F): an external force at r (the wind)."""
+    acc[0] -= fx
+    acc[1] -= fy
+    acc[2] -= rx * fy - ry * fx
+
+
+@njit(cache=True)
 def load_resultants(xs, t_out, m_load, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n,
                     gravity, work, gp, cloud_s, cloud_m, phi_cloud, fs_cloud):
     """Inertia-plus-weight resultants of all moving bodies at every output step and row:
-    (Σ m(a + gŷ) (2), Σ r × m(a + gŷ) + Σ J α) about the world origin, (nt, rows, 3).
+    (Σ m(a + gŷ) (2), Σ r × m(a + gŷ) + Σ J α) about the world origin, (nt, rows, 3); on a
+    tilted stand γ = (−g sin α, g cos α) for gŷ, less the wind's forces (docs/load_cases.md).
 
     The same mass points as :func:`forces.jack_rear_from_invariants` (the boom's quadrature
     cloud with its foreshortening, bracket, piston, cylinder tube, oil column, hook load);
@@ -284,6 +268,9 @@ def load_resultants(xs, t_out, m_load, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_
     nf = 6 * n
     oc = nf + n * n
     A0x, A0y, B0x, B0y, dx, dy = gp[0], gp[1], gp[2], gp[3], gp[4], gp[5]
+    gx, gy = -gravity * math.sin(dp[13]), gravity * math.cos(dp[13])
+    wcx, wcy = math.cos(dp[13]), math.sin(dp[13])  # the wind's direction X̂
+    olam = 19 + 2 * n + n * n  # the side areas λ_g in dp
     for r_ in range(rows):
         mL = m_load[r_]
         for k in range(nt):
@@ -292,6 +279,8 @@ def load_resultants(xs, t_out, m_load, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_
             rhs(t, x, xd, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n, gravity, mL, work)
             th, w, wd, ell, elld, elldd = drive_at(t, dp)
             c, s = math.cos(th), math.sin(th)
+            q = dp[14] * wind_factor(t, dp[15]) if dp[14] != 0.0 else 0.0
+            Fb = q * dp[18] * abs(math.sin(th - dp[13]))
             acc[:] = 0.0
             # boom: q = q0 + Φη + e_x u, u = −½ηᵀGη (second order; G = 0 for linear)
             for g in range(ng):
@@ -324,14 +313,17 @@ def load_resultants(xs, t_out, m_load, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_
                 a1x = ax_ - 2 * w * vy - wd * qy - w * w * qx
                 a1y = ay_ + 2 * w * vx + wd * qx - w * w * qy
                 _add_point(acc, A0x + c * qx - s * qy, A0y + s * qx + c * qy,
-                           c * a1x - s * a1y, s * a1x + c * a1y, cloud_m[g], gravity)
+                           c * a1x - s * a1y, s * a1x + c * a1y, cloud_m[g], gx, gy)
+                if Fb != 0.0:
+                    f = Fb * dp[olam + g]
+                    _add_force(acc, A0x + c * qx - s * qy, A0y + s * qx + c * qy, f * wcx, f * wcy)
             # bracket: rigid with n¹
             bc, ang = gp[13], gp[16]
             rbx, rby = bc * math.cos(ang), bc * math.sin(ang)
             a1x = -wd * rby - w * w * rbx
             a1y = wd * rbx - w * w * rby
             _add_point(acc, A0x + c * rbx - s * rby, A0y + s * rbx + c * rby,
-                       c * a1x - s * a1y, s * a1x + c * a1y, gp[14], gravity)
+                       c * a1x - s * a1y, s * a1x + c * a1y, gp[14], gx, gy)
             acc[2] += gp[15] * wd
             # cylinder line B0–D (kinematics.LinkageGeometry.linkage_rates)
             Rdx, Rdy = c * dx - s * dy, s * dx + c * dy
@@ -358,7 +350,7 @@ def load_resultants(xs, t_out, m_load, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_
                 ae = xdda - xa * bd * bd
                 an = xa * bdd + 2 * xda * bd
                 _add_point(acc, B0x + xa * ex, B0y + xa * ey, ae * ex + an * nx,
-                           ae * ey + an * ny, mass, gravity)
+                           ae * ey + an * ny, mass, gx, gy)
                 acc[2] += J * bdd
             # hook load: p = C + ℓ e, accelerations of dynamics.EquationsOfMotion._poly_qdd
             qCx, qCy = work[oY + oc + n], work[oY + oc + n + 1]
@@ -380,7 +372,10 @@ def load_resultants(xs, t_out, m_load, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_
             a0y += ell * phidd * et1y
             tipx, tipy = A0x + c * qCx - s * qCy, A0y + s * qCx + c * qCy
             px_, py_ = tipx + ell * math.sin(phi), tipy - ell * math.cos(phi)
-            _add_point(acc, px_, py_, c * a0x - s * a0y, s * a0x + c * a0y, mL, gravity)
+            _add_point(acc, px_, py_, c * a0x - s * a0y, s * a0x + c * a0y, mL, gx, gy)
+            if q != 0.0:
+                f = q * (dp[16] * mL + dp[17])
+                _add_force(acc, px_, py_, f * wcx, f * wcy)
             out[k, r_, 0] = acc[0]
             out[k, r_, 1] = acc[1]
             out[k, r_, 2] = acc[2]

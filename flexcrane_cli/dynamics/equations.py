@@ -33,6 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model.crane import CraneModel
+from ..model.load_cases import boom_drag_vectors, gust_factor
 from .motion import PistonMotion
 
 
@@ -43,6 +44,11 @@ class Drive:
     model: CraneModel
     motion: PistonMotion
     theta_start: float
+    gust_rise_s: float = 0.0  # the wind's (1 − cos) rise from still air; 0: steady wind
+
+    def wind_factor(self, t):
+        """q(t)/q of the wind (docs/load_cases.md §1): the gust from still air, or 1 (steady)."""
+        return gust_factor(t, self.gust_rise_s)
 
     def boom(self, t):
         """θ, θ̇, θ̈ of the boom frame at times t."""
@@ -54,6 +60,11 @@ class Drive:
         th, thd, thdd = self.model.geometry.boom_rates_scalar(*self.motion.at(t), self.theta_start)
         g = self.model.geometry
         L = g.tip_station
+        tilt = self.model.load_case.tilt_rad
+        if tilt:  # the load keeps its height along gravity (docs/load_cases.md §2)
+            c, s = math.cos(th - tilt), math.sin(th - tilt)
+            return (th, thd, thdd, self.model.foot_height_m + L * s - self.model.rope_anchor_height_m,
+                    L * c * thd, L * (c * thdd - s * thd * thd))
         c, s = math.cos(th), math.sin(th)
         return (th, thd, thdd, g.A0[1] + L * s - self.model.rope_anchor_height_m,
                 L * c * thd, L * (c * thdd - s * thd * thd))
@@ -62,6 +73,12 @@ class Drive:
         """ℓ, ℓ̇, ℓ̈: rope length keeping the load height (paper assumption 5, docs/model.md §4)."""
         g = self.model.geometry
         L = g.tip_station
+        tilt = self.model.load_case.tilt_rad
+        if tilt:  # heights along gravity, h = y cos α − x sin α (docs/load_cases.md §2)
+            thw = theta - tilt
+            ell = self.model.foot_height_m + L * np.sin(thw) - self.model.rope_anchor_height_m
+            return (ell, L * np.cos(thw) * theta_dot,
+                    L * (np.cos(thw) * theta_ddot - np.sin(thw) * theta_dot**2))
         y_c = g.A0[1] + L * np.sin(theta)
         ell = y_c - self.model.rope_anchor_height_m
         ell_d = L * np.cos(theta) * theta_dot
@@ -121,6 +138,32 @@ class EquationsOfMotion:
             self._py_tip = np.outer(b.phi_tip[1], b.phi_tip[1])
             self._v = np.ones(2 * self.n + 1)  # work arrays of the single-load right-hand side
             self._rhs2 = np.empty((self.n, 2))
+        # load cases (docs/load_cases.md): gravity tilted by α (θ − α in every gravity term);
+        # the wind's drag on the load (per kg: f_L) and on the boom (per m² of side area: F_b)
+        lc = self.model.load_case
+        self.tilt = lc.tilt_rad
+        self.wind = lc.has_wind
+        if self.wind:
+            self._q0 = lc.dynamic_pressure_Pa
+            self._cL = (lc.load_drag_area_m2_per_kg, lc.load_drag_area_m2)
+            self._cB = lc.boom_drag_coefficient
+            self._lx, self._ly, self._lg = boom_drag_vectors(b, lc)
+
+    def wind_terms(self, t, theta, load_mass):
+        """Drag at time t: per kg of hook load f_L = q(t)(c·A/kg + c·A/m_L) (N/kg) and on the
+        boom per m² of its side area F_b = q(t) c_B |sin(θ − α)| (N/m²); both horizontal,
+        X̂¹ = (cos(θ − α), −sin(θ − α)) in n¹ (docs/load_cases.md §1). Broadcasts."""
+        q = self._q0 * self.drive.wind_factor(t)
+        fL = q * (self._cL[0] + self._cL[1] / np.asarray(load_mass, float))
+        return fL, q * self._cB * np.abs(np.sin(np.asarray(theta) - self.tilt))
+
+    def boom_wind_force(self, Fb, theta, eta=None):
+        """Modal force of the boom's drag F_b (per m²): Σ λ_g B_gᵀ X̂¹ F_b, B_g = Φ_g − e_x (G_gη)ᵀ
+        (the foreshortening part only for second order, ``eta`` given). Broadcasts (…, n)."""
+        thw = np.asarray(theta) - self.tilt
+        c, s = np.cos(thw)[..., None], np.sin(thw)[..., None]
+        fx = self._lx if eta is None or not self.second_order else self._lx - eta @ self._lg.T
+        return np.asarray(Fb)[..., None] * (c * fx - s * self._ly)
 
     def polynomial_operator(self):
         """The boom's terms as one operator on monomials (:func:`_second_order_operator`),
@@ -152,10 +195,10 @@ class EquationsOfMotion:
         mL = np.broadcast_to(self.load_mass if load_mass is None else load_mass, shape)
         if self.second_order:
             if len(shape) != 1:
-                return self._second_order(shape, (th, thd, thdd, ell, elld, elldd), q, qd, mL)
+                return self._second_order(shape, (th, thd, thdd, ell, elld, elldd), q, qd, mL, t)
             kin = tuple(np.broadcast_to(np.asarray(v, float), shape)
                         for v in (th, thd, thdd, ell, elld, elldd))
-            return self._poly_qdd(kin, q, qd, np.asarray(mL, float))
+            return self._poly_qdd(kin, q, qd, np.asarray(mL, float), t=t)
         th, thd, thdd, ell, elld, elldd = (np.broadcast_to(v, shape)[..., None]
                                             for v in (th, thd, thdd, ell, elld, elldd))
         eta, phi = q[..., :n], q[..., n]
@@ -164,7 +207,8 @@ class EquationsOfMotion:
         rel = phi[..., None] - th
         e1 = np.concatenate([np.sin(rel), -np.cos(rel)], -1)
         et1 = np.concatenate([np.cos(rel), np.sin(rel)], -1)
-        ghat1 = np.concatenate([np.sin(th), np.cos(th)], -1)  # Rᵀ ŷ
+        thw = th - self.tilt  # the boom's elevation above the horizontal (tilted stand)
+        ghat1 = np.concatenate([np.sin(thw), np.cos(thw)], -1)  # Rᵀ Ŷ
         qC = self.tip0 + eta @ b.phi_tip.T  # tip in n¹
         vC_rel = etad @ b.phi_tip.T
         # load acceleration less the η̈, φ̈ terms, in n¹
@@ -175,7 +219,11 @@ class EquationsOfMotion:
         f_eta = -(2 * thd * (etad @ b.gyro.T) + thdd * (b.b + eta @ b.gyro.T)
                   - thd**2 * (b.c + eta @ b.mass_modal.T))
         f_eta = f_eta - eta @ b.stiffness_modal.T - etad @ b.damping_modal.T
-        f_eta = f_eta - g * (np.sin(th) * b.p_x + np.cos(th) * b.p_y)
+        f_eta = f_eta - g * (np.sin(thw) * b.p_x + np.cos(thw) * b.p_y)
+        if self.wind:  # drag on the load (through w: F_rope = −m_L w) and on the boom
+            fL, Fb = self.wind_terms(np.broadcast_to(t, shape)[..., None], th, mL[..., None])
+            w = w - fL * np.concatenate([np.cos(thw), -np.sin(thw)], -1)
+            f_eta = f_eta + self.boom_wind_force(Fb[..., 0], thw[..., 0] + self.tilt)
         m1 = mL[..., None]
         A = np.empty(shape + (n + 1, n + 1))
         A[..., :n, :n] = b.mass_modal + m1[..., None] * (b.phi_tip.T @ b.phi_tip)
@@ -210,7 +258,7 @@ class EquationsOfMotion:
         th, thd, thdd, ell, elld, elldd = self.drive.at(t)
         eta, phi, etad, phid = x[:n], x[n], x[n + 1:2 * n + 1], x[2 * n + 1]
         sr, cr = math.sin(phi - th), math.cos(phi - th)
-        sth, cth = math.sin(th), math.cos(th)
+        sth, cth = math.sin(th - self.tilt), math.cos(th - self.tilt)
         pc = b.phi_tip
         qCx, qCy = self.tip0[0] + pc[0] @ eta, pc[1] @ eta
         vCx, vCy = pc[0] @ etad, pc[1] @ etad
@@ -218,10 +266,15 @@ class EquationsOfMotion:
               + 2 * elld * phid * cr - ell * phid * phid * sr + g * sth)
         wy = (2 * thd * vCx + thdd * qCx - thd * thd * qCy - elldd * cr
               + 2 * elld * phid * sr + ell * phid * phid * cr + g * cth)
+        if self.wind:
+            fL, Fb = self.wind_terms(t, th, mL)
+            wx, wy = wx - fL * cth, wy + fL * sth
         G, M, K, D = self._ops
         f_eta = (-(2 * thd) * (G @ etad) - D @ etad - K @ eta - thdd * (G @ eta)
                  + (thd * thd) * (M @ eta) - thdd * b.b + (thd * thd) * b.c
                  - g * (sth * b.p_x + cth * b.p_y) - mL * (wx * pc[0] + wy * pc[1]))
+        if self.wind:
+            f_eta = f_eta + Fb * (cth * self._lx - sth * self._ly)
         coup = (mL * ell) * (cr * pc[0] + sr * pc[1])
         f_phi = -mL * ell * (cr * wx + sr * wy)
         Ainv = self._A11_inv[0]
@@ -242,7 +295,7 @@ class EquationsOfMotion:
         g = self.model.gravity
         mL = float(self.load_mass[0])
         th, thd, thdd, ell, elld, elldd = self.drive.at(t)
-        sth, cth = math.sin(th), math.cos(th)
+        sth, cth = math.sin(th - self.tilt), math.cos(th - self.tilt)
         if self._poly_single_op is None:
             self._poly_single_op = _second_order_operator(self.model.boom, self.tip0[0],
                                                           float(self.load_mass[0]))
@@ -267,6 +320,10 @@ class EquationsOfMotion:
               + 2 * elld * phid * cr - ph2 * sr + g * sth)
         wy = (2 * thd * vCx + thdd * qCx - thd2 * qCy - elldd * cr
               + 2 * elld * phid * sr + ph2 * cr + g * cth)
+        if self.wind:
+            fL, Fb = self.wind_terms(t, th, mL)
+            wx, wy = wx - fL * cth, wy + fL * sth
+            f_eta = f_eta + Fb * (cth * (self._lx - self._lg @ x[:n]) - sth * self._ly)
         mle = mL * ell
         rhs2 = self._rhs2
         rhs2[:] = BC.T @ np.array([[-mL * wx, mle * cr], [-mL * wy, mle * sr]])
@@ -286,10 +343,11 @@ class EquationsOfMotion:
         self.n_eval += 1
         m = self.n + 1
         X = x.reshape(len(self.load_mass), 2 * m)
-        qdd, _ = self._poly_qdd(self.drive.at(t), X[:, :m], X[:, m:], self.load_mass, parts=False)
+        qdd, _ = self._poly_qdd(self.drive.at(t), X[:, :m], X[:, m:], self.load_mass, parts=False,
+                                t=t)
         return np.concatenate([X[:, m:], qdd], 1).ravel()
 
-    def _poly_qdd(self, kin, q, qd, mL, parts=True):
+    def _poly_qdd(self, kin, q, qd, mL, parts=True, t=0.0):
         """(η̈, φ̈) and kinematics of the second-order equations for rows of coordinates q and
         speeds qd (L, n + 1), loads mL (L,), the drive ``kin`` = θ, θ̇, θ̈, ℓ, ℓ̇, ℓ̈ (floats or (L,)).
         The boom's terms are polynomials of degree ≤ 3 in (η, η̇) with drive-dependent
@@ -301,7 +359,7 @@ class EquationsOfMotion:
         g = self.model.gravity
         L = len(mL)
         th, thd, thdd, ell, elld, elldd = kin
-        sth, cth = np.sin(th), np.cos(th)
+        sth, cth = np.sin(th - self.tilt), np.cos(th - self.tilt)
         nf = self._poly.n_force_rows
         v = np.empty((L, 2 * n + 1))
         v[:, :n] = q[:, :n]
@@ -329,6 +387,11 @@ class EquationsOfMotion:
               + 2 * elld * phid * cr - ph2 * sr + g * sth)
         wy = (2 * thd * vCx + thdd * qCx - thd * thd * qCy - elldd * cr
               + 2 * elld * phid * sr + ph2 * cr + g * cth)
+        if self.wind:
+            fL, Fb = self.wind_terms(t, th, mL)
+            wx, wy = wx - fL * cth, wy + fL * sth
+            f_eta = f_eta + self.boom_wind_force(np.broadcast_to(Fb, (L,)),
+                                                 np.broadcast_to(th, (L,)), q[:, :n])
         mLc = mL[:, None]
         f_eta = f_eta - mLc * (wx[:, None] * bx + wy[:, None] * pc[1])
         A11 = A11 + mL[:, None, None] * (bx[:, :, None] * bx[:, None, :] + self._py_tip)
@@ -375,7 +438,7 @@ class EquationsOfMotion:
         eta, phi, etad, phid = X[:, :n], X[:, n], X[:, m:m + n], X[:, m + n]
         rel = phi - th
         sr, cr = np.sin(rel), np.cos(rel)
-        sth, cth = math.sin(th), math.cos(th)
+        sth, cth = math.sin(th - self.tilt), math.cos(th - self.tilt)
         pc = b.phi_tip
         qC = eta @ pc.T
         qCx, qCy = qC[:, 0] + self.tip0[0], qC[:, 1]
@@ -385,10 +448,15 @@ class EquationsOfMotion:
               + 2 * elld * phid * cr - ph2 * sr + g * sth)
         wy = (2 * thd * vC[:, 0] + thdd * qCx - thd * thd * qCy - elldd * cr
               + 2 * elld * phid * sr + ph2 * cr + g * cth)
+        if self.wind:
+            fL, Fb = self.wind_terms(t, th, mL)
+            wx, wy = wx - fL * cth, wy + fL * sth
         G, M, K, D = self._ops
         f_eta = (eta @ (thd * thd * M - K - thdd * G).T - etad @ (2 * thd * G + D).T
                  + (thd * thd * b.c - thdd * b.b - g * (sth * b.p_x + cth * b.p_y))
                  - mL[:, None] * (wx[:, None] * pc[0] + wy[:, None] * pc[1]))
+        if self.wind:
+            f_eta = f_eta + Fb * (cth * self._lx - sth * self._ly)
         coup = (mL * ell)[:, None] * (cr[:, None] * pc[0] + sr[:, None] * pc[1])
         f_phi = -mL * ell * (cr * wx + sr * wy)
         y1 = np.einsum("lij,lj->li", self._A11_inv, f_eta)
@@ -400,7 +468,7 @@ class EquationsOfMotion:
         out[:, m + n] = phidd
         return out.ravel()
 
-    def _second_order(self, shape, kin, q, qd, mL):
+    def _second_order(self, shape, kin, q, qd, mL, t=0.0):
         """(η̈, φ̈) and kinematics of the second-order equations (module docstring), for
         coordinates q, speeds qd of leading shape ``shape``; per mass point g of the boom
         r_g = q0_g + Φ_gη + e_x u_g, ṙ_g = B_gη̇, and the extra acceleration −e_x η̇ᵀG_gη̇."""
@@ -411,7 +479,7 @@ class EquationsOfMotion:
         th, thd, thdd, ell, elld, elldd = (np.broadcast_to(v, shape)[..., None] for v in kin)
         eta, phi = q[..., :n], q[..., n]
         etad, phid = qd[..., :n], qd[..., n:]
-        sth, cth = np.sin(th), np.cos(th)
+        sth, cth = np.sin(th - self.tilt), np.cos(th - self.tilt)
         # boom mass cloud: foreshortening u, its rate and the quadratic-velocity term c
         h = (eta @ so["Gc"].T).reshape(shape + (so["ng"], n))  # G_g η
         hd = (etad @ so["Gc"].T).reshape(shape + (so["ng"], n))
@@ -429,7 +497,11 @@ class EquationsOfMotion:
         f_eta = -(np.einsum("...g,...gi->...i", wx, mB) + (so["m"] * wy) @ so["py"])
         f_eta = f_eta - eta @ b.stiffness_modal.T - etad @ b.damping_modal.T
         A11 = np.einsum("...gi,...gj->...ij", mB, Bx) + so["Myy"]
-        # tip C and the load
+        if self.wind:  # the drag on each point of the cloud, λ_g F_b X̂¹, through B_g
+            fL, Fb = self.wind_terms(np.broadcast_to(t, shape)[..., None], th, mL[..., None])
+            lam = self.model.load_case.boom_width_area_m2
+            f_eta = f_eta + Fb * (np.einsum("...g,...gi->...i", cth * lam, Bx)
+                                  - (sth * lam) @ so["py"])
         hC = eta @ b.fs_tip  # G_C η (symmetric)
         uC = -0.5 * (hC * eta).sum(-1, keepdims=True)
         BC = np.broadcast_to(b.phi_tip, shape + (2, n)).copy()
@@ -446,6 +518,8 @@ class EquationsOfMotion:
               + 2 * elld * phid * et1 - ell * phid**2 * e1)
         a0[..., 0:1] -= cC
         w = a0 + g * ghat1
+        if self.wind:
+            w = w - fL * np.concatenate([cth, -sth], -1)
         m1 = mL[..., None]
         A = np.empty(shape + (n + 1, n + 1))
         A[..., :n, :n] = A11 + m1[..., None] * np.einsum("...ci,...cj->...ij", BC, BC)
@@ -559,7 +633,7 @@ class SecondOrderOperator:
         return (v[..., self.a] * v[..., self.b] * v[..., self.c]) @ self.W.T
 
 
-def static_equilibrium(model: CraneModel, theta: float, load_mass) -> np.ndarray:
+def static_equilibrium(model: CraneModel, theta: float, load_mass, wind_factor: float = 1.0) -> np.ndarray:
     """η of the boom at rest at angle θ under gravity and the hook load (rope vertical).
 
     K η = −g (sin θ P_x + cos θ P_y) − m_L g Φ_Cᵀ Rᵀ ŷ.
@@ -567,15 +641,48 @@ def static_equilibrium(model: CraneModel, theta: float, load_mass) -> np.ndarray
     Second order: the potential of gravity on the foreshortened points adds
     −g sin θ (G_w + m_L G_C) η (README "Second-order boom"); the equilibrium stays linear in η
     for the quadratic foreshortening, (K − g sin θ (G_w + m_L G_C)) η = f: the P-δ-amplified sag.
+
+    Load cases (docs/load_cases.md): θ − α in place of θ on a tilted stand; with wind (at
+    ``wind_factor`` × its full pressure: 0 for the still air before a gust) the rope also pulls
+    the tip with the load's drag F_w X̂¹ and the boom carries its own drag F_b λ_g X̂¹; second
+    order adds their foreshortening terms cos(θ − α) (F_w G_C + F_b Σ λ_g G_g) to K_t.
     """
     b = model.boom
     if b.n_modes == 0:
         return np.zeros((np.size(load_mass), 0))
     g = model.gravity
-    ghat1 = np.array([np.sin(theta), np.cos(theta)])
+    lc = model.load_case
+    thw = theta - lc.tilt_rad
+    ghat1 = np.array([np.sin(thw), np.cos(thw)])
     mL = np.atleast_1d(np.asarray(load_mass, float))
     f = -g * (ghat1 @ np.stack([b.p_x, b.p_y])) - (mL[:, None] * g) * (ghat1 @ b.phi_tip)
+    wind = lc.has_wind and wind_factor > 0
+    if wind:
+        F_w = lc.load_wind_N(mL, wind_factor)
+        Fb = float(lc.boom_wind_N(theta, wind_factor))
+        lx, ly, lg = boom_drag_vectors(b, lc)
+        xhat1 = np.array([np.cos(thw), -np.sin(thw)])
+        f = f + F_w[:, None] * (xhat1 @ b.phi_tip) + Fb * (xhat1[0] * lx + xhat1[1] * ly)
     if not b.second_order:
         return np.linalg.solve(b.stiffness_modal, f.T).T
-    Kt = b.stiffness_modal - g * np.sin(theta) * (b.fs_weight + mL[:, None, None] * b.fs_tip)
+    Kt = b.stiffness_modal - g * np.sin(thw) * (b.fs_weight + mL[:, None, None] * b.fs_tip)
+    if wind:
+        Kt = Kt + np.cos(thw) * (F_w[:, None, None] * b.fs_tip + Fb * lg)
     return np.linalg.solve(Kt, f[..., None])[..., 0]
+
+
+def static_swing_rad(model: CraneModel, load_mass, wind_factor: float = 1.0) -> np.ndarray:
+    """The hook load's swing angle φ at rest (from the crane frame's −y toward +x): the rope
+    along the load's weight and drag, m_L g⃗ + F_w X̂ (docs/load_cases.md); 0 on a level stand
+    in still air, α on a tilted one."""
+    lc = model.load_case
+    mL = np.atleast_1d(np.asarray(load_mass, float))
+    a, g = lc.tilt_rad, model.gravity
+    fx = np.full(len(mL), g * math.sin(a))
+    fy = np.full(len(mL), -g * math.cos(a))
+    if lc.has_wind and wind_factor > 0:
+        fw = lc.load_wind_N(mL, wind_factor) / mL
+        fx, fy = fx + fw * math.cos(a), fy + fw * math.sin(a)
+    if a == 0.0 and not (lc.has_wind and wind_factor > 0):
+        return np.zeros(len(mL))
+    return np.arctan2(fx, -fy)

@@ -12,12 +12,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .equations import Drive, EquationsOfMotion, static_equilibrium
+from .equations import Drive, EquationsOfMotion, static_equilibrium, static_swing_rad
 from .forces import (jack_rear_dalembert, jack_rear_eq21, jack_rear_from_invariants,
                      joint_forces, moving_masses)
 from ..geometry.linkage import rot
 from .modal import buckling_ratio_history
 from ..model.crane import CraneModel
+from ..model.load_cases import GUST_RISE_S
 from .motion import PistonMotion, luffing_motion, operator_motion
 
 KN = 1000.0
@@ -100,6 +101,9 @@ class RunSettings:
     theta_chart_rad: float | None = None  # chart angle θ_R where the motion starts or stops
     stop_ramp_s: float | None = None  # lmi_stop: deceleration ramp of the cut-off
     dwell_s: float = 0.0  # to_radius, lmi_stop: time at rest after the stop
+    # the wind of the config (docs/load_cases.md §1): a (1 − cos) gust from still air rising
+    # over this time as the motion starts (the dynamic curves); 0: steady from the start
+    gust_rise_s: float = GUST_RISE_S
 
     def label(self) -> str:
         what = self.direction if self.motion_kind == "full" else (
@@ -247,13 +251,16 @@ def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only
             return parts[0][0], parts[0][1], np.concatenate([p[2] for p in parts])
         return [r for p in parts for r in p]
     mot, th0, _ = piston_motion(model, settings)
-    drive = Drive(model, mot, th0)
+    drive = Drive(model, mot, th0, settings.gust_rise_s if model.load_case.has_wind else 0.0)
     m_load = np.array(loads_kN) * KN / model.gravity
     eom = EquationsOfMotion(model, drive, m_load if len(m_load) > 1 else m_load[0])
     n = model.boom.n_modes
     k = 2 * (n + 1)
     x0 = np.zeros((len(m_load), k))
-    x0[:, :n] = static_equilibrium(model, th0, m_load)
+    w0 = float(drive.wind_factor(0.0)) if model.load_case.has_wind else 0.0
+    x0[:, :n] = static_equilibrium(model, th0, m_load, wind_factor=w0)
+    if model.load_case.tilt_rad or w0:  # the rope along the load's weight and drag at rest
+        x0[:, n] = static_swing_rad(model, m_load, w0)
     nt = len(t_out)
     if len(loads_kN) == 1:
         what = replace(settings, load_kN=loads_kN[0]).label()
@@ -270,7 +277,7 @@ def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only
         H = _resultant_moments(model, eom, t_out, xs, m_load, chassis_moments_about)
         if chassis_moments_about is None:  # d'Alembert about the tipping edge (eq. 21)
             geo = model.geometry
-            FA = (model.chassis_weight_N * geo.arm_chassis_m - H[:, 0]) / geo.arm_jacks_m
+            FA = (model.chassis_moment_Nm - H[:, 0]) / geo.arm_jacks_m
             _check_finite(model, t_out, th, FA, what)
             return t_out, th, FA
         M = -H
@@ -459,7 +466,12 @@ def jack_reaction_history(model: CraneModel, eom: EquationsOfMotion, t, xs, load
     p = k["parts"]
     return jack_rear_from_invariants(model, p["theta"], p["theta_dot"], p["theta_ddot"],
                                      k["q"][:, :n], k["qd"][:, :n], k["qdd"][:, :n], k["load_r"],
-                                     k["load_a"], float(load_mass))
+                                     k["load_a"], float(load_mass), _wind_at(eom, t))
+
+
+def _wind_at(eom: EquationsOfMotion, t):
+    """q(t)/q of the run's wind at the steps t, or None in still air."""
+    return eom.drive.wind_factor(np.asarray(t, float)) if eom.model.load_case.has_wind else None
 
 
 def chassis_moment_history(model: CraneModel, eom: EquationsOfMotion, t, xs, load_mass, points_m,
@@ -480,7 +492,7 @@ def chassis_moment_history(model: CraneModel, eom: EquationsOfMotion, t, xs, loa
         about = replace(model, geometry=geo, chassis_weight_N=0.0)
         out.append(1.0 * jack_rear_from_invariants(
             about, p["theta"], p["theta_dot"], p["theta_ddot"], k["q"][:, :n], k["qd"][:, :n],
-            k["qdd"][:, :n], k["load_r"], k["load_a"], float(load_mass)))
+            k["qdd"][:, :n], k["load_r"], k["load_a"], float(load_mass), _wind_at(eom, t)))
     return np.array(out)
 
 
@@ -498,14 +510,18 @@ def postprocess(model: CraneModel, settings: RunSettings, eom: EquationsOfMotion
     tip_r, e, load_r, load_v, load_a = k["tip_r"], k["e"], k["load_r"], k["load_v"], k["load_a"]
     m_load = float(load_mass)
     upper, cyl, load, lk = moving_masses(model, th, thd, thdd, q[:, :n], qd[:, :n], qdd[:, :n],
-                                         load_r, load_v, load_a, m_load, include_oil)
+                                         load_r, load_v, load_a, m_load, include_oil,
+                                         _wind_at(eom, t))
     jf = joint_forces(model, upper, cyl, load, lk, th, tip_r)
     F_A = jack_rear_eq21(model, jf["F_A0"], jf["F_B0"])
     F_A_dal = jack_rear_dalembert(model, upper, cyl, load)
-    tension = -m_load * ((load_a + np.array([0.0, model.gravity])) * e).sum(-1)
+    if load.f_ext is None and model.load_case.tilt_rad == 0.0:
+        tension = -m_load * ((load_a + np.array([0.0, model.gravity])) * e).sum(-1)
+    else:  # the rope carries the load's weight (tilted gravity), inertia and drag
+        tension = (jf["F_rope"] * e).sum(-1)
     # energy terms (the oil column is a variable mass: its energy is not a state function of
     # the mechanical system; the balance is exact with include_oil=False)
-    g = model.gravity
+    g = model.gravity_term
     kin = upper.kinetic_energy() + cyl.kinetic_energy() + load.kinetic_energy()
     pot = upper.potential_energy(g) + cyl.potential_energy(g) + load.potential_energy(g)
     elastic = 0.5 * np.einsum("ti,ij,tj->t", q[:, :n], b.stiffness_modal, q[:, :n])
@@ -515,6 +531,10 @@ def postprocess(model: CraneModel, settings: RunSettings, eom: EquationsOfMotion
     s_pres = eom.drive.motion(t)[0]
     drift_t = np.abs(lk["s"] - s_pres)
     drift = float(drift_t.max())
+    energy = dict(kinetic=kin, potential=pot, elastic=elastic, piston_power=p_piston,
+                  winch_power=p_winch, damping_power=p_damp)
+    if load.f_ext is not None or upper.f_ext is not None:  # the wind's power on load and boom
+        energy["wind_power"] = upper.external_power() + load.external_power()
     res = SimulationResult(
         settings=settings, model_name=model.name, rigid=model.rigid, t=t, theta=th,
         radius_m=geo.radius_m(th), piston_force_N=jf["piston_force"], F_A_N=F_A,
@@ -522,8 +542,7 @@ def postprocess(model: CraneModel, settings: RunSettings, eom: EquationsOfMotion
         node_deflection_m=q[:, :n] @ b.phi_nodes_y.T, node_stations_m=b.fe.s_nodes,
         swing_rad=q[:, n], rope_tension_N=tension,
         rope_length_m=ell, eta=q[:, :n],
-        energy=dict(kinetic=kin, potential=pot, elastic=elastic, piston_power=p_piston,
-                    winch_power=p_winch, damping_power=p_damp),
+        energy=energy,
         drift_m=drift, n_rhs=eom.n_eval, n_steps=eom.n_steps,
         theory="second_order" if b.second_order else "linear")
     if not model.rigid:

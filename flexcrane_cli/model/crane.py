@@ -14,6 +14,7 @@ from .beam import (BoomFE, BoomSpec, ModeSet, assemble, fixed_interface_modes,
                    foreshortening_matrices, rayleigh_coefficients,
                    with_tip_force_correction)
 from ..geometry.linkage import CraneGeometry
+from .load_cases import LoadCase, load_case_from_config
 from .sections import tube_area
 
 
@@ -130,12 +131,45 @@ class CraneModel:
     rope_initial_length_m: float
     theta_range_rad: tuple[float, float]
     rigid: bool
+    load_case: LoadCase = LoadCase()  # wind and slope (docs/load_cases.md): still air, level
 
     @property
     def rope_anchor_height_m(self) -> float:
-        """y_L: the load height, fixed as the tip height at the lowest angle minus ℓ0."""
+        """y_L: the load height, fixed as the tip height at the lowest angle minus ℓ0.
+
+        On a tilted stand (docs/load_cases.md §2) the height is measured along gravity,
+        h = y cos α − x sin α, in the crane frame: h_L = h_A0 + L sin(θ_lo − α) − ℓ0."""
         g = self.geometry
-        return g.A0[1] + g.tip_station * math.sin(self.theta_range_rad[0]) - self.rope_initial_length_m
+        a = self.load_case.tilt_rad
+        if a == 0.0:
+            return g.A0[1] + g.tip_station * math.sin(self.theta_range_rad[0]) - self.rope_initial_length_m
+        return (self.foot_height_m + g.tip_station * math.sin(self.theta_range_rad[0] - a)
+                - self.rope_initial_length_m)
+
+    @property
+    def foot_height_m(self) -> float:
+        """h_A0: the height of the boom foot along gravity (y of A0 on a level stand)."""
+        g, a = self.geometry, self.load_case.tilt_rad
+        if a == 0.0:
+            return g.A0[1]
+        return g.A0[1] * math.cos(a) - g.A0[0] * math.sin(a)
+
+    @property
+    def gravity_term(self):
+        """γ of d'Alembert's a + γ: the scalar g on a level stand (ŷ implied), else the vector
+        (−g sin α, g cos α) in the crane frame (docs/load_cases.md)."""
+        return self.load_case.gravity_term(self.gravity)
+
+    @property
+    def chassis_moment_Nm(self) -> float:
+        """Moment about the tipping edge B of the chassis weight F_C that holds the crane down:
+        F_C·C on a level stand (eq. 21), F_C [(x_B − x_CG) cos α − (y_CG − y_B) sin α] on a
+        stand tilted toward the load."""
+        g, a = self.geometry, self.load_case.tilt_rad
+        if a == 0.0:
+            return self.chassis_weight_N * g.arm_chassis_m
+        h = self.load_case.chassis_cg_y_m - g.jack_front[1]
+        return self.chassis_weight_N * (g.arm_chassis_m * math.cos(a) - h * math.sin(a))
 
     def as_rigid(self) -> "CraneModel":
         """The same crane with a rigid boom (no modal coordinates)."""
@@ -151,6 +185,10 @@ def build_model(cfg, rigid: bool | None = None) -> CraneModel:
     if ch.counterweight_N > 0:  # the counterweight adds to F_C of eq. (21), at its own x
         geom = replace(geom, chassis_cg_x=(ch.weight_N * geom.chassis_cg_x + ch.counterweight_N
                                            * ch.counterweight_x_m) / (ch.weight_N + ch.counterweight_N))
+    cg_y = cfg.points.chassis_cg_y_m or 0.0  # used only on a tilted stand (then required)
+    if ch.counterweight_N > 0 and ch.counterweight_y_m is not None:
+        cg_y = (ch.weight_N * cg_y + ch.counterweight_N * ch.counterweight_y_m) / (
+            ch.weight_N + ch.counterweight_N)
     fe = assemble(BoomSpec.from_config(cfg))
     m = cfg.boom.modes
     counts = {} if rigid else {"axial": m.axial, "bending_foot_span": m.bending_foot_span,
@@ -177,4 +215,5 @@ def build_model(cfg, rigid: bool | None = None) -> CraneModel:
         oil_density=cy.oil_density_kg_m3, oil_area_m2=math.pi / 4 * cy.inner_diameter_m**2,
         oil_radius_m=cy.inner_diameter_m / 2, chassis_weight_N=ch.weight_N + ch.counterweight_N,
         rope_initial_length_m=cfg.rope.initial_length_m,
-        theta_range_rad=(math.radians(lo), math.radians(hi)), rigid=rigid)
+        theta_range_rad=(math.radians(lo), math.radians(hi)), rigid=rigid,
+        load_case=load_case_from_config(cfg, fe, cg_y))

@@ -1,0 +1,81 @@
+"""The plain arrays the compiled engine (:mod:`.compiled`) reads: the drive and load-case
+parameters, the sparse polynomial operator, the scratch size and the rigid bodies. Plain Python
+(nothing here is compiled, so numba's per-file cache of :mod:`.compiled` stays valid).
+
+Drive parameters (one float64 vector, :func:`drive_parameters`):
+  [profile (0 cycloidal, 1 trapezoidal), s_start, v0, t1, t2, t3, K0, P, Q, branch sign,
+   foot height h_A0 (y of A0 on a level stand), tip station L, rope anchor height,
+   tilt α, q (Pa, 0: still air), gust rise time (s, 0: steady), load c·A per kg, load c·A,
+   boom c_B, then Σλ_gΦ_x,g (n), Σλ_gΦ_y,g (n), Σλ_gG_g (n², row-major), λ_g (n_g)]
+(load cases: docs/load_cases.md; the last blocks are the boom's drag vectors of
+:func:`~flexcrane_cli.model.load_cases.boom_drag_vectors` and the side area of each quadrature
+point).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..model.load_cases import boom_drag_vectors
+
+PROFILE_CODE = {"cycloidal": 0, "trapezoidal": 1}
+#: indices in the drive parameters: tilt α, the wind's q, the load's drag, the boom's drag
+DP_TILT, DP_WIND, DP_LOAD, DP_BOOM = 13, 14, 16, 18
+
+
+def drive_parameters(drive) -> np.ndarray:
+    """The float vector of a :class:`~flexcrane_cli.dynamics.equations.Drive` (see the module docstring)."""
+    mot = drive.motion
+    model = drive.model
+    geo = model.geometry
+    K0, P, Q = geo._stroke_coefficients()
+    phase = math.atan2(Q, P)
+    sign = math.copysign(1.0, math.sin(drive.theta_start - phase) or 1.0)
+    lc = model.load_case
+    b = model.boom
+    lx, ly, lg = boom_drag_vectors(b, lc)
+    q = lc.dynamic_pressure_Pa if lc.has_wind else 0.0
+    lam = lc.boom_width_area_m2 if lc.boom_width_area_m2 is not None else np.zeros(
+        len(b.fe.cloud_m))
+    head = [PROFILE_CODE[mot.profile], mot.s_start, mot.v0, mot.t1, mot.t2,
+            mot.motion_time_s, K0, P, Q, sign, model.foot_height_m, geo.tip_station,
+            model.rope_anchor_height_m, lc.tilt_rad, q, drive.gust_rise_s,
+            lc.load_drag_area_m2_per_kg, lc.load_drag_area_m2, lc.boom_drag_coefficient]
+    return np.concatenate([np.array(head, float), lx, ly, lg.ravel(), lam]).astype(float)
+
+
+def work_size(op, n: int) -> int:
+    """Length of the scratch vector of :func:`~.compiled.rhs`."""
+    return 2 * n + 1 + len(op.a) + op.W.shape[0] + n * n + 3 * n + 8
+
+
+def sparse_operator(op):
+    """CSR arrays (row pointers, columns, values) of the operator's W, with its monomials."""
+    W = np.asarray(op.W, float)
+    ptr = np.zeros(W.shape[0] + 1, np.int64)
+    cols, vals = [], []
+    for r in range(W.shape[0]):
+        nzr = np.flatnonzero(W[r])
+        cols.append(nzr)
+        vals.append(W[r, nzr])
+        ptr[r + 1] = ptr[r] + len(nzr)
+    col = np.concatenate(cols).astype(np.int64) if cols else np.zeros(0, np.int64)
+    val = np.concatenate(vals) if vals else np.zeros(0)
+    return (ptr, col, val, np.asarray(op.a, np.int64), np.asarray(op.b, np.int64),
+            np.asarray(op.c, np.int64))
+
+
+def geometry_parameters(model) -> np.ndarray:
+    """The float vector of the rigid bodies and supports used by :func:`~.compiled.load_resultants`:
+    [A0 (2), B0 (2), rod eye d in n¹ (2), piston length, piston (centroid, mass, J),
+    cylinder (centroid, mass, J), bracket (centroid, mass, J, angle), oil density × bore area,
+    oil column radius, 0, 0]."""
+    geo = model.geometry
+    return np.array([*geo.A0, *geo.B0, *geo.eye_local, geo.piston_length,
+                     model.piston.centroid_m, model.piston.mass_kg, model.piston.inertia_kg_m2,
+                     model.cylinder.centroid_m, model.cylinder.mass_kg,
+                     model.cylinder.inertia_kg_m2, model.bracket.centroid_m,
+                     model.bracket.mass_kg, model.bracket.inertia_kg_m2,
+                     model.bracket_angle_rad, model.oil_density * model.oil_area_m2,
+                     model.oil_radius_m, 0.0, 0.0], float)
