@@ -347,6 +347,7 @@ def sweep(
     report: bool = typer.Option(False, "--report", help="Also write report.html (self-contained)."),
     slew: Optional[str] = typer.Option(None, "--slew", help="Slewing sectors: front,rear,left,right,360, angles (90) or ranges (30:60) in deg; needs a footprint section."),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", envvar="FLEXCRANE_SCHEDULER", help="Dask scheduler address, e.g. tcp://HOST:8786 (default: local process pool)."),
+    wind: Optional[str] = typer.Option(None, "--wind", help="Wind speeds in m/s, e.g. 0,9.8,13.9: one chart per speed (the config's wind section gives areas and drag coefficients) and their family summary with the envelope over the speeds (docs/load_cases.md)."),
 ):
     """Tipping-load charts: static, dynamic (per motion time and direction), envelope, rated.
 
@@ -399,11 +400,30 @@ def sweep(
                          quiet=quiet, echo=typer.echo, err=_err, chart_scale=chart_scale,
                          motion=motion, lmi=lmi, safe_luffing=safe_luffing,
                          loads_kN=_csv_floats(loads, "--loads"), report=report,
-                         slew=slew, scheduler=scheduler or None)
+                         slew=slew, scheduler=scheduler or None, wind=_wind_speeds(wind))
     except ExecutorError as exc:
         _err(str(exc))
         raise typer.Exit(EXIT_FAILED)
     raise typer.Exit(code)
+
+
+def _wind_speeds(text: Optional[str]) -> Optional[list[float]]:
+    """``--wind``: comma-separated wind speeds in m/s, each >= 0, no repeats."""
+    if text is None:
+        return None
+    from .config.values import PLAUSIBLE
+
+    lo, hi = PLAUSIBLE["wind.speed_m_s"]
+    try:
+        vals = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        vals = []
+    if not vals or not all(math.isfinite(v) and lo <= v <= hi for v in vals):
+        _bad("--wind", text, f"expected comma-separated wind speeds in m/s from {lo:g} to {hi:g}, "
+                             f"e.g. 0,9.8,13.9")
+    if len(set(vals)) != len(vals):
+        _bad("--wind", text, "a wind speed is given twice; give each once")
+    return vals
 
 
 def _check_motion(motion: str) -> None:

@@ -79,7 +79,8 @@ def run_task(task, progress=None) -> dict:
     log = SearchLog(on_batch=lambda lg: report("batch", lg))
     radii = np.array(task.radii_m)
     guess = rigid_tipping_loads_kN(model, st, radii, log)
-    if model.rigid:
+    # exact for a rigid boom unless the load's drag per kg depends on its mass (wind.load_area_m2)
+    if model.rigid and model.load_case.load_drag_is_affine:
         points = None
         loads, brackets = guess, np.zeros_like(guess)
         fr_p = fr_m = np.full_like(guess, np.nan)
@@ -161,7 +162,7 @@ def assemble_chart(crane, dynamic_rows: list[dict]) -> pd.DataFrame:
     df = pd.concat([df, pd.DataFrame(env)], ignore_index=True)
     df["rated_load_kN"] = rated_load_kN(df.tipping_load_kN, ch.safety_factor, ch.stability_percent,
                                         ch.structural_limit_kN)
-    df["rating_basis"] = rating_basis(ch)["text"]
+    df["rating_basis"] = rating_basis(ch, load_cases=cfg)["text"]
     if ch.manufacturer_kN:
         man_r = np.array(sorted(ch.manufacturer_kN), float)
         man_w = np.array([ch.manufacturer_kN[k] for k in sorted(ch.manufacturer_kN)], float)
@@ -182,9 +183,11 @@ def assemble_chart(crane, dynamic_rows: list[dict]) -> pd.DataFrame:
     return df[COLUMNS].reset_index(drop=True)
 
 
-def rating_basis(chart_cfg) -> dict:
+def rating_basis(chart_cfg, load_cases=None) -> dict:
     """The config's single rating basis (README, "Rated chart"): the rule, its value, the
-    structural cap and one line of text for plots, CSV and manifest."""
+    structural cap and one line of text for plots, CSV and manifest; with ``load_cases`` (the
+    crane's config) the text names the wind and slope it covers, when not still and level
+    (:func:`~.load_case_basis.basis_clause`)."""
     ch = chart_cfg
     if ch.stability_percent is not None:
         rule, value = "stability_percent", float(ch.stability_percent)
@@ -198,6 +201,10 @@ def rating_basis(chart_cfg) -> dict:
     if cap is not None:
         text += f", at most {cap:g} kN (structural limit)"
         label += f", ≤ {cap:g} kN"
+    if load_cases is not None:
+        from .load_case_basis import basis_clause
+
+        text += basis_clause(load_cases)
     return dict(rule=rule, value=value, structural_limit_kN=cap, text=text, envelope_label=label)
 
 

@@ -196,6 +196,43 @@ def sweep_inputs(paths) -> list[SweepInput]:
     return out
 
 
+WIND_KEY = "wind.speed_m_s"
+
+
+def with_wind_speed(cfg, speed_m_s: float):
+    """The config at another in-service wind speed (``--wind``), checked as the config is; the
+    wind section's areas and drag coefficients stay (docs/load_cases.md §1)."""
+    if getattr(cfg, "wind", None) is None:
+        raise ConfigError([f"--wind: {speed_m_s:g}: the config has no wind section (the load's "
+                           f"area and the drag coefficients; docs/load_cases.md)"])
+    data = cfg.model_dump(mode="json")
+    data["wind"]["speed_m_s"] = speed_m_s
+    try:
+        return parse_config(data)
+    except ConfigError as exc:
+        raise ConfigError([f"--wind (overrides {p})" if p.startswith("wind.") else p
+                           for p in exc.problems]) from None
+
+
+def wind_inputs(inputs: list[SweepInput], speeds) -> list[SweepInput]:
+    """``sweep --wind v1,v2,...``: every crane once per wind speed, as the members of a family
+    ``<name>-wind`` (or ``<family>-wind``), named ``wind_speed_m_s-<v>``; the family summary
+    compares them and gives the envelope over the speeds (:mod:`~flexcrane_cli.io.family_summary`)."""
+    out = []
+    for inp in inputs:
+        if inp.error is not None:
+            out.append(inp)
+            continue
+        fam = f"{inp.family or inp.name}-wind"
+        member = inp.name.split("/", 1)[1] + "_" if inp.family is not None else ""
+        for v in speeds:
+            label = f"{member}wind_speed_m_s-{_label_value(float(v))}"
+            out.append(SweepInput(f"{fam}/{label}", inp.path,
+                                  (lambda i=inp, v=float(v): with_wind_speed(i.load(), v)), fam,
+                                  {**inp.values, WIND_KEY: float(v)}))
+    return out
+
+
 def load_any(path) -> list[tuple[str, object]]:
     """(name, config) of a crane file or of every member of a family file (for ``validate``)."""
     data, source = read_yaml(path)

@@ -32,10 +32,13 @@ def load_chart_plot(cfg, chart: pd.DataFrame, motion: str = "full", scale: str =
     from ..charts.chart import rating_basis
     from .figures import load_chart_figure
 
+    from ..charts.load_case_basis import short_words
+
     basis = rating_basis(cfg.chart)
     plotted = chart.replace([np.inf, -np.inf], np.nan)
+    note = basis["text"] + (f"\n{short_words(cfg)}" if short_words(cfg) else "")
     return load_chart_figure(plotted, dict(crane_name=_crane_title(cfg, motion),
-                                           rating_note=basis["text"],
+                                           rating_note=note,
                                            rated_label=basis["envelope_label"],
                                            gravity_m_s2=cfg.gravity_m_s2,
                                            flag_notes=flag_notes(cfg)), scale=scale)
@@ -46,7 +49,7 @@ def rated_chart_files(cfg, chart: pd.DataFrame, motion: str = "full") -> tuple[s
     from ..charts.chart import STEP_RULE, rated_chart, rated_configurations, rating_basis
     from .figures import rated_chart_figure
 
-    basis = rating_basis(cfg.chart)
+    basis = rating_basis(cfg.chart, load_cases=cfg)
     notes = flag_notes(cfg)
     plotted = chart.replace([np.inf, -np.inf], np.nan)
     table = rated_chart(plotted, cfg.gravity_m_s2, cfg.chart.structural_limit_kN)

@@ -28,7 +28,28 @@ def family_summary(members: list[tuple[str, dict, pd.DataFrame, object]]):
         rated[label] = env.rated_load_kN.astype(float) / cfg.gravity_m_s2  # kN -> t
     table = pd.DataFrame(rated)
     table.index.name = "radius_m"
+    for name, labels in wind_groups(members).items():  # sweep --wind: the envelope over speeds
+        table[name] = table[labels].min(axis=1)
     return long_df, table.reset_index()
+
+
+WIND_KEY = "wind.speed_m_s"
+
+
+def wind_groups(members) -> dict[str, list[str]]:
+    """``sweep --wind``: per crane (the members' other values), the column of the lowest rated
+    load over all its wind speeds, ``all_wind_speeds[_<crane>]``, and the members it spans."""
+    groups: dict[tuple, list[str]] = {}
+    for label, values, _, _ in members:
+        if WIND_KEY not in values:
+            return {}
+        rest = tuple((k, str(v)) for k, v in values.items() if k != WIND_KEY)
+        groups.setdefault(rest, []).append(label)
+    out = {}
+    for rest, labels in groups.items():
+        stem = labels[0].rsplit("_wind_speed_m_s-", 1)[0] if len(groups) > 1 else ""
+        out["all_wind_speeds" + (f"_{stem}" if stem else "")] = labels
+    return out
 
 
 def family_figure(family: str, table: pd.DataFrame, members):
@@ -47,6 +68,8 @@ def family_figure(family: str, table: pd.DataFrame, members):
         line, = ax1.plot(table.radius_m, table[label], "o", ls=ls, ms=3, label=label)
         ax2.plot(env.radius_m, env.tipping_load_kN.astype(float) / cfg.gravity_m_s2, "o", ls=ls,
                  ms=3, color=line.get_color())
+    for name in wind_groups(members):
+        ax1.plot(table.radius_m, table[name], "k-", lw=2.5, alpha=0.35, label=f"{name} (lowest)")
     ax1.set_title(f"{family}: rated load (envelope / safety factor, capped)")
     ax2.set_title("envelope tipping load")
     for ax in (ax1, ax2):

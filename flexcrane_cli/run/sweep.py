@@ -171,11 +171,11 @@ _NOT_INTO_REFERENCE = ("--out: {out!r}: is (or is inside) the --check reference 
 def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None, jobs=None,
               rigid=False, out=None, check=None, quiet=False, echo=print, err=print,
               chart_scale="auto", motion="full", lmi=False, safe_luffing=False, loads_kN=None,
-              report=False, slew=None, scheduler=None) -> int:
+              report=False, slew=None, scheduler=None, wind=None) -> int:
     out_dir = resolve_out(out, check)
     lock = OutputLock(out_dir) if out_dir is not None else contextlib.nullcontext()
     extras = dict(motion=motion, lmi=lmi, safe_luffing=safe_luffing, loads_kN=loads_kN,
-                  report=report)  # docs/operator_motions.md, lmi.md, safe_luffing.md, report.md
+                  report=report, wind=wind)  # docs/operator_motions.md, lmi.md, ..., load_cases.md
     with lock:
         return _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_dir,
                            check, quiet, echo, err, chart_scale, extras, slew, scheduler)
@@ -214,6 +214,8 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
     crane = []  # (name, path, cfg, tasks, sha256)
     names = set()
     inputs = family.sweep_inputs(paths)  # a family file: one input per member
+    if extras.get("wind"):  # --wind: every crane once per wind speed (docs/load_cases.md)
+        inputs = family.wind_inputs(inputs, extras["wind"])
     for inp in inputs:
         name, path = inp.name, inp.path
         try:
@@ -345,7 +347,9 @@ def _finish(name, path, crane, tasks, sha, mine, out_dir, check, quiet, echo, er
                       stability_percent=cfg.chart.stability_percent,
                       structural_limit_kN=cfg.chart.structural_limit_kN,
                       solver=cfg.solver.model_dump()),
-        rating_basis={k: v for k, v in rating_basis(cfg.chart).items() if k != "envelope_label"},
+        rating_basis={k: v for k, v in rating_basis(cfg.chart, load_cases=cfg).items()
+                      if k != "envelope_label"},
+        **_load_case_entry(cfg),
         n_simulations=n_sims,
         largest_bracket_kN=float(brackets.max()) if len(brackets) else 0.0,
         tasks=[{k: r[k] for k in ("label", "n_simulations", "n_batches")} for r in mine])
@@ -388,6 +392,16 @@ def _finish(name, path, crane, tasks, sha, mine, out_dir, check, quiet, echo, er
         _print_chart(echo, name, chart, manifest, "compared only (no --out: nothing written)", quiet,
                      run_log)
     return ok, chart
+
+
+def _load_case_entry(cfg) -> dict:
+    """The manifest's ``load_cases`` (docs/load_cases.md §5), for configs with a wind, ground or
+    hoist section (a manifest of a config without them stays as it was)."""
+    if all(getattr(cfg, k, None) is None for k in ("wind", "ground", "hoist")):
+        return {}
+    from ..charts.load_case_basis import load_case_values
+
+    return {"load_cases": load_case_values(cfg)}
 
 
 def verify_capacities(chart: pd.DataFrame) -> None:
