@@ -22,7 +22,7 @@ from .charts.plan import BuiltCrane
 from .config.messages import ConfigError
 from .dynamics.simulate import SimulationError
 
-__all__ = ["Chart", "ConfigError", "Crane", "Modes", "Simulation", "SimulationError",
+__all__ = ["Chart", "ConfigError", "Crane", "LiftOff", "Modes", "Simulation", "SimulationError",
            "load_crane", "run_settings"]
 
 #: The argument names of :meth:`Crane.simulate`, as messages name them.
@@ -79,6 +79,32 @@ def operator_options(cfg, motion: str, radius_m: float | None, names: dict | Non
                                         f"inside the working range, {r_lo:.2f} < R < {r_hi:.2f} m")
     return dict(motion_kind=motion, theta_chart_rad=float(geo.theta_at_radius(radius_m)),
                 direction=MOTION_DIRECTION[motion])
+
+
+def lift_off_inputs(crane: "Crane", radius_m: float | None, load_kN: float | None,
+                    names: dict | None = None):
+    """The checked (radius, load, :class:`~dynamics.lift_off.Hoist`) of a lift-off
+    (docs/load_cases.md §3); ConfigError naming the argument or the config section."""
+    from .dynamics.lift_off import Hoist
+    from .geometry.linkage import CraneGeometry
+
+    names = names or ARGUMENTS
+    cfg = crane.cfg
+    if getattr(cfg, "hoist", None) is None:
+        _bad(names, "motion", "lift_off", "needs the config's hoist section (hook_speed_m_s, "
+                                          "rope_axial_stiffness_N, parts_of_line; docs/load_cases.md)")
+    geo = CraneGeometry.from_config(cfg)
+    lo, hi = cfg.motion.working_range_deg
+    r_lo, r_hi = (float(geo.radius_m(math.radians(a))) for a in (hi, lo))
+    if radius_m is None or not (math.isfinite(radius_m) and r_lo <= radius_m <= r_hi):
+        _bad(names, "radius", radius_m, f"{names.get('motion', 'motion')} lift_off needs the radius "
+                                        f"of the boom, inside the working range, {r_lo:.2f} <= R <= "
+                                        f"{r_hi:.2f} m")
+    load_kN = cfg.motion.hook_load_kN if load_kN is None else load_kN
+    if not math.isfinite(load_kN) or load_kN <= 0:
+        _bad(names, "load", load_kN, "the hook load must be a positive number of kN")
+    _plausible(names, "load", load_kN, "motion.hook_load_kN")
+    return float(radius_m), float(load_kN), Hoist.from_config(cfg)
 
 
 def run_settings(crane: "Crane", time_s: float = 10.0, load_kN: float | None = None,
@@ -160,6 +186,14 @@ class Crane:
         settings = run_settings(self, time_s, load_kN, direction, ramp_s, profile, motion,
                                 radius_m)
         return Simulation(self, simulate(self.model, settings), motion, radius_m)
+
+    def lift_off(self, radius_m: float, load_kN: float | None = None) -> "LiftOff":
+        """Lifting the load off the ground at ``radius_m`` (docs/load_cases.md §3): the boom at
+        rest, the hook rising at the config's hoist.hook_speed_m_s from a slack rope."""
+        from .dynamics.lift_off import simulate_lift_off
+
+        radius_m, load_kN, hoist = lift_off_inputs(self, radius_m, load_kN)
+        return LiftOff(self, simulate_lift_off(self.model, radius_m, load_kN, hoist))
 
     def modes(self, load_kN: float | None = None, angles_deg=None) -> "Modes":
         """Natural frequencies of the boom alone (full FE vs the reduced set) and of the loaded
@@ -243,6 +277,58 @@ class Simulation:
     @property
     def tips(self) -> bool:
         return self.min_F_A_kN <= 0.0
+
+
+@dataclass(frozen=True)
+class LiftOff:
+    """One lift-off (``crane-chart simulate --motion lift_off``): ``result`` is the
+    :class:`~dynamics.lift_off.LiftOffResult`; the lift-off chart and the φ table of the crane
+    at its chart radii are computed on demand."""
+
+    crane: Crane
+    result: object
+
+    def to_dataframe(self):
+        """The table of ``history.csv``: rope force, load height, F_A over time."""
+        return self.result.to_dataframe()
+
+    @property
+    def dynamic_factor(self) -> float:
+        return self.result.dynamic_factor
+
+    def chart(self, radii_m=None, log=None):
+        """The lift-off chart (:func:`~charts.lift_off_chart.lift_off_chart`)."""
+        from .charts.lift_off_chart import lift_off_chart
+
+        return lift_off_chart(self.crane.model, self.crane.cfg, self.result.hoist, radii_m, log=log)
+
+    def phi_table(self, radii_m=None):
+        """φ over radius and load beside EN 13001-2's φ2 (:func:`~charts.lift_off_chart.phi_table`)."""
+        from .charts.lift_off_chart import phi_table
+
+        return phi_table(self.crane.model, self.crane.cfg, self.result.hoist, radii_m)
+
+    def plot(self, chart=None, phi=None) -> dict:
+        """The figures of ``simulate --motion lift_off`` by file name (the chart figure only
+        with ``chart`` and ``phi`` given)."""
+        from .charts.chart import rating_basis
+        from .charts.lift_off_chart import en13001_phi2
+        from .io.lift_off_figures import lift_off_chart_figure, lift_off_history_figure
+
+        r, cfg = self.result, self.crane.cfg
+        meta = dict(crane_name=cfg.name, load_kN=r.load_kN, radius_m=r.radius_m,
+                    hook_speed_m_s=r.hoist.hook_speed_m_s, rigid=self.crane.model.rigid,
+                    phi=r.dynamic_factor, lift_time_s=r.lift_time_s,
+                    en_phi2=en13001_phi2(r.hoist.hook_speed_m_s))
+        figs = {"lift_off.png": lift_off_history_figure(self.to_dataframe(), meta)}
+        if chart is not None and phi is not None:
+            b = rating_basis(cfg.chart)
+            meta["rated_label"] = (f"rated = lifting off / {b['value']:g}" if b["rule"] == "safety_factor"
+                                   else f"rated = {b['value']:g} % of lifting off")
+            if b["structural_limit_kN"] is not None:
+                meta["rated_label"] += f", ≤ {b['structural_limit_kN']:g} kN"
+            figs["lift_off_chart.png"] = lift_off_chart_figure(chart, phi, meta)
+        return figs
 
 
 def station_text(point) -> str:

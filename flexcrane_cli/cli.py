@@ -155,10 +155,11 @@ def simulate(
         None, "--out", help="Output directory (default: out/<config name>-<direction>-<T>s, "
                             "with -rigid for a rigid boom: one folder per run)."),
     no_plots: bool = typer.Option(False, "--no-plots", help="Write history.csv only (no PNG figures)."),
-    motion: str = typer.Option("full", "--motion", help="full, from_radius, to_radius, lmi_stop (docs/operator_motions.md)."),
-    radius: Optional[float] = typer.Option(None, "--radius", help="Chart radius in m where an operator motion starts or stops."),
+    motion: str = typer.Option("full", "--motion", help="full, from_radius, to_radius, lmi_stop (docs/operator_motions.md), or lift_off (docs/load_cases.md)."),
+    radius: Optional[float] = typer.Option(None, "--radius", help="Chart radius in m where an operator motion starts or stops, or where the load is lifted off."),
 ):
-    """Simulate one luffing motion of the crane with a hook load.
+    """Simulate one luffing motion of the crane with a hook load (or, with --motion lift_off,
+    lifting the load off the ground).
 
     The boom luffs over the config's motion.working_range_deg (up: from the first angle to the
     second) in --time seconds with the prescribed piston speed (cycloidal or trapezoidal
@@ -179,6 +180,16 @@ def simulate(
     plotted boom points) is printed.
 
     \b
+    --motion lift_off --radius R (docs/load_cases.md): the boom at rest at R, the hook rising at
+    hoist.hook_speed_m_s from a slack rope until the load leaves the ground. Writes
+      history.csv         t_s, rope_force_N, load_height_m, on_ground, F_A_N, ... of the run
+      lift_off_chart.csv  per chart radius the smallest load that tips the crane while lifted
+                          off, beside the static tipping loads; phi there; rated load
+      phi_table.csv       phi = max rope force / W over radius and load, the closed forms
+                          (rigid boom; rope and tip in series) and EN 13001-2's phi2, HC1-HC4
+      lift_off.png, lift_off_chart.png
+
+    \b
     Defaults: CONFIG = the built-in COLES 930; --load = motion.hook_load_kN; --ramp from
     motion.ramp_s_by_time (else motion.ramp_fraction_of_time x T); --profile = motion.profile.
     Exit codes: 0 done, 1 numerical failure, 2 bad option or config, 130 interrupted.
@@ -194,6 +205,8 @@ def simulate(
 
     crane = load_crane(config, rigid=rigid)
     cfg, model = crane.cfg, crane.model
+    if motion == "lift_off":
+        return _simulate_lift_off(crane, config, radius, load, out, no_plots)
     settings = run_settings(crane, time, load, direction, ramp, profile, motion, radius,
                             names=SIMULATE_OPTIONS)
     if out is None:
@@ -209,6 +222,48 @@ def simulate(
                 for name, fig in sim.plot().items():
                     stage.save_figure(name, fig)
     _print_summary(res, out, cfg, plots=not no_plots, points=points)
+
+
+def _simulate_lift_off(crane, config, radius, load, out, no_plots) -> None:
+    """``simulate --motion lift_off``: one lift-off, the lift-off chart and the φ table."""
+    from .api import LiftOff, lift_off_inputs
+    from .config.reading import config_name
+    from .dynamics.lift_off import simulate_lift_off
+    from .io.commit import OutputLock, StagedOutput, ensure_writable_dir
+
+    radius, load, hoist = lift_off_inputs(crane, radius, load, names=SIMULATE_OPTIONS)
+    cfg, model = crane.cfg, crane.model
+    if out is None:
+        out = Path("out") / f"{config_name(config)}-lift_off-{radius:g}m{'-rigid' if model.rigid else ''}"
+    ensure_writable_dir(out)
+    with OutputLock(out):
+        run = LiftOff(crane, simulate_lift_off(model, radius, load, hoist))
+        typer.echo(f"{cfg.name}: lifting off at {len(cfg.chart.radii_m)} chart radii ...", err=True)
+        chart = run.chart()
+        phi = run.phi_table()
+        with StagedOutput(out) as stage:
+            stage.write_csv("history.csv", run.to_dataframe())
+            stage.write_csv("lift_off_chart.csv", chart, float_format="%.6g")
+            stage.write_csv("phi_table.csv", phi, float_format="%.6g")
+            if not no_plots:
+                for name, fig in run.plot(chart, phi).items():
+                    stage.save_figure(name, fig)
+    r = run.result
+    echo = typer.echo
+    echo(f"{cfg.name}: lifting {load:g} kN off the ground at R = {radius:g} m, hook speed "
+         f"{hoist.hook_speed_m_s:g} m/s{' (rigid boom)' if model.rigid else ''}")
+    echo(f"  rope: {hoist.parts_of_line} falls, k = {r.rope_stiffness_N_m / 1e3:.4g} kN/m over "
+         f"{r.hanging_length_m:.2f} m")
+    echo(f"  load leaves the ground at t = {r.lift_time_s:.3f} s")
+    echo(f"  peak rope force   {r.peak_rope_force_N / 1e3:10.2f} kN: phi = {r.dynamic_factor:.3f}")
+    echo(f"  minimum F_A       {r.min_F_A_N / 1e3:10.2f} kN" + ("  TIPS" if r.tips else ""))
+    for w in r.warnings:
+        echo(f"  note: {w}")
+    echo("  lift-off chart: radius_m  static_kN  lifting_off_kN  phi")
+    for _, c in chart.iterrows():
+        echo(f"  {c.radius_m:22.2f} {c.static_tipping_load_kN:10.2f} {c.lift_off_tipping_load_kN:15.2f}"
+             f" {c.phi_at_tipping_load:6.3f}")
+    echo(f"  wrote {out}/history.csv, lift_off_chart.csv, phi_table.csv" + ("" if no_plots else " and plots"))
 
 
 def default_simulate_dir(config: Optional[Path], direction: str, time_s: float, rigid: bool) -> Path:

@@ -323,6 +323,7 @@ def lift_off_batch(model: CraneModel, radii_m, loads_kN, hoist: Hoist,
     x = np.zeros((len(eqs), 2 * (n + 1)))
     x[:, :n] = np.array([e.eta0 for e in eqs]).reshape(len(eqs), n)
     lift = np.full(len(eqs), np.nan)
+    slack_t = np.full(len(eqs), np.nan)
     end = t_stop.copy()
     peak = np.zeros(len(eqs))
     minFA = np.full(len(eqs), np.inf)
@@ -370,6 +371,8 @@ def lift_off_batch(model: CraneModel, radii_m, loads_kN, hoist: Hoist,
         t[act] = ta + h
         xd, Tn = B.deriv(t[act], xn, act)
         T_prev[act] = Tn
+        sl = act[~B.ground[act] & (Tn <= 0.0) & np.isnan(slack_t[act])]
+        slack_t[sl] = t[sl]
         _record(model, rows, history, act, t[act], xn, xd, Tn, B.ground[act], forces, minFA, peak,
                 [eqs[i].theta for i in act])
     out = []
@@ -380,6 +383,8 @@ def lift_off_batch(model: CraneModel, radii_m, loads_kN, hoist: Hoist,
         Tr = np.array([q[2] for q in r])
         og = np.array([q[3] for q in r], bool)
         warn = [f"the load touches the ground again at t = {tl:.3f} s" for tl in landed[i]]
+        if not math.isnan(slack_t[i]):
+            warn.append(f"the rope goes slack (the load is thrown up) at t = {slack_t[i]:.3f} s")
         if math.isnan(lift[i]):
             warn.append("the load did not leave the ground in the simulated time")
         FA = FA_dal = np.full(len(tt), np.nan)
