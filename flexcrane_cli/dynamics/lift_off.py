@@ -30,8 +30,8 @@ the ground carries the rest of W).
 
 Integration (:func:`lift_off_batch`): the classical 4th-order Runge–Kutta method with a fixed
 step, many (radius, load) pairs at once (vectorised); the step is the smaller of the period of
-the load on the rope and tip in series / :data:`STEPS_PER_ROPE_PERIOD` and 2 / |λ|_max of the linearised crane (inside
-RK4's stability limit 2√2 on the imaginary axis); a lift-off or landing inside a step is found
+the load on the rope and tip in series / :data:`STEPS_PER_ROPE_PERIOD` and :data:`STABLE_STEP` / |λ|_max of the
+linearised crane (well inside RK4's stability limit 2√2 on the imaginary axis); a lift-off or landing inside a step is found
 by linear interpolation and the step split there. The tests compare it with scipy's adaptive
 Radau with exact event location (tests/references/lift_off_radau.py) and with the closed form.
 
@@ -58,8 +58,9 @@ LIFT_OFF_PERIODS = 2.0
 #: Fixed steps per period of the load on the rope and the boom tip in series (the rope force's
 #: peak is sampled at this rate; the stability limit of the boom's stiff modes may ask for more).
 STEPS_PER_ROPE_PERIOD = 200
-#: Fraction of RK4's stability limit used by the step (|λ| dt ≤ 2 < 2√2).
-STABLE_STEP = 2.0
+#: The step's |λ|_max dt (RK4 is stable to 2√2 on the imaginary axis; at 2 a load that touches
+#: down again is off by 0.3 % in φ, at 1 by 1e-4: tests/test_lift_off.py).
+STABLE_STEP = 1.0
 
 
 class LiftOffError(RuntimeError):
@@ -325,14 +326,15 @@ def lift_off_batch(model: CraneModel, radii_m, loads_kN, hoist: Hoist,
     lift = np.full(len(eqs), np.nan)
     slack_t = np.full(len(eqs), np.nan)
     end = t_stop.copy()
-    peak = np.zeros(len(eqs))
-    minFA = np.full(len(eqs), np.inf)
+    peak = _Extreme(len(eqs))
+    minFA = _Extreme(len(eqs), -1.0)
     landed = [[] for _ in eqs]
     rows = [[] for _ in eqs]
     all_idx = np.arange(len(eqs))
+    jack = _JackAtRest(model, [e.theta for e in eqs]) if forces else None
     t = np.zeros(len(eqs))
     xd, T_prev = B.deriv(t, x, all_idx)
-    _record(model, rows, history, all_idx, np.zeros(len(eqs)), x, xd, T_prev, B.ground, forces,
+    _record(model, rows, history, all_idx, np.zeros(len(eqs)), x, xd, T_prev, B.ground, jack,
             minFA, peak, [e.theta for e in eqs])
     while True:
         act = all_idx[t < end - 1e-12]
@@ -373,7 +375,7 @@ def lift_off_batch(model: CraneModel, radii_m, loads_kN, hoist: Hoist,
         T_prev[act] = Tn
         sl = act[~B.ground[act] & (Tn <= 0.0) & np.isnan(slack_t[act])]
         slack_t[sl] = t[sl]
-        _record(model, rows, history, act, t[act], xn, xd, Tn, B.ground[act], forces, minFA, peak,
+        _record(model, rows, history, act, t[act], xn, xd, Tn, B.ground[act], jack, minFA, peak,
                 [eqs[i].theta for i in act])
     out = []
     for i, e in enumerate(eqs):
@@ -397,20 +399,84 @@ def lift_off_batch(model: CraneModel, radii_m, loads_kN, hoist: Hoist,
             t=tt, rope_force_N=Tr, load_height_m=X[:, n], on_ground=og, eta=X[:, :n],
             tip_height_change_m=dh, F_A_N=FA, F_A_dalembert_N=FA_dal, hanging_length_m=e.ell0,
             rope_stiffness_N_m=e.stiffness(), lift_time_s=float(lift[i]),
-            peak_rope_force_N=float(peak[i]), min_F_A_N=float(minFA[i]) if forces else math.nan,
+            peak_rope_force_N=float(peak.value[i]),
+            min_F_A_N=float(minFA.value[i]) if forces else math.nan,
             lowest_period_s=float(T1[i]), n_rhs=B.n_eval, warnings=warn))
     return out
 
 
+class _Extreme:
+    """The running maximum of a sampled signal per member, each local maximum refined by the
+    parabola through it and its two neighbours (error O(dt³) instead of O(dt²))."""
+
+    def __init__(self, n_members: int, sign: float = 1.0):
+        self.sign = sign
+        self.best = np.full(n_members, -np.inf)
+        self.t = np.full((n_members, 2), np.nan)  # the two previous samples
+        self.y = np.full((n_members, 2), np.nan)
+
+    def add(self, idx, t, y):
+        y = self.sign * np.asarray(y, float)
+        t = np.broadcast_to(np.asarray(t, float), y.shape)
+        np.maximum.at(self.best, idx, y)
+        t0, t1 = self.t[idx, 0], self.t[idx, 1]
+        y0, y1 = self.y[idx, 0], self.y[idx, 1]
+        peak = (y1 >= y0) & (y1 >= y) & np.isfinite(y0)
+        if peak.any():
+            a, b, c = t0[peak] - t1[peak], t[peak] - t1[peak], None
+            da, db = y0[peak] - y1[peak], y[peak] - y1[peak]
+            den = a * b * (a - b)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                A = (da * b - db * a) / den  # y = y1 + B s + A s², s = t − t1
+                B_ = (db * a * a - da * b * b) / den
+                s_v = -B_ / (2 * A)
+                ok = (A < 0) & (s_v >= a) & (s_v <= b)
+                vert = np.where(ok, y1[peak] - B_ * B_ / (4 * A), y1[peak])
+            np.maximum.at(self.best, idx[peak], vert)
+            del c
+        self.t[idx, 0], self.t[idx, 1] = t1, t
+        self.y[idx, 0], self.y[idx, 1] = y1, y
+
+    @property
+    def value(self):
+        return self.sign * self.best
+
+
+class _JackAtRest:
+    """F_A by d'Alembert about the tipping edge, per member, fast: the bracket, piston, tube and
+    oil are at rest (their moment is computed once per member); the boom's cloud with its modal
+    motion and the rope's pull on the tip change (the same terms as :func:`_rest_bodies`)."""
+
+    def __init__(self, model: CraneModel, theta):
+        self.model = model
+        th = np.asarray(theta, float)
+        zero = np.zeros(len(th))
+        B = np.asarray(model.geometry.jack_front)
+        g = model.gravity_term
+        lk = model.geometry.linkage_rates(th, zero, zero)
+        self.H_rigid = (bracket_points(model, rot(th), zero, zero).inertia_weight_moment(B, g)
+                        + cylinder_points(model, lk).inertia_weight_moment(B, g))
+
+    def __call__(self, idx, theta, x, xd, T):
+        model = self.model
+        n = model.boom.n_modes
+        th = np.asarray(theta, float)
+        zero = np.zeros(len(th))
+        eta, etad, etadd = x[:, :n], x[:, n + 1:2 * n + 1], xd[:, n + 1:2 * n + 1]
+        upper, cyl, rope, _, _ = _rest_bodies(model, th, eta, etad, etadd, T, bodies=False)
+        B = np.asarray(model.geometry.jack_front)
+        H = (self.H_rigid[idx] + rope.inertia_weight_moment(B, model.gravity_term)
+             + boom_points(model, rot(th), th, zero, zero, eta, etad, etadd)
+             .inertia_weight_moment(B, model.gravity_term))
+        return (model.chassis_moment_Nm - H) / model.geometry.arm_jacks_m
+
+
 def _record(model, rows, history, idx, t, x, xd, T, ground, forces, minFA, peak, theta):
     """Keep the step (every step with ``history``, else the first only) and update the extremes
-    of the rope force and of F_A (d'Alembert, :func:`_rest_bodies`)."""
-    np.maximum.at(peak, idx, T)
-    n = (x.shape[1] - 2) // 2
-    if forces:
-        upper, cyl, rope, _, _ = _rest_bodies(model, np.asarray(theta, float), x[:, :n],
-                                              x[:, n + 1:2 * n + 1], xd[:, n + 1:2 * n + 1], T)
-        np.minimum.at(minFA, idx, jack_rear_dalembert(model, upper, cyl, rope))
+    of the rope force and of F_A (d'Alembert, :class:`_JackAtRest`; :class:`_Extreme`)."""
+    peak.add(idx, t, T)
+    if forces is not None and forces is not False:
+        minFA.add(idx, t, forces(idx, theta, x, xd, T))
     tt = np.broadcast_to(np.asarray(t, float), (len(idx),))
     for k, i in enumerate(idx):
         if history or not rows[i]:
@@ -437,7 +503,7 @@ def tip_compliance_m_N(model: CraneModel, theta: float) -> float:
     return float(c @ np.linalg.solve(K, c))
 
 
-def _rest_bodies(model: CraneModel, th, eta, etad, etadd, tension):
+def _rest_bodies(model: CraneModel, th, eta, etad, etadd, tension, bodies=True):
     """The crane's mass points at rest at θ with the boom's modal motion, and the rope's pull T
     along gravity on the tip as a massless point (per row): (upper, cylinder, rope, linkage, tip)."""
     nt = len(th)
@@ -454,13 +520,15 @@ def _rest_bodies(model: CraneModel, th, eta, etad, etadd, tension):
     tip = np.asarray(geo.A0) + np.einsum("tij,tj->ti", R, tip1)
     a = model.load_case.tilt_rad
     F_rope = np.asarray(tension, float)[:, None] * np.array([math.sin(a), -math.cos(a)])
+    z1 = np.zeros((nt, 1))
+    rope = MassPoints(tip[:, None], np.zeros((nt, 1, 2)), np.zeros((nt, 1, 2)), z1, z1, z1, z1,
+                      f_ext=F_rope[:, None])  # a massless point carrying the rope's pull
+    if not bodies:
+        return None, None, rope, None, tip
     lk = geo.linkage_rates(th, zero, zero)
     upper = _stack(boom_points(model, R, th, zero, zero, eta, etad, etadd),
                    bracket_points(model, R, zero, zero))
     cyl = cylinder_points(model, lk)
-    z1 = np.zeros((nt, 1))
-    rope = MassPoints(tip[:, None], np.zeros((nt, 1, 2)), np.zeros((nt, 1, 2)), z1, z1, z1, z1,
-                      f_ext=F_rope[:, None])  # a massless point carrying the rope's pull
     return upper, cyl, rope, lk, tip
 
 
