@@ -263,3 +263,37 @@ def test_sweep_per_wind_speed(tmp_path):
     assert (table["wind_speed_m_s-13.9"] <= table["wind_speed_m_s-0"]).all()
     res = runner.invoke(app, ["sweep", cfg, *small, "--wind", "0,-3"])
     assert res.exit_code == 2 and "error: --wind: '0,-3': expected" in res.output
+
+
+def test_slewing_sector_statics_on_a_slope_and_in_wind():
+    """The static sector curve (3-D edge moments: cos α on the weights, −sin α (n·d̂) g Σ m h
+    for the slope, the wind's moment at its height) at slew angle 0 is the planar static curve
+    of the tilted crane (2 % toward the load) and of the crane in wind, two formulations, to
+    1e-9; a slope falling to the left (90°) lowers the 360° sector's tipping load; --slew on a
+    slope is refused with one line naming ground.tilt_percent."""
+    from flexcrane_cli.charts import slewing as sl
+
+    for changes in (dict(ground__tilt_percent=2.0), dict(wind__speed_m_s=13.9)):
+        cfg = _cfg(**changes)
+        model = build_model(cfg, rigid=True)
+        fp = sl.footprint_from_config(cfg)
+        th = model.geometry.theta_at_radius(RADII)
+        s0 = sl.static_sector_tipping_kN(model, fp, sl.Sector("0", 0.0, 0.0), th)
+        np.testing.assert_allclose(s0, static_tipping_load_N(model, th) / 1e3, rtol=1e-9)
+    level = build_model(_cfg(), rigid=True)
+    left = build_model(_cfg(ground__tilt_percent=2.0, ground__tilt_direction_deg=90.0), rigid=True)
+    fp = sl.footprint_from_config(_cfg())
+    full = sl.standard_sectors(fp)["360"]
+    th = level.geometry.theta_at_radius(RADII)
+    assert (sl.static_sector_tipping_kN(left, fp, full, th)
+            < sl.static_sector_tipping_kN(level, fp, full, th)).all()
+    d = copy.deepcopy(BASE)
+    d["ground"]["tilt_percent"] = 1.0
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        p = Path(tmp) / "c.yaml"
+        p.write_text(yaml.safe_dump(d))
+        res = runner.invoke(app, ["sweep", str(p), "--slew", "front", "--rigid", "--quiet",
+                                  "--out", str(Path(tmp) / "o")])
+    assert res.exit_code == 2 and "ground.tilt_percent: 1: --slew charts a level stand" in res.output

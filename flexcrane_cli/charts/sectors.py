@@ -39,6 +39,13 @@ def sector_tasks(crane, slew: str) -> list[CurveTask]:
         sectors = parse_slew(slew, footprint_from_config(cfg))
     except ValueError as exc:
         raise ConfigError([f"--slew: {exc}"]) from None
+    gr = getattr(cfg, "ground", None)
+    if gr is not None and gr.tilt_percent > 0:  # docs/load_cases.md §2
+        raise ConfigError([f"ground.tilt_percent: {gr.tilt_percent:g}: --slew charts a level stand "
+                           f"only: on a slope the motion itself changes with the slew angle, "
+                           f"which the sector search does not model (the planar charts and "
+                           f"charts.slewing.static_sector_tipping_kN do take the slope); use 0 "
+                           f"with --slew"])
     radii = tuple(float(r) for r in cfg.chart.radii_m)
     secs = tuple((s.name, s.lo_rad, s.hi_rad) for s in sectors)
     return [CurveTask(crane, float(T), d, radii, float(cfg.chart.tolerance_kN), sectors=secs)
@@ -87,7 +94,7 @@ def run_sector_task(task: CurveTask) -> dict:
     log = SearchLog()
     guess = rigid_sector_tipping_kN(model, fp, st, sectors, radii, log)  # (ns, nr)
     ns, nr = guess.shape
-    if model.rigid:
+    if model.rigid and model.load_case.load_drag_is_affine:
         loads, brackets = guess.ravel(), np.zeros(ns * nr)
     else:
         def g_of_loads(chunk):

@@ -20,6 +20,20 @@ front edge this is A·F_A of equation (21). The crane tips about e when M_e ≤ 
 a_e the largest distance of a jack from the edge, is the "equivalent reaction" (F_A itself
 for the front edge at ψ = 0). Over a sector ψ ∈ [ψ1, ψ2], n·u = cos(ψ − φ_n) spans an interval
 [c_lo, c_hi] known in closed form, and M_e is affine in it: the sector minimum is exact.
+
+A stand out of level (docs/load_cases.md §2): the ground (carrier plane) falls by α toward the
+direction δ in plan (ground.tilt_direction_deg). In the carrier's frame gravity has the normal
+part g cos α and the in-plane part g sin α toward d̂ = (cos δ, sin δ); the first scales the
+weights' moments above by cos α, the second pushes every mass at its height h = z − z_g outward:
+
+    M_e(ψ) = M_e^level(ψ) − (1 − cos α) M_e^weights(ψ) − sin α (n·d̂) Z,   Z = g Σ m h
+
+(every weight; the load at the tip, where the rope's force acts), the slope's terms affine in
+c = n·u(ψ) or free of ψ, so the sector minimum stays exact. The wind is taken horizontal in the
+carrier's plane (its tilt with the slope, α × the wind's moment, is left out: 3e-4 of the
+static tipping load at 2 % and 13.9 m/s). The static sector curves use this; the dynamic sector
+search is refused on a slope (the motion itself changes with the slew angle there: first-order
+corrections of the level stand's motion were 3.5 % off the planar tilted chart, docs §2).
 """
 from __future__ import annotations
 
@@ -178,39 +192,67 @@ def turning_loads(fp: Footprint, V_N, M_S_Nm):
     return V, M
 
 
-def edge_margin_terms(fp: Footprint, edges: Edges, V_N, M_S_Nm):
+@dataclass(frozen=True)
+class Slope:
+    """The stand's slope in plan: α, and the direction δ (from the carrier's x) in which the
+    ground falls (module docstring)."""
+
+    tilt_rad: float
+    direction_rad: float
+
+    @classmethod
+    def of(cls, model) -> "Slope | None":
+        lc = model.load_case
+        return cls(lc.tilt_rad, lc.tilt_direction_rad) if lc.tilt_rad else None
+
+
+def edge_margin_terms(fp: Footprint, edges: Edges, V_N, M_S_Nm, slope: Slope | None = None,
+                      Z_Nm=None):
     """M_e = a + c M_S with c = n·u(ψ): returns a (..., 4, nt) and M_S (..., 1, nt), both with
-    the turning weights included, for the module docstring's edge moment."""
-    V, M = turning_loads(fp, V_N, M_S_Nm)
-    to_S = ((fp.slew_axis_xy_m - edges.point_m) * edges.normal).sum(-1)  # n·(S − P), (4,)
-    to_car = ((fp.carrier_cg_xy_m - edges.point_m) * edges.normal).sum(-1)
-    a = to_S[:, None] * V[..., None, :] - (fp.carrier_weight_N * to_car)[:, None]
-    return a, M[..., None, :]
+    the turning weights included, for the module docstring's edge moment. With a ``slope``:
+    ``Z_Nm`` = (Z, V_w, M_w), the lever g Σ m h and the weights' own V and M_S ((..., nt)
+    each); −(1 − cos α) times the weights' terms and −sin α (n·d̂) Z are added."""
+    def level(V_, M_):
+        V, M = turning_loads(fp, V_, M_)
+        to_S = ((fp.slew_axis_xy_m - edges.point_m) * edges.normal).sum(-1)  # n·(S − P), (4,)
+        to_car = ((fp.carrier_cg_xy_m - edges.point_m) * edges.normal).sum(-1)
+        return to_S[:, None] * V[..., None, :] - (fp.carrier_weight_N * to_car)[:, None], M
+
+    a, M = level(V_N, M_S_Nm)
+    if slope is None or slope.tilt_rad == 0.0:
+        return a, M[..., None, :]
+    Z, Vw, Mw = Z_Nm
+    ca, sa = math.cos(slope.tilt_rad), math.sin(slope.tilt_rad)
+    nd = edges.normal @ np.array([math.cos(slope.direction_rad), math.sin(slope.direction_rad)])
+    aw, Mw_ = level(Vw, Mw)
+    a = a - (1 - ca) * aw - sa * nd[:, None] * np.asarray(Z, float)[..., None, :]
+    return a, (M - (1 - ca) * Mw_)[..., None, :]
 
 
-def edge_reactions_N(fp: Footprint, V_N, M_S_Nm, psi_rad) -> np.ndarray:
+def edge_reactions_N(fp: Footprint, V_N, M_S_Nm, psi_rad, slope=None, Z_Nm=None) -> np.ndarray:
     """Equivalent reaction M_e / a_e about every edge at one slew angle, (..., 4, nt)."""
     edges = support_edges(fp.jacks_xy_m)
-    a, M = edge_margin_terms(fp, edges, V_N, M_S_Nm)
+    a, M = edge_margin_terms(fp, edges, V_N, M_S_Nm, slope, Z_Nm)
     c = np.cos(psi_rad - edges.normal_angle_rad)[:, None]
     return (a + c * M) / edges.lever_m[:, None]
 
 
-def sector_reaction_N(fp: Footprint, V_N, M_S_Nm, sector: Sector) -> np.ndarray:
+def sector_reaction_N(fp: Footprint, V_N, M_S_Nm, sector: Sector, slope=None,
+                      Z_Nm=None) -> np.ndarray:
     """Lowest equivalent reaction over the sector's slew angles and all edges, (..., nt): the
     crane tips somewhere in the sector exactly when it is ≤ 0."""
     edges = support_edges(fp.jacks_xy_m)
-    a, M = edge_margin_terms(fp, edges, V_N, M_S_Nm)
+    a, M = edge_margin_terms(fp, edges, V_N, M_S_Nm, slope, Z_Nm)
     c_lo, c_hi = cos_range(sector, edges.normal_angle_rad)
     lowest = a + np.minimum(c_lo[:, None] * M, c_hi[:, None] * M)
     return (lowest / edges.lever_m[:, None]).min(-2)
 
 
-def sector_lines(fp: Footprint, V_N, M_S_Nm, sector: Sector) -> np.ndarray:
+def sector_lines(fp: Footprint, V_N, M_S_Nm, sector: Sector, slope=None, Z_Nm=None) -> np.ndarray:
     """The affine pieces of :func:`sector_reaction_N`: every edge at both extreme c, (..., 8, nt).
     Their minimum is the sector reaction; each is affine in the hook load for a rigid boom."""
     edges = support_edges(fp.jacks_xy_m)
-    a, M = edge_margin_terms(fp, edges, V_N, M_S_Nm)
+    a, M = edge_margin_terms(fp, edges, V_N, M_S_Nm, slope, Z_Nm)
     c_lo, c_hi = cos_range(sector, edges.normal_angle_rad)
     lev = edges.lever_m[:, None]
     return np.concatenate([(a + c_lo[:, None] * M) / lev, (a + c_hi[:, None] * M) / lev], -2)
@@ -259,9 +301,59 @@ def static_loads(model, theta):
     return V, M, x_tip
 
 
+def slope_lever_Nm(model, theta, load_N):
+    """(Z, V_w, M_w) of the slope's terms (module docstring, :func:`edge_margin_terms`): the
+    lever Z = g Σ m h of the moving bodies at their rigid positions at θ, the chassis weight at
+    its height and the load at the tip, and the weights' V and M_S (the moving bodies' and the
+    load's); (nt,) each for one ``load_N``."""
+    from .tipping import dead_mass_points
+
+    th = np.atleast_1d(np.asarray(theta, float))
+    geo = model.geometry
+    z_g, xS = geo.jack_front[1], geo.slew_axis_x
+    m, x, y = dead_mass_points(model, th)
+    W = float(load_N)
+    x_tip = geo.A0[0] + geo.tip_station * np.cos(th)
+    y_tip = geo.A0[1] + geo.tip_station * np.sin(th)
+    g = model.gravity
+    fixed = model.chassis_weight_N * (model.load_case.chassis_cg_y_m - z_g)
+    Z = g * (m * (y - z_g)).sum(-1) + fixed + W * (y_tip - z_g)
+    return Z, -g * m.sum(-1) - W, -g * (m * (x - xS)).sum(-1) - W * (x_tip - xS)
+
+
 def static_sector_tipping_kN(model, fp: Footprint, sector: Sector, theta) -> np.ndarray:
     """Static tipping load (rigid crane at rest, rope vertical) per boom angle over a sector:
-    the lowest over its angles and edges of the load that zeroes an edge moment."""
+    the lowest over its angles and edges of the load that zeroes an edge moment; with the
+    config's steady wind (in the boom plane, outward at every slew angle) and slope
+    (docs/load_cases.md)."""
+    lc = model.load_case
+    if lc.tilt_rad == 0.0 and not lc.has_wind:
+        return _static_sector_level_kN(model, fp, sector, theta)
+    slope = Slope.of(model)
+    th = np.atleast_1d(np.asarray(theta, float))
+    V, M, x_tip = static_loads(model, th)
+    xS, z_g = model.geometry.slew_axis_x, model.geometry.jack_front[1]
+    y_tip = model.geometry.A0[1] + model.geometry.tip_station * np.sin(th)
+    beta = F0 = 0.0
+    if lc.has_wind:  # horizontal drag at its height: −F h about S at ground height
+        q = lc.dynamic_pressure_Pa
+        beta, F0 = q * lc.load_drag_area_m2_per_kg / model.gravity, q * lc.load_drag_area_m2
+        if lc.boom_width_area_m2 is not None:
+            yg = model.geometry.A0[1] + np.sin(th)[:, None] * model.boom.fe.cloud_s[None]
+            M = M - lc.boom_wind_N(th) * (lc.boom_width_area_m2 * (yg - z_g)).sum(-1)
+        M = M - F0 * (y_tip - z_g)
+    Z0, Z1 = ([z[None] for z in slope_lever_Nm(model, th, w)] for w in (0.0, 1.0))
+    base = sector_lines(fp, V[None], M[None], sector, slope, Z0)[0]  # (8, nt), no load
+    per_N = sector_lines(fp, V[None] - 1.0, M[None] - (x_tip - xS + beta * (y_tip - z_g))[None],
+                         sector, slope, Z1)[0] - base
+    per_kN = 1000.0 * per_N  # the lines are affine in (V, M, Z): the difference is the load's part
+    with np.errstate(divide="ignore", invalid="ignore"):
+        w = np.where(per_kN < 0, -base / per_kN, np.where(base <= 0, 0.0, np.inf))
+    return np.maximum(w, 0.0).min(0)
+
+
+def _static_sector_level_kN(model, fp: Footprint, sector: Sector, theta) -> np.ndarray:
+    """:func:`static_sector_tipping_kN` in still air on a level stand."""
     V, M, x_tip = static_loads(model, theta)
     xS = model.geometry.slew_axis_x
     base = sector_lines(fp, V[None], M[None], sector)[0]  # (8, nt), no load
