@@ -45,6 +45,9 @@ ASSUMPTIONS = [
     "(paper assumption 5); rope and swing limits are flagged, not modelled.",
     "Prescribed piston speed (paper eq. 19, 20): the hydraulics are ideal, the cylinder is rigid.",
     "Every run starts at rest in static equilibrium.",
+    "Load cases (docs/load_cases.md): wind as a drag force q·c·A on the load and on the boom's "
+    "projected width, without aerodynamic damping; a slope tilts gravity in the boom plane; "
+    "lifting off the ground is a separate run (crane-chart simulate --motion lift_off).",
     "Rated load = tipping load / safety factor (or × stability %), capped by the structural limit.",
 ]
 
@@ -150,7 +153,8 @@ def self_checks(cfg, chart: pd.DataFrame, manifest: dict, config_sha: str | None
     radii = np.array(sorted(chart.loc[chart.curve == "static", "radius_m"].astype(float)))
     mid = radii[len(radii) // 2: len(radii) // 2 + 1]
     slow = rigid_tipping_loads_kN(rigid, settings_from_config(cfg, motion_time_s=300.0,
-                                                              direction="up"), mid)
+                                                              direction="up", gust_rise_s=0.0),
+                                  mid)  # steady wind, as the static curve (docs/load_cases.md)
     static = static_tipping_load_N(rigid, rigid.geometry.theta_at_radius(mid)) / 1e3
     rel = float(abs(slow[0] / static[0] - 1))
     checks.append(("slow rigid motion (300 s) reproduces the static closed form", rel < 2e-3,
@@ -224,6 +228,7 @@ def build_report(folder: Path, config_path=None, run_checks: bool = True) -> str
         ("simulations", manifest.get("n_simulations", "")),
     ], columns=["item", "value"])
     parts.append("<h2>Provenance</h2>" + table_html(prov, "provenance"))
+    parts.append("<h2>Load case</h2>" + _load_case_html(manifest, cfg))
     for motion, ch, _ in charts:
         what = "" if motion == "full" else f" (motion: {motion}, docs/operator_motions.md)"
         parts.append(f"<h2>Rated load chart{_esc(what)}</h2>" + table_html(
@@ -277,6 +282,29 @@ def build_report(folder: Path, config_path=None, run_checks: bool = True) -> str
     return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
             f"<title>{_esc(name)}: load chart report</title><style>{style}</style></head><body>\n"
             + "\n".join(parts) + "\n</body></html>\n")
+
+
+def _load_case_html(manifest: dict, cfg) -> str:
+    """The wind speed, the slope and the hoisting case the chart covers (docs/load_cases.md)."""
+    from ..charts.load_case_basis import HOISTING_CASE, load_case_values
+
+    v = manifest.get("load_cases") or (load_case_values(cfg) if cfg is not None else None)
+    if v is None:
+        return (f"<p>Still air, level stand; {_esc(HOISTING_CASE)} (the chart's config has no "
+                f"wind or ground section).</p>")
+    wind = (f"in-service wind {v['wind_speed_m_s']:g} m/s, horizontal in the boom plane, pushing "
+            f"the load outward: steady for the static curve, a (1 − cos) gust from still air "
+            f"over {v['gust_rise_s']:g} s as the motion starts for the dynamic curves"
+            if v["wind_speed_m_s"] > 0 else "still air")
+    tilt = (f"stand {v['tilt_percent']:g} % out of level, falling toward the load"
+            if v["tilt_percent"] > 0 else "level stand")
+    rows = [("wind", wind), ("stand", tilt), ("hoisting", v.get("hoisting", HOISTING_CASE))]
+    h = v.get("hoist")
+    if h:
+        rows.append(("hoist (lift-off runs)", f"hook speed {h['hook_speed_m_s']:g} m/s, "
+                                              f"{h['parts_of_line']} falls of E·A "
+                                              f"{h['rope_axial_stiffness_N']:g} N"))
+    return table_html(pd.DataFrame(rows, columns=["item", "value"]), "load-case")
 
 
 def _run_log(folder: Path) -> dict:
