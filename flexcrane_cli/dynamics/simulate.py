@@ -258,7 +258,7 @@ def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only
     k = 2 * (n + 1)
     x0 = np.zeros((len(m_load), k))
     w0 = float(drive.wind_factor(0.0)) if model.load_case.has_wind else 0.0
-    x0[:, :n] = static_equilibrium(model, th0, m_load, wind_factor=w0)
+    x0[:, :n] = static_equilibrium(model, th0, m_load, w0)  # w0: the wind at t = 0
     if model.load_case.tilt_rad or w0:  # the rope along the load's weight and drag at rest
         x0[:, n] = static_swing_rad(model, m_load, w0)
     nt = len(t_out)
