@@ -13,7 +13,7 @@ In the boom frame n¹ (turned by θ) both depend on θ − α only: Ŷ¹ = (sin(
 X̂¹ = (cos(θ − α), −sin(θ − α)). With α = 0 every expression reduces to the level crane's
 bit for bit (θ − 0.0 = θ), and with no wind the new terms are never evaluated.
 
-Wind (EN 13001-2 §4.2.2.2 style): dynamic pressure q = ½ ρ v², drag F = q · c · A.
+Wind (the drag formula of the crane standards, e.g. EN 13001-2): q = ½ ρ v², F = q · c · A.
   hook load:  A = load_area_m2_per_t × m_L / 1000 or load_area_m2, acting on the load;
   boom:       per unit length q · c_B · b(s) · |sin(θ − α)|, horizontal: b(s) the section's
               width (the face the in-plane wind sees), b(s)·|sin(θ − α)| the projected width
@@ -29,8 +29,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-#: Rise time of the gust (s): the 3 s averaging time of the in-service gust speed of
-#: EN 13001-2 (the wind speed in the config is a 3-second gust); docs/load_cases.md §1.
+#: Rise time of the gust (s), an assumption: the config's wind speed read as a 3-second gust
+#: speed, the in-service wind speed of the crane standards; docs/load_cases.md §1.
 GUST_RISE_S = 3.0
 
 
