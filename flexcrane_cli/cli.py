@@ -155,12 +155,13 @@ def simulate(
         None, "--out", help="Output directory (default: out/<config name>-<direction>-<T>s, "
                             "with -rigid for a rigid boom: one folder per run)."),
     no_plots: bool = typer.Option(False, "--no-plots", help="Write history.csv only (no PNG figures)."),
-    motion: str = typer.Option("full", "--motion", help="full, from_radius, to_radius, lmi_stop (docs/operator_motions.md), or slew (docs/slewing_motion.md)."),
-    radius: Optional[float] = typer.Option(None, "--radius", help="Chart radius in m where an operator motion starts or stops, or where the boom stands while slewing."),
+    motion: str = typer.Option("full", "--motion", help="full, from_radius, to_radius, lmi_stop (docs/operator_motions.md), slew (docs/slewing_motion.md) or lift_off (docs/load_cases.md)."),
+    radius: Optional[float] = typer.Option(None, "--radius", help="Chart radius in m where an operator motion starts or stops, where the boom stands while slewing, or where the load is lifted off."),
     slew_from: Optional[float] = typer.Option(None, "--slew-from", help="--motion slew: first slew angle in deg (0: over the front; default slewing.from_to_deg)."),
     slew_to: Optional[float] = typer.Option(None, "--slew-to", help="--motion slew: last slew angle in deg (positive towards the left; default slewing.from_to_deg)."),
 ):
-    """Simulate one luffing motion of the crane with a hook load, or one slew (--motion slew).
+    """Simulate one luffing motion of the crane with a hook load, one slew (--motion slew), or
+    lifting the load off the ground (--motion lift_off).
 
     The boom luffs over the config's motion.working_range_deg (up: from the first angle to the
     second) in --time seconds with the prescribed piston speed (cycloidal or trapezoidal
@@ -179,6 +180,16 @@ def simulate(
       tipping.png         F_A [kN] vs boom angle with the tipping region
     (--no-plots: history.csv only.) A summary (peak piston force, minimum F_A, tipping angle,
     plotted boom points) is printed.
+
+    \b
+    --motion lift_off --radius R (docs/load_cases.md): the boom at rest at R, the hook rising at
+    hoist.hook_speed_m_s from a slack rope until the load leaves the ground. Writes
+      history.csv         t_s, rope_force_N, load_height_m, on_ground, F_A_N, ... of the run
+      lift_off_chart.csv  per chart radius the smallest load that tips the crane while lifted
+                          off, beside the static tipping loads; phi there; rated load
+      phi_table.csv       phi = max rope force / W over radius and load, the closed forms
+                          (rigid boom; rope and tip in series) and EN 13001-2's phi2, HC1-HC4
+      lift_off.png, lift_off_chart.png
 
     \b
     Defaults: CONFIG = the built-in COLES 930; --load = motion.hook_load_kN; --ramp from
@@ -212,6 +223,8 @@ def simulate(
 
     crane = load_crane(config, rigid=rigid)
     cfg, model = crane.cfg, crane.model
+    if motion == "lift_off":
+        return _simulate_lift_off(crane, config, radius, load, out, no_plots)
     settings = run_settings(crane, time, load, direction, ramp, profile, motion, radius,
                             names=SIMULATE_OPTIONS)
     if out is None:
@@ -284,6 +297,48 @@ def _simulate_slew(config, time, load, rigid, ramp, out, no_plots, radius, slew_
     for w in res.warnings:
         echo(f"  warning: {w}")
     echo(f"  wrote {out}/history.csv" + ("" if no_plots else " and slew.png"))
+
+
+def _simulate_lift_off(crane, config, radius, load, out, no_plots) -> None:
+    """``simulate --motion lift_off``: one lift-off, the lift-off chart and the φ table."""
+    from .api import LiftOff, lift_off_inputs
+    from .config.reading import config_name
+    from .dynamics.lift_off import simulate_lift_off
+    from .io.commit import OutputLock, StagedOutput, ensure_writable_dir
+
+    radius, load, hoist = lift_off_inputs(crane, radius, load, names=SIMULATE_OPTIONS)
+    cfg, model = crane.cfg, crane.model
+    if out is None:
+        out = Path("out") / f"{config_name(config)}-lift_off-{radius:g}m{'-rigid' if model.rigid else ''}"
+    ensure_writable_dir(out)
+    with OutputLock(out):
+        run = LiftOff(crane, simulate_lift_off(model, radius, load, hoist))
+        typer.echo(f"{cfg.name}: lifting off at {len(cfg.chart.radii_m)} chart radii ...", err=True)
+        chart = run.chart()
+        phi = run.phi_table()
+        with StagedOutput(out) as stage:
+            stage.write_csv("history.csv", run.to_dataframe())
+            stage.write_csv("lift_off_chart.csv", chart, float_format="%.6g")
+            stage.write_csv("phi_table.csv", phi, float_format="%.6g")
+            if not no_plots:
+                for name, fig in run.plot(chart, phi).items():
+                    stage.save_figure(name, fig)
+    r = run.result
+    echo = typer.echo
+    echo(f"{cfg.name}: lifting {load:g} kN off the ground at R = {radius:g} m, hook speed "
+         f"{hoist.hook_speed_m_s:g} m/s{' (rigid boom)' if model.rigid else ''}")
+    echo(f"  rope: {hoist.parts_of_line} falls, k = {r.rope_stiffness_N_m / 1e3:.4g} kN/m over "
+         f"{r.hanging_length_m:.2f} m")
+    echo(f"  load leaves the ground at t = {r.lift_time_s:.3f} s")
+    echo(f"  peak rope force   {r.peak_rope_force_N / 1e3:10.2f} kN: phi = {r.dynamic_factor:.3f}")
+    echo(f"  minimum F_A       {r.min_F_A_N / 1e3:10.2f} kN" + ("  TIPS" if r.tips else ""))
+    for w in r.warnings:
+        echo(f"  note: {w}")
+    echo("  lift-off chart: radius_m  static_kN  lifting_off_kN  phi")
+    for _, c in chart.iterrows():
+        echo(f"  {c.radius_m:22.2f} {c.static_tipping_load_kN:10.2f} {c.lift_off_tipping_load_kN:15.2f}"
+             f" {c.phi_at_tipping_load:6.3f}")
+    echo(f"  wrote {out}/history.csv, lift_off_chart.csv, phi_table.csv" + ("" if no_plots else " and plots"))
 
 
 def default_simulate_dir(config: Optional[Path], direction: str, time_s: float, rigid: bool) -> Path:
@@ -423,6 +478,7 @@ def sweep(
     slew: Optional[str] = typer.Option(None, "--slew", help="Slewing sectors: front,rear,left,right,360, angles (90) or ranges (30:60) in deg; needs a footprint section."),
     slew_motion: bool = typer.Option(False, "--slew-motion", help="Also the slewing chart slew_chart.csv/png (the slewing section's slew with the load swinging); its curves join the envelope and the rated chart (docs/slewing_motion.md)."),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", envvar="FLEXCRANE_SCHEDULER", help="Dask scheduler address, e.g. tcp://HOST:8786 (default: local process pool)."),
+    wind: Optional[str] = typer.Option(None, "--wind", help="Wind speeds in m/s, e.g. 0,9.8,13.9: one chart per speed (the config's wind section gives areas and drag coefficients) and their family summary with the envelope over the speeds (docs/load_cases.md)."),
 ):
     """Tipping-load charts: static, dynamic (per motion time and direction), envelope, rated.
 
@@ -475,11 +531,31 @@ def sweep(
                          quiet=quiet, echo=typer.echo, err=_err, chart_scale=chart_scale,
                          motion=motion, lmi=lmi, safe_luffing=safe_luffing,
                          loads_kN=_csv_floats(loads, "--loads"), report=report,
-                         slew=slew, scheduler=scheduler or None, slew_motion=slew_motion)
+                         slew=slew, scheduler=scheduler or None, slew_motion=slew_motion,
+                         wind=_wind_speeds(wind))
     except ExecutorError as exc:
         _err(str(exc))
         raise typer.Exit(EXIT_FAILED)
     raise typer.Exit(code)
+
+
+def _wind_speeds(text: Optional[str]) -> Optional[list[float]]:
+    """``--wind``: comma-separated wind speeds in m/s, each >= 0, no repeats."""
+    if text is None:
+        return None
+    from .config.values import PLAUSIBLE
+
+    lo, hi = PLAUSIBLE["wind.speed_m_s"]
+    try:
+        vals = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        vals = []
+    if not vals or not all(math.isfinite(v) and lo <= v <= hi for v in vals):
+        _bad("--wind", text, f"expected comma-separated wind speeds in m/s from {lo:g} to {hi:g}, "
+                             f"e.g. 0,9.8,13.9")
+    if len(set(vals)) != len(vals):
+        _bad("--wind", text, "a wind speed is given twice; give each once")
+    return vals
 
 
 def _check_motion(motion: str) -> None:

@@ -79,7 +79,8 @@ def run_task(task, progress=None) -> dict:
     log = SearchLog(on_batch=lambda lg: report("batch", lg))
     radii = np.array(task.radii_m)
     guess = rigid_tipping_loads_kN(model, st, radii, log)
-    if model.rigid:
+    # exact for a rigid boom unless the load's drag per kg depends on its mass (wind.load_area_m2)
+    if model.rigid and model.load_case.load_drag_is_affine:
         points = None
         loads, brackets = guess, np.zeros_like(guess)
         fr_p = fr_m = np.full_like(guess, np.nan)
@@ -161,7 +162,7 @@ def assemble_chart(crane, dynamic_rows: list[dict]) -> pd.DataFrame:
     df = pd.concat([df, pd.DataFrame(env)], ignore_index=True)
     df["rated_load_kN"] = rated_load_kN(df.tipping_load_kN, ch.safety_factor, ch.stability_percent,
                                         ch.structural_limit_kN)
-    df["rating_basis"] = rating_basis(ch)["text"]
+    df["rating_basis"] = rating_basis(ch, load_cases=cfg)["text"]
     df["boom"] = boom_text(cfg, crane.run_model.rigid)
     if ch.manufacturer_kN:
         man_r = np.array(sorted(ch.manufacturer_kN), float)
@@ -201,9 +202,11 @@ def boom_text(cfg, rigid: bool) -> str:
     return "rigid" if rigid else f"flexible, {cfg.boom.theory}"
 
 
-def rating_basis(chart_cfg) -> dict:
-    """The config's single rating basis (docs/reading_charts.md, "The rated chart"): the rule, its value, the
-    structural cap and one line of text for plots, CSV and manifest."""
+def rating_basis(chart_cfg, load_cases=None) -> dict:
+    """The config's single rating basis (docs/reading_charts.md, "The rated chart"): the rule,
+    its value, the structural cap and one line of text for plots, CSV and manifest; with
+    ``load_cases`` (the crane's config) the text names the wind and slope it covers, when not
+    still and level (:func:`~.load_case_basis.basis_clause`)."""
     ch = chart_cfg
     if ch.stability_percent is not None:
         rule, value = "stability_percent", float(ch.stability_percent)
@@ -217,6 +220,10 @@ def rating_basis(chart_cfg) -> dict:
     if cap is not None:
         text += f", at most {cap:g} kN (structural limit)"
         label += f", ≤ {cap:g} kN"
+    if load_cases is not None:
+        from .load_case_basis import basis_clause
+
+        text += basis_clause(load_cases)
     return dict(rule=rule, value=value, structural_limit_kN=cap, text=text, envelope_label=label)
 
 
