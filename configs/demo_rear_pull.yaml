@@ -66,7 +66,7 @@ cylinder:
   oil_density_kg_m3: 860.0
 
 rope:
-  initial_length_m: 3.0
+  initial_length_m: 2.0                 # the load hangs 0.2 m above the ground (jack contacts at y = 0) at 0 deg
 
 motion:
   profile: cycloidal

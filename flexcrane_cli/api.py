@@ -33,9 +33,15 @@ ARGUMENTS = dict(time="time_s", load="load_kN", direction="direction", ramp="ram
 def load_crane(path: str | Path | None = None, *, rigid: bool = False) -> "Crane":
     """The crane of a YAML description (None: the built-in COLES 930), checked as
     ``crane-chart validate`` checks it; ``rigid``: every run with a rigid boom."""
-    from .config.reading import load_config
+    from .config.family import load_any
 
-    return Crane.from_config(load_config(path), rigid=rigid, source=path)
+    cranes = load_any(path)  # the reader of validate and sweep: one verdict
+    if len(cranes) != 1 or "/" in cranes[0][0]:
+        raise ConfigError([f"a chart family of {len(cranes)} cranes, not one crane: this takes "
+                           f"one crane description (give the family's base or write one "
+                           f"member out; crane-chart sweep and validate take families)"],
+                          str(path))
+    return Crane.from_config(cranes[0][1], rigid=rigid, source=path)
 
 
 def _bad(names: dict, arg: str, value, allowed: str):
@@ -50,6 +56,17 @@ def _plausible(names: dict, arg: str, value: float, config_key: str) -> None:
     if not lo <= value <= hi:
         _bad(names, arg, value, f"outside the plausible range {lo:g} .. {hi:g} of {config_key} "
                                 f"(README, plausibility bounds)")
+
+
+def _boom_holds(crane: "Crane", load_kN: float, name: str) -> None:
+    """The boom at rest does not buckle under the hook load anywhere in the working range
+    (λ_cr > 1 at its steepest angle, docs/standing.md): ConfigError naming the argument."""
+    from .charts.standing import hook_load_problem
+
+    th = math.radians(crane.cfg.motion.working_range_deg[1])
+    problems = hook_load_problem(crane.built.model, load_kN, th, name)
+    if problems:
+        raise ConfigError(problems)
 
 
 def check_motion_kind(motion: str, name: str = "motion") -> None:
@@ -101,6 +118,7 @@ def run_settings(crane: "Crane", time_s: float = 10.0, load_kN: float | None = N
     if not math.isfinite(load_kN) or load_kN <= 0:
         _bad(names, "load", load_kN, "the hook load must be a positive number of kN")
     _plausible(names, "load", load_kN, "motion.hook_load_kN")
+    _boom_holds(crane, load_kN, names.get("load", "load_kN"))
     ramp = cfg.ramp_s(time_s) if ramp_s is None else ramp_s
     if not (ramp > 0 and 2 * ramp < time_s):
         _bad(names, "ramp", ramp, f"ramps must be positive and their sum shorter than T = {time_s} s")
@@ -124,14 +142,14 @@ class Crane:
 
     @classmethod
     def from_config(cls, cfg, rigid: bool = False, source=None) -> "Crane":
-        """The crane of a validated config, after the checks that need its model (it stands
-        unloaded over the working range; the footprint's weights): ConfigError otherwise."""
-        from .charts.preflight import footprint_problems, unloaded_stability_problems
+        """The crane of a validated config, after every check that needs its model, exactly
+        those of ``crane-chart validate`` and ``sweep`` (:func:`charts.preflight.preflight_problems`:
+        it stands, forwards and backwards, its boom stands, the hook hangs above the ground,
+        numerical settings, output grids, the footprint's weights): ConfigError otherwise."""
+        from .charts.preflight import preflight_problems
 
         built = BuiltCrane.build(cfg, rigid)
-        problems = unloaded_stability_problems(cfg, built.run_model)
-        if not problems:
-            problems = footprint_problems(cfg)
+        problems = preflight_problems(cfg, built.run_model)
         if problems:
             raise ConfigError(problems, str(source) if source is not None else "")
         return cls(built, source)
@@ -164,14 +182,28 @@ class Crane:
     def modes(self, load_kN: float | None = None, angles_deg=None) -> "Modes":
         """Natural frequencies of the boom alone (full FE vs the reduced set) and of the loaded
         crane at rest over the boom angle, with the boom's buckling load factor (as
-        ``crane-chart modes``); default: 31 angles over the working range."""
+        ``crane-chart modes``); default: 31 angles over the working range. A load that buckles
+        the boom at rest (λ_cr ≤ 1) raises ConfigError: its frequencies do not exist."""
+        return self._modes(load_kN, angles_deg, ARGUMENTS)
+
+    def check_load(self, load_kN: float | None, names: dict | None = None) -> float:
+        """The hook load of a run or a modes table (None: motion.hook_load_kN), checked: a
+        positive plausible number that does not buckle the boom at rest anywhere in the
+        working range (docs/standing.md); ConfigError naming the argument otherwise."""
+        names = names or ARGUMENTS
+        load_kN = self.cfg.motion.hook_load_kN if load_kN is None else load_kN
+        if not math.isfinite(load_kN) or load_kN <= 0:
+            _bad(names, "load", load_kN, "the hook load must be a positive number of kN")
+        _plausible(names, "load", load_kN, "motion.hook_load_kN")
+        _boom_holds(self, load_kN, names.get("load", "load_kN"))  # no frequencies past buckling
+        return load_kN
+
+    def _modes(self, load_kN, angles_deg, names: dict) -> "Modes":
         import numpy as np
 
         from .dynamics.modal import boom_frequency_table, loaded_frequency_table
 
-        load_kN = self.cfg.motion.hook_load_kN if load_kN is None else load_kN
-        if not math.isfinite(load_kN) or load_kN <= 0:
-            _bad(ARGUMENTS, "load", load_kN, "the hook load must be a positive number of kN")
+        load_kN = self.check_load(load_kN, names)
         lo, hi = self.cfg.motion.working_range_deg
         angles = np.linspace(lo, hi, 31) if angles_deg is None else np.asarray(angles_deg, float)
         model = self.built.model

@@ -284,10 +284,7 @@ def modes(
 
     crane = load_crane(config)
     cfg = crane.cfg
-    load_kN = cfg.motion.hook_load_kN if load is None else load
-    if not math.isfinite(load_kN) or load_kN <= 0:
-        _bad("--load", load_kN, "the hook load must be a positive number of kN")
-    _plausible("--load", load_kN, "motion.hook_load_kN")
+    load_kN = crane.check_load(load, {"load": "--load"})
     if not (step_deg > 0 and math.isfinite(step_deg)):
         _bad("--step-deg", step_deg, "must be a positive number of degrees")
     lo, hi = cfg.motion.working_range_deg
@@ -298,7 +295,7 @@ def modes(
                                      f"{(hi - lo) / (MAX_MODE_ANGLES - 1):.3g} deg)")
     ensure_writable_dir(out)
     angles = np.unique(np.append(np.arange(lo, hi, step_deg), hi))
-    result = crane.modes(load_kN, angles)
+    result = crane._modes(load_kN, angles, {"load": "--load"})
     boom, loaded = result.boom, result.loaded
     with StagedOutput(out) as stage:
         stage.write_csv("boom_modes.csv", boom)
@@ -311,15 +308,42 @@ def modes(
     typer.echo(f"\nwrote {out}/boom_modes.csv and {out}/loaded_modes.csv")
 
 
+#: Items of one comma-separated option at most (--radii, --times and --loads obey the
+#: config's own limits on top; docs/limits.md).
+MAX_OPTION_ITEMS = 500
+#: Extra hook loads of --loads (each is a safe-luffing search at every radius).
+MAX_EXTRA_LOADS = 20
+
+
 def _csv_floats(text: Optional[str], key: str) -> Optional[list[float]]:
     if text is None:
         return None
+    if text.count(",") >= MAX_OPTION_ITEMS:
+        _bad(key, text[:40] + "...", f"at most {MAX_OPTION_ITEMS} comma-separated numbers")
     try:
         vals = [float(v) for v in text.split(",") if v.strip()]
     except ValueError:
         _bad(key, text, "expected comma-separated numbers, e.g. 30,10")
     if not vals or not all(math.isfinite(v) and v > 0 for v in vals):
         _bad(key, text, "expected positive numbers")
+    return vals
+
+
+def _extra_loads(text: Optional[str], key: str = "--loads") -> Optional[list[float]]:
+    """--loads: hook loads in kN, within the bounds of motion.hook_load_kN, each given once,
+    at most MAX_EXTRA_LOADS."""
+    from .config.checks import first_duplicate
+
+    vals = _csv_floats(text, key)
+    if vals is None:
+        return None
+    if len(vals) > MAX_EXTRA_LOADS:
+        _bad(key, text[:60], f"{len(vals)} loads: at most {MAX_EXTRA_LOADS} (docs/limits.md)")
+    for v in vals:
+        _plausible(key, v, "motion.hook_load_kN")
+    dup = first_duplicate(vals)
+    if dup is not None:
+        _bad(key, text[:60], f"the load {vals[dup[0]]:g} kN is given twice; give each once")
     return vals
 
 
@@ -398,7 +422,7 @@ def sweep(
                          tolerance_kN=tolerance_kN, jobs=jobs, rigid=rigid, out=out, check=check,
                          quiet=quiet, echo=typer.echo, err=_err, chart_scale=chart_scale,
                          motion=motion, lmi=lmi, safe_luffing=safe_luffing,
-                         loads_kN=_csv_floats(loads, "--loads"), report=report,
+                         loads_kN=_extra_loads(loads), report=report,
                          slew=slew, scheduler=scheduler or None)
     except ExecutorError as exc:
         _err(str(exc))
@@ -425,9 +449,10 @@ def luffing_time(
     out: Path = typer.Option(Path("out/luffing_time"), "--out", help="Output directory."),
 ):
     """Shortest safe motion time (fastest luffing) per radius and load: safe_luffing_time.csv/png."""
+    from .api import load_crane
     from .charts.chart import assemble_chart, with_overrides
     from .charts.plan import BuiltCrane
-    from .config.reading import load_config
+    from .charts.preflight import preflight
     from .run.extras import ExtrasError, safe_luffing_table
     from .io.operator_figures import safe_luffing_figure
     from .io.commit import StagedOutput, ensure_writable_dir
@@ -435,13 +460,16 @@ def luffing_time(
     _check_motion(motion)
     if jobs is not None and jobs < 1:
         _bad("--jobs", jobs, "must be at least 1")
-    cfg = with_overrides(load_config(config), directions=_directions(directions),
+    extra = _extra_loads(loads)
+    base = load_crane(config, rigid=rigid)  # the checks of validate, before any work
+    cfg = with_overrides(base.cfg, directions=_directions(directions),
                          radii_m=_csv_floats(radii, "--radii"))
+    crane = BuiltCrane(cfg, base.built.model, base.built.rigid)
+    preflight(cfg, crane.run_model)  # with the overridden radii: the same checks again
     ensure_writable_dir(out)
-    crane = BuiltCrane.build(cfg, rigid)
     chart = assemble_chart(crane, [])
     try:
-        df = safe_luffing_table(crane, chart, motion, _csv_floats(loads, "--loads"), jobs)
+        df = safe_luffing_table(crane, chart, motion, extra, jobs)
     except ExtrasError as exc:
         _err(str(exc))
         raise typer.Exit(EXIT_FAILED)

@@ -168,15 +168,16 @@ def test_preflight_model_has_the_full_models_lowest_frequency_and_statics(name):
 
 
 def test_preflight_refuses_a_grid_set_by_the_lowest_mode_as_the_full_model_does():
-    """T = 5000 s at output_step_s 0.04 s passes the config's own check (125 000 steps), but the
-    boom's lowest mode (5.1 Hz, 10 steps a period) needs about 254 000 > 200 000 steps."""
+    """T = 3990 s at output_step_s 0.02 s (the largest verified step, docs/numerics.md) passes
+    the config's own check (199 500 steps), but the boom's lowest mode (5.1 Hz, 10 steps a
+    period) needs about 202 700 > 200 000 steps."""
     data = copy.deepcopy(VARIANTS["coles930"])
-    data["motion"].update(times_s=[5000.0], ramp_s_by_time={})
-    data["solver"]["output_step_s"] = 0.04
+    data["motion"].update(times_s=[3990.0], ramp_s_by_time={})
+    data["solver"]["output_step_s"] = 0.02
     cfg = parse_config(data)
     problems = preflight_problems(cfg, preflight_model(cfg))
     assert problems == preflight_problems(cfg, build_model(cfg))
-    assert len(problems) == 1 and problems[0].startswith("motion.times_s[0]: 5000: needs")
+    assert len(problems) == 1 and problems[0].startswith("motion.times_s[0]: 3990: needs")
     assert "lowest mode 5.08 Hz" in problems[0]
     data["boom"]["rigid"] = True  # a rigid boom: only the step itself bounds the grid
     rigid = parse_config(data)

@@ -13,6 +13,8 @@ import numpy as np
 import pandas as pd
 
 from ..dynamics.simulate import settings_from_config, simulate_batch
+from .numerics import check_unloaded, motion_key, self_check_planar
+from .standing import static_validity
 from .tipping import (SearchLog, dynamic_tipping_loads, first_guess_kN, rated_load_kN,
                       rigid_tipping_loads_kN, static_tipping_load_N)
 
@@ -77,6 +79,8 @@ def run_task(task, progress=None) -> dict:
     st = settings_from_config(cfg, motion_time_s=task.motion_time_s, direction=task.direction,
                               ramp_s=task.ramp_s)
     log = SearchLog(on_batch=lambda lg: report("batch", lg))
+    # the unloaded crane stands over this motion, before the search (docs/standing.md)
+    check_unloaded(model, st, motion_key(cfg, task.motion_time_s, task.direction), log)
     radii = np.array(task.radii_m)
     guess = rigid_tipping_loads_kN(model, st, radii, log)
     if model.rigid:
@@ -93,6 +97,9 @@ def run_task(task, progress=None) -> dict:
         brackets = np.array([p.bracket_kN for p in points])
         fr_p = np.array([p.fragile_plus_kN for p in points])
         fr_m = np.array([p.fragile_minus_kN for p in points])
+    # halved solver tolerances at a sample of the published points (docs/numerics.md)
+    self_check = self_check_planar(model, st, radii, points, loads, task.tolerance_kN,
+                                   task.label, log)
     report("validity", log)
     validity = _validity_at(model, st, loads, model.geometry.theta_at_radius(radii))
     log.n_simulations += int(np.isfinite(loads).sum())
@@ -104,7 +111,7 @@ def run_task(task, progress=None) -> dict:
                          fragile_plus_kN=fr_p[i], fragile_minus_kN=fr_m[i],
                          validity=validity[i]))
     return dict(kind="chart", rows=rows, n_simulations=log.n_simulations, n_batches=log.n_batches,
-                wall_s=time.perf_counter() - t0, label=task.label)
+                wall_s=time.perf_counter() - t0, label=task.label, self_check=self_check)
 
 
 def _validity_at(model, settings, loads_kN, theta_R) -> list[str]:
@@ -144,9 +151,10 @@ def assemble_chart(crane, dynamic_rows: list[dict]) -> pd.DataFrame:
     radii = np.array(radii, float)
     theta = model.geometry.theta_at_radius(radii)
     static = static_tipping_load_N(model, theta) / 1000.0
+    valid = static_validity(model, theta, cfg.validity.max_buckling_ratio)  # the boom at rest
     rows = [dict(curve="static", direction="", motion_time_s=np.nan, radius_m=r,
-                 theta_deg=math.degrees(t), tipping_load_kN=w, validity="ok")
-            for r, t, w in zip(radii, theta, static)]
+                 theta_deg=math.degrees(t), tipping_load_kN=w, validity=v)
+            for r, t, w, v in zip(radii, theta, static, valid)]
     rows += dynamic_rows
     df = pd.DataFrame(rows)
     env = []

@@ -15,6 +15,7 @@ import numpy as np
 
 from ..dynamics.motion import MOTION_DIRECTION
 from ..dynamics.simulate import settings_from_config, simulate_batch
+from .numerics import check_unloaded, motion_key, self_check_radii
 from .tipping import SearchLog, dynamic_tipping_loads, rigid_tipping_loads_kN
 
 # the chart criterion takes F_A at θ ≥ θ_R; evaluating it at a radius larger by this fraction
@@ -44,6 +45,7 @@ def operator_tipping_loads(model, cfg, kind: str, motion_time_s: float, radii_m,
         th = float(model.geometry.theta_at_radius(r))
         st = operator_settings(cfg, kind, motion_time_s, th, ramp_s, **overrides)
         r_eval = np.array([r * (1 + _RADIUS_INSIDE)])
+        check_unloaded(model, st, f"{motion_key(cfg, motion_time_s, kind)} at R = {r:g} m", log)
         guess = rigid_tipping_loads_kN(model, st, r_eval, log)
         if model.rigid:
             loads.append(float(guess[0]))
@@ -66,6 +68,12 @@ def run_operator_task(task) -> dict:
     radii = np.array(task.radii_m)
     loads, points = operator_tipping_loads(model, cfg, task.motion, task.motion_time_s, radii,
                                            task.tolerance_kN, task.ramp_s, log)
+    self_check = self_check_radii(  # halved solver tolerances at a sample (docs/numerics.md)
+        model, lambda i: operator_settings(cfg, task.motion, task.motion_time_s,
+                                           float(model.geometry.theta_at_radius(radii[i])),
+                                           task.ramp_s),
+        radii * (1 + _RADIUS_INSIDE), None if model.rigid else points, loads, task.tolerance_kN,
+        task.label, log)
     rows = []
     for i, r in enumerate(radii):
         th = float(model.geometry.theta_at_radius(r))
@@ -80,7 +88,7 @@ def run_operator_task(task) -> dict:
                          fragile_minus2kN_kN=p.fragile_minus_kN if p else np.nan,
                          validity=validity))
     return dict(kind="chart", rows=rows, n_simulations=log.n_simulations, n_batches=log.n_batches,
-                wall_s=time.perf_counter() - t0, label=task.label)
+                wall_s=time.perf_counter() - t0, label=task.label, self_check=self_check)
 
 
 def _validity(model, settings, load_kN: float) -> str:

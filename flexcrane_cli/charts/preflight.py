@@ -77,9 +77,19 @@ def unloaded_stability_problems(cfg, model) -> list[str]:
 
 
 def preflight_problems(cfg, model) -> list[str]:
-    """Every problem found before any simulation: an unloaded crane that tips, a motion time
-    whose output grid exceeds the resource bound (one line each, naming the key)."""
+    """Every problem found before any simulation, one line each naming the key: an unloaded
+    crane that tips (forwards here, backwards in :mod:`.standing`), a boom that buckles or a
+    hook load below the ground (:func:`.standing.standing_problems`), numerical settings
+    beyond what was verified (:func:`.numerics.numerics_problems`), a motion time whose output
+    grid exceeds the resource bound, the footprint's weights. ``validate``, ``sweep`` and the
+    Python front door (every command) run exactly these."""
+    from .numerics import numerics_problems
+    from .standing import standing_problems
+
     problems = unloaded_stability_problems(cfg, model)
+    if not problems:
+        problems = standing_problems(cfg, model)
+    problems += numerics_problems(cfg, model)
     for i, T in enumerate(cfg.motion.times_s):
         st = settings_from_config(cfg, motion_time_s=float(T))
         try:

@@ -18,6 +18,7 @@ from ..dynamics.simulate import settings_from_config, simulate_batch
 from .plan import CurveTask
 from .slewing import (Sector, first_tipping_affine_kN, footprint_from_config, parse_slew,
                       sector_lines, sector_reaction_N, static_sector_tipping_kN)
+from .numerics import check_brackets, check_converged, check_exact, halved, sample
 from .tipping import SearchLog, dynamic_tipping_loads, min_reaction_beyond, rated_load_kN
 
 SECTOR_COLUMNS = ["sector", "slew_from_deg", "slew_to_deg", "curve", "direction", "motion_time_s",
@@ -87,18 +88,28 @@ def run_sector_task(task: CurveTask) -> dict:
     log = SearchLog()
     guess = rigid_sector_tipping_kN(model, fp, st, sectors, radii, log)  # (ns, nr)
     ns, nr = guess.shape
-    if model.rigid:
-        loads, brackets = guess.ravel(), np.zeros(ns * nr)
-    else:
+    names = [f"in sector {s.name} at R = {r:g} m ({task.label})" for s in sectors for r in radii]
+
+    def g_of(settings):
         def g_of_loads(chunk):
-            theta, V, M = slew_axis_loads(model, st, chunk)
+            theta, V, M = slew_axis_loads(model, settings, chunk)
             return np.concatenate([min_reaction_beyond(theta, sector_reaction_N(fp, V, M, s), theta_R)
                                    for s in sectors], axis=-1)
+        return g_of_loads
 
+    if model.rigid:
+        loads, brackets = guess.ravel(), np.zeros(ns * nr)
+        self_check = check_exact(  # halved solver tolerances (docs/numerics.md)
+            lambda: rigid_sector_tipping_kN(model, fp, halved(st), sectors, radii).ravel(), loads,
+            task.tolerance_kN, st, names, 2, log)
+    else:
         points = dynamic_tipping_loads(model, st, np.tile(radii, ns), task.tolerance_kN,
-                                       guess.ravel(), log=log, g_of_loads=g_of_loads)
+                                       guess.ravel(), log=log, g_of_loads=g_of(st))
         loads = np.array([p.tipping_load_kN for p in points])
         brackets = np.array([p.bracket_kN for p in points])
+        check_converged(points, task.tolerance_kN, names)
+        self_check = check_brackets(g_of(halved(st)), points, sample(len(points)),
+                                    task.tolerance_kN, st, names, log)
     validity = _validity_at(model, st, list(loads), np.tile(theta_R, ns))
     log.n_simulations += len({w for w in loads if np.isfinite(w)})
     rows = []
@@ -111,7 +122,7 @@ def run_sector_task(task: CurveTask) -> dict:
                              theta_deg=math.degrees(theta_R[i]), tipping_load_kN=loads[j],
                              bracket_kN=brackets[j], validity=validity[j]))
     return dict(kind="sector", rows=rows, n_simulations=log.n_simulations, n_batches=log.n_batches,
-                wall_s=time.perf_counter() - t0, label=task.label)
+                wall_s=time.perf_counter() - t0, label=task.label, self_check=self_check)
 
 
 def assemble_sector_chart(crane, tasks: list[CurveTask], dynamic_rows: list[dict]) -> pd.DataFrame:
@@ -170,7 +181,9 @@ def sector_chart_figure(df: pd.DataFrame, crane_name: str, rating_note: str):
     ax.set_yscale("log")
     ax.set_xlabel("radius from the slew axis R (m)")
     ax.set_ylabel("hook load (kN)")
-    ax.set_title(f"{crane_name}: envelope per slewing sector ({rating_note})")
+    # a '$' in the name is text, never mathtext (matplotlib would parse $...$)
+    ax.set_title(f"{crane_name.replace('$', chr(92) + '$')}: envelope per slewing sector "
+                 f"({rating_note})")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()

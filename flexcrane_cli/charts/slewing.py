@@ -129,12 +129,26 @@ def standard_sectors(fp: Footprint) -> dict[str, Sector]:
     return out
 
 
+#: Sectors of one --slew at most: each is a column of every search round (docs/limits.md).
+MAX_SECTORS = 16
+
+
+def _angle_name(text: str) -> str:
+    """A sector name from angles: 'psi' in front of a negative one (a CSV cell may not start
+    with '-': spreadsheets read it as a formula, docs/limits.md)."""
+    return f"psi{text}" if text[:1] in "-+" else text
+
+
 def parse_slew(text: str, fp: Footprint) -> list[Sector]:
     """``front,rear,360``, single angles (``90``) or ranges (``30:60``), degrees; ValueError
-    with what is allowed."""
+    with what is allowed. At most MAX_SECTORS sectors."""
     std = standard_sectors(fp)
     out = []
-    for tok in [t.strip() for t in str(text).split(",") if t.strip()]:
+    tokens = [t.strip() for t in str(text).split(",") if t.strip()]
+    if len(tokens) > MAX_SECTORS:
+        raise ValueError(f"{str(text)[:40]!r}...: {len(tokens)} sectors: at most {MAX_SECTORS} "
+                         f"per run (docs/limits.md)")
+    for tok in tokens:
         if tok in std:
             out.append(std[tok])
             continue
@@ -144,10 +158,10 @@ def parse_slew(text: str, fp: Footprint) -> list[Sector]:
             parts = []
         if len(parts) == 1 and math.isfinite(parts[0]):
             r = math.radians(parts[0])
-            out.append(Sector(f"{parts[0]:g}deg", r, r))
+            out.append(Sector(_angle_name(f"{parts[0]:g}deg"), r, r))
         elif len(parts) == 2 and all(map(math.isfinite, parts)) and parts[0] <= parts[1]:
-            out.append(Sector(f"{parts[0]:g}-{parts[1]:g}deg", math.radians(parts[0]),
-                              math.radians(parts[1])))
+            out.append(Sector(_angle_name(f"{parts[0]:g}-{parts[1]:g}deg"),
+                              math.radians(parts[0]), math.radians(parts[1])))
         else:
             raise ValueError(f"{tok!r}: allowed: {', '.join(std)}, an angle in degrees (90) or a "
                              f"range LOW:HIGH in degrees (30:60), comma-separated")

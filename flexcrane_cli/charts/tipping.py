@@ -39,20 +39,29 @@ def static_tipping_load_N(model: CraneModel, theta) -> np.ndarray:
     theta = np.atleast_1d(np.asarray(theta, float))
     geo, g = model.geometry, model.gravity
     xB = geo.jack_front[0]
+    moment = moving_mass_moment_kg_m(model, theta, xB)
+    x_tip = geo.A0[0] + geo.tip_station * np.cos(theta)
+    return (model.chassis_weight_N * geo.arm_chassis_m - g * moment) / (x_tip - xB)
+
+
+def moving_mass_moment_kg_m(model: CraneModel, theta, x_ref_m: float) -> np.ndarray:
+    """Σ m_i (x_i − x_ref) of every moving mass at its rigid position at rest (the boom's mass
+    cloud, the bracket rod, the piston, the cylinder tube and the oil column), per boom angle."""
+    theta = np.atleast_1d(np.asarray(theta, float))
+    geo = model.geometry
     b = model.boom
-    moment = (b.fe.cloud_m[None] * (geo.A0[0] + np.outer(np.cos(theta), b.fe.cloud_s) - xB)).sum(1)
+    moment = (b.fe.cloud_m[None] * (geo.A0[0] + np.outer(np.cos(theta), b.fe.cloud_s) - x_ref_m)).sum(1)
     ang = theta + model.bracket_angle_rad
-    moment += model.bracket.mass_kg * (geo.A0[0] + model.bracket.centroid_m * np.cos(ang) - xB)
+    moment += model.bracket.mass_kg * (geo.A0[0] + model.bracket.centroid_m * np.cos(ang) - x_ref_m)
     D = geo.eye_position(theta)
     rel = D - np.asarray(geo.B0)
     s = np.hypot(rel[:, 0], rel[:, 1])
     ex = rel[:, 0] / s
     head = s - geo.piston_length
-    moment += model.piston.mass_kg * (geo.B0[0] + (head + model.piston.centroid_m) * ex - xB)
-    moment += model.cylinder.mass_kg * (geo.B0[0] + model.cylinder.centroid_m * ex - xB)
-    moment += model.oil_density * model.oil_area_m2 * head * (geo.B0[0] + head / 2 * ex - xB)
-    x_tip = geo.A0[0] + geo.tip_station * np.cos(theta)
-    return (model.chassis_weight_N * geo.arm_chassis_m - g * moment) / (x_tip - xB)
+    moment += model.piston.mass_kg * (geo.B0[0] + (head + model.piston.centroid_m) * ex - x_ref_m)
+    moment += model.cylinder.mass_kg * (geo.B0[0] + model.cylinder.centroid_m * ex - x_ref_m)
+    moment += model.oil_density * model.oil_area_m2 * head * (geo.B0[0] + head / 2 * ex - x_ref_m)
+    return moment
 
 
 def jack_reaction_at_rest_N(model: CraneModel, theta: float, loads_kN) -> np.ndarray:
@@ -84,9 +93,14 @@ def static_tipping_load_sagged_N(model: CraneModel, theta) -> np.ndarray:
     :func:`jack_reaction_at_rest_N`; equals :func:`static_tipping_load_N` for a rigid boom).
 
     The sag moves the tip outwards, so this is below the rigid closed form (second-order
-    statics: the sag grows with the load). Root by Brent's method on [W_rigid / 4, 4 W_rigid];
-    NaN where F_A does not change sign there."""
+    statics: the sag grows with the load). Root by Brent's method on [W_rigid / 4, W_rigid],
+    else on [W_rigid / 4, 4 W_rigid] with the upper end kept below the load at which the boom
+    buckles at rest (:func:`~flexcrane_cli.dynamics.modal.buckling_load_kN`: near it the P-δ
+    sag grows without bound and its foreshortening pulls the tip back, beyond it the
+    equilibrium has no meaning); NaN where F_A does not change sign there."""
     from scipy.optimize import brentq
+
+    from ..dynamics.modal import buckling_load_kN
 
     theta = np.atleast_1d(np.asarray(theta, float))
     rigid_N = static_tipping_load_N(model, theta)
@@ -99,9 +113,16 @@ def static_tipping_load_sagged_N(model: CraneModel, theta) -> np.ndarray:
             return float(jack_reaction_at_rest_N(model, th, [w_kN])[0])
 
         a, c = 0.25 * w / 1e3, 4.0 * w / 1e3
-        fa, fc = f(a), f(c)
-        if np.isfinite(fa) and np.isfinite(fc) and fa > 0 >= fc:
-            out[i] = 1e3 * brentq(f, a, c, xtol=1e-9 * w / 1e3, rtol=1e-12)
+        if model.boom.second_order and model.boom.n_modes:
+            c = min(c, (1.0 - 1e-6) * buckling_load_kN(model, th))
+        fa = f(a)
+        for end in (min(w / 1e3, c), c):
+            if not end > a:
+                continue
+            fc = f(end)
+            if np.isfinite(fa) and np.isfinite(fc) and fa > 0 >= fc:
+                out[i] = 1e3 * brentq(f, a, end, xtol=1e-9 * w / 1e3, rtol=1e-12)
+                break
     return out
 
 
@@ -121,6 +142,16 @@ def first_guess_kN(model: CraneModel, rigid_dynamic_kN, theta_R) -> np.ndarray:
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = sagged_N / rigid_N
     usable = np.isfinite(ratio) & (ratio > 0)
+    lost = ~usable & np.isfinite(rigid_N) & (rigid_N > 0)
+    if lost.any():  # never a silent fall-back (the preflight makes the boom stand there)
+        from ..dynamics.simulate import SimulationError
+
+        i = int(np.argmax(lost))
+        raise SimulationError(
+            f"chart radius at theta = {np.degrees(np.atleast_1d(theta_R)[i]):.2f} deg: the sagged "
+            f"boom has no static tipping load between a quarter of and four times the rigid "
+            f"one ({rigid_N[i] / 1e3:.4g} kN) below its buckling load; check boom.youngs_modulus_Pa "
+            f"and boom.section (docs/numerics.md, a boom that stands)")
     return np.where(usable, guess * np.where(usable, ratio, 1.0), guess)
 
 
@@ -157,9 +188,12 @@ class ChartPoint:
 
     @property
     def tipping_load_kN(self) -> float:
+        """The published chart load: the safe end of the final bracket, the largest sampled
+        load known not to tip (g_R(lo) > 0), never its midpoint (docs/numerics.md); inf when
+        nothing tips below the search cap."""
         if not np.isfinite(self.hi_kN):
             return np.inf
-        return 0.5 * (self.lo_kN + self.hi_kN)
+        return self.lo_kN
 
     @property
     def bracket_kN(self) -> float:

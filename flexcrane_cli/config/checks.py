@@ -14,7 +14,9 @@ import math
 from pydantic_core import PydanticCustomError
 
 from .messages import _d, _g, _key_unit, _one_line, _show
-from .values import MAX_ELEMENTS, MAX_OUTPUT_STEPS, PLAUSIBLE, STATION_TOL_M
+from .values import (FORMULA_TEXT, MANUFACTURER_RADIUS_M, MAX_CHART_RADII, MAX_ELEMENTS, MAX_MANUFACTURER_POINTS,
+                     MAX_MOTION_TIMES, MAX_OUTPUT_STEPS, MAX_PLOT_STATIONS, NUMERICAL_BOUNDS,
+                     PLAUSIBLE, STATION_TOL_M, starts_formula)
 
 
 def _raise_problems(check, obj, where: str):
@@ -164,6 +166,9 @@ def _check_node_list(b, out: list[str]) -> bool:
     nodes, L = b.node_stations_m, b.length_m
     n0 = len(out)
     key = "boom.node_stations_m"
+    if len(nodes) - 1 > MAX_ELEMENTS:
+        out.append(f"{key}: {len(nodes)} nodes: at most {MAX_ELEMENTS} elements are allowed")
+        return False
     if len(nodes) < 2:
         out.append(f"{key}: {_show(nodes)}: must list at least the nodes 0, "
                    f"boom.bracket_station_m and boom.length_m")
@@ -179,8 +184,13 @@ def _check_node_list(b, out: list[str]) -> bool:
         out.append(f"{key}[{len(nodes) - 1}]: {_g(nodes[-1])}: must equal boom.length_m = {_g(L)} "
                    f"(the last node is the tip C)")
 
-    def has(s):
-        return any(abs(x - s) <= STATION_TOL_M for x in nodes)
+    import bisect
+
+    ordered = sorted(nodes)
+
+    def has(s):  # a node within STATION_TOL_M of s (binary search)
+        k = bisect.bisect_left(ordered, s - STATION_TOL_M)
+        return k < len(ordered) and ordered[k] <= s + STATION_TOL_M
 
     if not has(b.bracket_station_m):
         out.append(f"{key}: {_show(nodes)}: no node at the bracket station A, "
@@ -190,8 +200,6 @@ def _check_node_list(b, out: list[str]) -> bool:
             label = f" ({s.name})" if s.name else ""
             out.append(f"{key}: {_show(nodes)}: no node at boom.stations[{i}].s_m = {_g(s.s_m)}"
                        f"{label}; every station must be a node")
-    if len(nodes) - 1 > MAX_ELEMENTS:
-        out.append(f"{key}: {len(nodes)} nodes: at most {MAX_ELEMENTS} elements are allowed")
     return len(out) == n0
 
 
@@ -245,18 +253,44 @@ def _check_plausible(cfg) -> list[str]:
                 unit = _key_unit(key.split(".")[-1].rstrip("[]"))
                 out.append(f"{path}: {_g(v)}: outside the plausible range {lo:g} .. {hi:g} {unit} "
                            f"for a crane (README, plausibility bounds)".replace("  ", " "))
+    for key, (lo, hi) in NUMERICAL_BOUNDS.items():
+        for path, v in _plausible_values(cfg, key):
+            if not lo <= v <= hi:
+                unit = _key_unit(key.split(".")[-1].rstrip("[]"))
+                out.append(f"{path}: {_g(v)}: outside the verified range {lo:g} .. {hi:g} {unit} "
+                           f"(docs/numerics.md: the chart is checked to converge there)"
+                           .replace("  ", " "))
     ch = cfg.chart
     if ch.safety_factor is None and ch.stability_percent is None:
         out.append("chart.safety_factor: null: give a safety factor > 1 (or set "
                    "chart.stability_percent) to rate the chart")
+    for key, values, most in (("chart.radii_m", ch.radii_m, MAX_CHART_RADII),
+                              ("motion.times_s", cfg.motion.times_s, MAX_MOTION_TIMES),
+                              ("plots.stations", cfg.plots.stations, MAX_PLOT_STATIONS),
+                              ("chart.manufacturer_kN", ch.manufacturer_kN or {},
+                               MAX_MANUFACTURER_POINTS)):
+        if len(values) > most:
+            out.append(f"{key}: {len(values)} items: at most {most} are allowed "
+                       f"(docs/limits.md)")
+    if out:
+        return out  # the checks below scale with these counts
     for key, values in (("chart.radii_m", ch.radii_m), ("motion.times_s", cfg.motion.times_s),
                         ("motion.directions", cfg.motion.directions)):
-        for i, v in enumerate(values):
-            j = next((j for j, w in enumerate(values[:i]) if w == v or (
-                not isinstance(v, str) and math.isclose(w, v, rel_tol=1e-9))), None)
-            if j is not None:
-                out.append(f"{key}[{i}]: {_g(v)}: given twice (also item {j}); give each once")
-                break
+        dup = first_duplicate(values)
+        if dup is not None:
+            i, j = dup
+            out.append(f"{key}[{i}]: {_g(values[i])}: given twice (also item {j}); give each once")
+    for r, w in (ch.manufacturer_kN or {}).items():
+        lo, hi = MANUFACTURER_RADIUS_M
+        if not lo <= r <= hi:
+            out.append(f"chart.manufacturer_kN[{_g(r)}]: the radius is outside the plausible "
+                       f"range {lo:g} .. {hi:g} m for a crane (docs/limits.md)")
+            break
+        lo, hi = PLAUSIBLE["motion.hook_load_kN"]
+        if not lo <= w <= hi:
+            out.append(f"chart.manufacturer_kN[{_g(r)}]: {_g(w)}: outside the plausible range "
+                       f"{lo:g} .. {hi:g} kN for a crane (README, plausibility bounds)")
+            break
     for i, t_s in enumerate(cfg.motion.times_s):
         steps = t_s / cfg.solver.output_step_s
         if steps > MAX_OUTPUT_STEPS:
@@ -268,10 +302,32 @@ def _check_plausible(cfg) -> list[str]:
     return out
 
 
+def first_duplicate(values) -> tuple[int, int] | None:
+    """(i, j), j < i, of the earliest item i equal to (numbers: within 1e-9 relative of) an
+    earlier item j, or None; O(n log n): numbers close to each other are neighbours once
+    sorted."""
+    if all(isinstance(v, str) for v in values):
+        first: dict = {}
+        for i, v in enumerate(values):
+            if v in first:
+                return i, first[v]
+            first.setdefault(v, i)
+        return None
+    order = sorted(range(len(values)), key=lambda k: values[k])
+    best = None
+    for a, b in zip(order[:-1], order[1:]):
+        if math.isclose(values[a], values[b], rel_tol=1e-9):
+            pair = (max(a, b), min(a, b))
+            best = pair if best is None or pair < best else best
+    return best
+
+
 def _check_crane(cfg) -> list[str]:
     """Checks across sections: plausibility, piston in cylinder, linkage vs working range,
     chart radii."""
     out: list[str] = _check_plausible(cfg)
+    if starts_formula(cfg.name):  # the name reaches CSV cells (rated_chart.csv's header)
+        out.append(f"name: {cfg.name[:60]!r}: {FORMULA_TEXT}")
     if out:
         return out  # the geometry of implausible numbers is not worth evaluating
     pi, cy = cfg.piston, cfg.cylinder
@@ -414,7 +470,8 @@ def _check_linkage(cfg) -> list[str]:
     edge = p.jack_front_m[0]
     radii = list(enumerate(cfg.chart.radii_m))
     outside = [(i, r) for i, r in radii if not r_lo - 1e-9 <= r <= r_hi + 1e-9]
-    inside = [(i, r) for i, r in radii if (i, r) not in outside and r + p.slew_axis_x_m <= edge]
+    out_idx = {i for i, _ in outside}
+    inside = [(i, r) for i, r in radii if i not in out_idx and r + p.slew_axis_x_m <= edge]
     allowed = f"outside the radii of the working range motion.working_range_deg, " \
               f"[{_d(r_lo)}, {_d(r_hi)}] m"
     tipping = f"must be more than {_d(edge - p.slew_axis_x_m)} m (the tip beyond the tipping " \

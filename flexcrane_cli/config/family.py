@@ -21,15 +21,21 @@ from __future__ import annotations
 
 import copy
 import itertools
+import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
 
 from .messages import ConfigError
-from .reading import config_name, load_config, parse_config, read_yaml
+from .reading import check_output_name, config_name, load_config, parse_config, read_yaml
+from .values import FORMULA_TEXT, starts_formula
 
 FAMILY_KEYS = ("family", "description", "base", "set", "variations", "options")
+#: Members of one family at most (each is a whole chart), counted before any is built.
+MAX_FAMILY_MEMBERS = 100
+#: Names of option groups and options: they become member names, summary columns and cells.
+_NAME_RE = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+-]{0,63}")
 _PATH_RE = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)|\[(\d+)\]")
 _FULL_PATH_RE = re.compile(r"[A-Za-z_]\w*(?:\.[A-Za-z_]\w*|\[\d+\])*")
 
@@ -116,16 +122,8 @@ def expand_family(data: dict, source: str, base_dir: Path) -> tuple[str, list[Me
     base_ref = data.get("base")
     if base_ref is None:
         base, base_src = read_yaml(None)
-    elif isinstance(base_ref, str):
-        base_path = (base_dir / base_ref)
-        try:
-            base, base_src = read_yaml(base_path)
-        except ConfigError as exc:
-            bad(f"base: {base_ref!r}: {exc.problems[0]}")
-        if is_family(base):
-            bad(f"base: {base_ref!r}: is itself a family file; the base must be one crane")
     else:
-        bad(f"base: {base_ref!r}: must be the path of a crane YAML, relative to the family file")
+        base = read_base(base_ref, base_dir, bad)
     fixed = data.get("set") or {}
     variations = data.get("variations") or {}
     options = data.get("options") or {}
@@ -136,16 +134,37 @@ def expand_family(data: dict, source: str, base_dir: Path) -> tuple[str, list[Me
     for key, values in variations.items():
         if not isinstance(values, list) or not values:
             bad(f"variations.{key}: {values!r}: must be a non-empty list of values")
-        leaf = str(key).split(".")[-1]
+        if not isinstance(key, str) or not _FULL_PATH_RE.fullmatch(key):
+            bad(f"variations: {str(key)[:80]!r}: not a key path (dotted names, [i] for list "
+                f"items)")
+        for v in values:
+            if isinstance(v, str) and starts_formula(v):
+                bad(f"variations.{key}: {v[:40]!r}: {FORMULA_TEXT}")
+        leaf = _leaf(key)
         axes.append([(f"{leaf}-{_label_value(v)}", {key: v}, {key: v}, f"{leaf}={_label_value(v)}")
                      for v in values])
     for group, opts in options.items():
+        if not isinstance(group, str) or not _NAME_RE.fullmatch(group):
+            bad(f"options: {str(group)[:80]!r}: an option group name must be a name of letters, "
+                f"digits, _ . + - (at most 64, starting with a letter or digit): it names "
+                f"members and a column of the family summary")
         if not isinstance(opts, dict) or not opts or not all(isinstance(o, dict) for o in opts.values()):
             bad(f"options.{group}: must map option names to mappings of key path -> value")
+        for o in opts:
+            if not isinstance(o, str) or not _NAME_RE.fullmatch(o):
+                bad(f"options.{group}: {str(o)[:80]!r}: an option name must be a name of "
+                    f"letters, digits, _ . + - (at most 64, starting with a letter or digit): "
+                    f"it names members and cells of the family summary")
         axes.append([(f"{group}-{_label_value(str(o))}", dict(keys), {group: str(o)}, f"{group}={o}")
                      for o, keys in opts.items()])
     if not axes:
         bad("variations: a family needs at least one variation (or options)")
+    count = math.prod(len(a) for a in axes)  # before any member is built
+    if count > MAX_FAMILY_MEMBERS:
+        bad(f"variations: {count} members (the product of "
+            f"{' x '.join(str(len(a)) for a in axes)} values and options): at most "
+            f"{MAX_FAMILY_MEMBERS} per family, each is a whole chart (docs/limits.md); split "
+            f"the family")
     members = []
     for combo in itertools.product(*axes):
         label = "_".join(part for part, _, _, _ in combo)
@@ -169,6 +188,50 @@ def expand_family(data: dict, source: str, base_dir: Path) -> tuple[str, list[Me
     return name, members
 
 
+def _leaf(key: str) -> str:
+    """The member-name part of a key path: its last name, with a trailing item index as _i
+    (``boom.stations[1]`` -> ``stations_1``): member names are folder names."""
+    m = re.search(r"([A-Za-z_]\w*)((?:\[\d+\])*)$", key)
+    name, idx = (m.group(1), m.group(2)) if m else ("value", "")
+    return name + "".join(f"_{i}" for i in re.findall(r"\d+", idx))
+
+
+def read_base(base_ref, base_dir: Path, bad) -> dict:
+    """The base crane's mapping, confined to the family file's folder (docs/limits.md): a
+    relative path without '..', resolving (links followed) inside that folder, a regular file
+    holding a crane description. Problems never show the file's content."""
+    if not isinstance(base_ref, str) or not base_ref.strip():
+        bad(f"base: {str(base_ref)[:80]!r}: must be the path of a crane YAML, relative to the "
+            f"family file")
+    ref = Path(base_ref)
+    if ref.is_absolute() or base_ref.startswith("~") or ".." in ref.parts:
+        bad(f"base: {base_ref[:200]!r}: must be a path relative to the family file's folder, "
+            f"without '..' (an absolute path or one outside that folder is refused)")
+    folder = Path(base_dir).resolve()
+    path = (folder / ref)
+    try:
+        real = path.resolve(strict=True)
+    except (OSError, RuntimeError):
+        bad(f"base: {base_ref[:200]!r}: no such file next to the family file")
+    if folder != real and folder not in real.parents:
+        bad(f"base: {base_ref[:200]!r}: resolves (through a link) outside the family file's "
+            f"folder; the base must lie in it")
+    if not real.is_file():
+        bad(f"base: {base_ref[:200]!r}: not a regular file")
+    try:
+        base, _ = read_yaml(real)
+    except ConfigError as exc:
+        where = re.search(r"at line \d+(, column \d+)?", exc.problems[0])
+        bad(f"base: {base_ref[:200]!r}: is not a crane description (not readable as YAML"
+            f"{' ' + where.group(0) if where else ''})")
+    if not isinstance(base, dict) or not {"name", "boom", "chart"} & set(map(str, base)):
+        bad(f"base: {base_ref[:200]!r}: is not a crane description (no crane keys at the "
+            f"top level)")
+    if is_family(base):
+        bad(f"base: {base_ref[:200]!r}: is itself a family file; the base must be one crane")
+    return base
+
+
 def load_family(path) -> tuple[str, list[Member]]:
     data, source = read_yaml(path)
     return expand_family(data, source, Path(path).parent)
@@ -178,7 +241,7 @@ def sweep_inputs(paths) -> list[SweepInput]:
     """Cranes for ``sweep``: a plain config is one input, a family file one per member."""
     out = []
     for path in paths:
-        if path is not None and Path(path).suffix in (".yaml", ".yml"):
+        if path is not None:  # a family file whatever its suffix (one reader: validate's)
             try:
                 data, _ = read_yaml(path)
             except ConfigError:
@@ -197,9 +260,17 @@ def sweep_inputs(paths) -> list[SweepInput]:
 
 
 def load_any(path) -> list[tuple[str, object]]:
-    """(name, config) of a crane file or of every member of a family file (for ``validate``)."""
+    """(name, config) of a crane file or of every member of a family file, whatever the
+    file's suffix: the one reader of every command (``validate``, ``sweep``'s inputs, the
+    single-crane commands through ``api.load_crane``). Each name is its output folder name
+    (``<family>/<member>`` for a member), checked as ``sweep`` checks it."""
     data, source = read_yaml(path)
     if is_family(data):
-        fam, members = load_family(path)
-        return [(f"{fam}/{m.label}", m.cfg) for m in members]
-    return [(config_name(path), parse_config(data, source))]  # the file is read once
+        fam, members = expand_family(data, source, Path(path).parent)
+        out = [(f"{fam}/{m.label}", m.cfg) for m in members]
+    else:
+        out = [(config_name(path), parse_config(data, source))]  # the file is read once
+    for name, _ in out:
+        for part in name.split("/"):
+            check_output_name(part, source)
+    return out

@@ -203,9 +203,19 @@ def config_name(path: Path | str | None) -> str:
     return BUILTIN_NAME if path is None else Path(path).stem
 
 
+#: Bytes of an output folder name (a config file's name, a family member's): the file
+#: system allows 255, the staging folders add a prefix and a suffix of 26.
+MAX_OUTPUT_NAME_BYTES = 200
+
+
 def check_output_name(name: str, path) -> None:
-    """The output folder named after a config file must be a plain folder name inside --out."""
+    """The output folder named after a config file (or a family member) must be a plain
+    folder name inside --out, short enough for the file system with the staging prefixes."""
     if not _SAFE_NAME_RE.match(name) or name in (".", ".."):
         raise ConfigError([f"the file name gives the output folder name {name!r}, which is not a "
                            f"plain folder name: rename the file (letters, digits, '_', '-', '.', "
                            f"'+', not starting with '.' or '-')"], str(path))
+    if len(name.encode()) > MAX_OUTPUT_NAME_BYTES:
+        raise ConfigError([f"the output folder name {name[:40]!r}... has {len(name.encode())} "
+                           f"bytes: at most {MAX_OUTPUT_NAME_BYTES} (shorter file, variation or "
+                           f"option names; docs/limits.md)"], str(path))

@@ -22,6 +22,15 @@ MAX_ELEMENTS = 1000
 MAX_COUNT = 10**9
 #: A crane description larger than this is refused before it is read (README "Limits").
 MAX_CONFIG_BYTES = 1 << 20
+#: Chart radii and motion times of one crane (each radius is a chart point of every curve,
+#: each motion time two curves), plotted stations of ``simulate`` and entries of
+#: chart.manufacturer_kN (docs/limits.md).
+MAX_CHART_RADII = 500
+MAX_MOTION_TIMES = 50
+MAX_PLOT_STATIONS = 50
+MAX_MANUFACTURER_POINTS = 500
+#: Radii (m) of chart.manufacturer_kN: a manufacturer's chart lies within the boom's reach.
+MANUFACTURER_RADIUS_M = (1e-3, 500.0)
 #: Output steps of one run allowed by solver.output_step_s (simulate.MAX_OUTPUT_STEPS is the
 #: bound of the refined grid, checked with the model).
 MAX_OUTPUT_STEPS = 200_000
@@ -55,6 +64,35 @@ PLAUSIBLE = {
     "motion.hook_load_kN": (1e-3, 1e6),
     "chart.structural_limit_kN": (1e-3, 1e6),
 }
+
+
+#: Numerical settings and validity limits within what the product has verified (inclusive;
+#: docs/numerics.md, measured by benchmarks/convergence_solver.py): beyond them a chart's
+#: numbers or its "ok" flags are not what was checked. ``[]`` = every list item.
+NUMERICAL_BOUNDS = {
+    "solver.rtol": (1e-8, 1e-3),
+    "solver.atol": (1e-10, 1e-4),
+    "solver.output_step_s": (1e-4, 0.02),
+    "solver.max_drift_m": (1e-12, 1e-6),
+    "chart.scan_factors_of_rigid[]": (0.5, 2.0),
+    "chart.check_relative_tolerance": (1e-4, 0.05),
+    "validity.max_swing_deg": (0.1, 20.0),
+    "validity.max_tip_deflection_fraction": (1e-4, 0.05),
+    "validity.max_buckling_ratio": (0.01, 0.5),
+}
+
+
+#: Why a name may not start a formula: names reach CSV cells (docs/limits.md).
+FORMULA_TEXT = ("text may not start with '=', '+', '-' or '@' (nor have one after a ',', ';' or "
+                "tab), nor hold a line break: a spreadsheet reads a CSV cell starting so as a "
+                "formula (docs/limits.md)")
+_FORMULA_RE = re.compile(r"(^|[,;\t])\s*[=+\-@]|[\r\n]")
+
+
+def starts_formula(text: str) -> bool:
+    """Whether a text would start a formula in a CSV cell (also after a cell separator: the
+    '#' header lines of rated_chart.csv split at commas), or breaks a line."""
+    return bool(_FORMULA_RE.search(text))
 
 
 class _Kind:

@@ -188,6 +188,17 @@ def jack_rear_eq21(model: CraneModel, F_A0, F_B0):
             - F_B0[..., 1] * g.arm_B2_m + model.chassis_weight_N * g.arm_chassis_m) / g.arm_jacks_m
 
 
+def jack_front_eq21_mirror(model: CraneModel, F_A0, F_B0):
+    """F_B, the front-jack reaction: equation (21) mirrored about the rear jack A (the chassis'
+    moment balance about A), A·F_B = F_C (x_CG − x_A) − (x_A0 − x_A) F_A0y + (y_A0 − y_A) F_A0x
+    − (x_B0 − x_A) F_B0y + (y_B0 − y_A) F_B0x. The crane tips backwards when F_B ≤ 0."""
+    g = model.geometry
+    xA, yA = g.jack_rear
+    return (model.chassis_weight_N * (g.chassis_cg_x - xA)
+            - (g.A0[0] - xA) * F_A0[..., 1] + (g.A0[1] - yA) * F_A0[..., 0]
+            - (g.B0[0] - xA) * F_B0[..., 1] + (g.B0[1] - yA) * F_B0[..., 0]) / g.arm_jacks_m
+
+
 def jack_rear_dalembert(model: CraneModel, *bodies: MassPoints):
     """A F_A = F_C C − Σ m[(x − x_B)(g + ÿ) − (y − y_B) ẍ] − Σ J θ̈ over all moving masses."""
     g = model.geometry

@@ -100,6 +100,40 @@ def buckling_load_factor(model: CraneModel, theta_rad: float, load_mass_kg: floa
     return critical_load_factor(fe.stiffness, KG, bending_dofs(fe))
 
 
+def buckling_load_factors(model: CraneModel, theta_rad, load_mass_kg) -> np.ndarray:
+    """λ_cr of :func:`buckling_load_factor` for many (θ, m_L) pairs at once, with numpy only
+    (``crane-chart validate`` loads no scipy): with K = LLᵀ on the bending DOFs,
+    λ_cr = 1/μ_max of L⁻¹(−K_G)L⁻ᵀ, −K_G = g sin θ (G_m + m_L G_1) (the boom's weight beyond
+    s and the hook load's, at rest); inf where nothing is compressed (θ ≤ 0)."""
+    fe = model.boom.fe
+    free = bending_dofs(fe)
+    Gm, _, G1 = (G[np.ix_(free, free)] for G in _axial_parts_cached(fe))
+    Linv = np.linalg.inv(np.linalg.cholesky(fe.stiffness[np.ix_(free, free)]))
+    Gm, G1 = Linv @ Gm @ Linv.T, Linv @ G1 @ Linv.T
+    th, m = np.broadcast_arrays(np.atleast_1d(np.asarray(theta_rad, float)),
+                                np.atleast_1d(np.asarray(load_mass_kg, float)))
+    s = model.gravity * np.sin(th)
+    mu = np.linalg.eigvalsh(s[:, None, None] * (Gm[None] + m[:, None, None] * G1[None]))[:, -1]
+    with np.errstate(divide="ignore"):
+        return np.where(mu > 0, 1.0 / np.where(mu > 0, mu, 1.0), np.inf)
+
+
+def buckling_load_kN(model: CraneModel, theta_rad: float, rel_tol: float = 1e-6) -> float:
+    """The hook load (kN) at which the boom at rest at θ buckles (λ_cr = 1, bisection on the
+    load: μ_max grows with m_L); 0 when it buckles under its own weight, inf for θ ≤ 0."""
+    if buckling_load_factors(model, theta_rad, 0.0)[0] <= 1.0:
+        return 0.0
+    lo, hi = 0.0, 1e3
+    while buckling_load_factors(model, theta_rad, hi)[0] > 1.0:
+        lo, hi = hi, 10 * hi
+        if hi > 1e15:
+            return float("inf")
+    while hi - lo > rel_tol * hi:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if buckling_load_factors(model, theta_rad, mid)[0] > 1.0 else (lo, mid)
+    return lo * model.gravity / 1e3
+
+
 _AXIAL_CACHE: dict = {}
 
 

@@ -13,8 +13,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .equations import Drive, EquationsOfMotion, static_equilibrium
-from .forces import (jack_rear_dalembert, jack_rear_eq21, jack_rear_from_invariants,
-                     joint_forces, moving_masses)
+from .forces import (jack_front_eq21_mirror, jack_rear_dalembert, jack_rear_eq21,
+                     jack_rear_from_invariants, joint_forces, moving_masses)
 from ..geometry.linkage import rot
 from .modal import buckling_ratio_history
 from ..model.crane import CraneModel
@@ -167,6 +167,7 @@ class SimulationResult:
     node_stations_m: np.ndarray | None = None  # s of the mesh nodes (model.boom.fe.s_nodes)
     buckling_ratio: np.ndarray | None = None  # 1/λ_cr of the current axial force state
     theory: str = "linear"
+    F_B_N: np.ndarray | None = None  # front-jack reaction (eq. 21 mirrored about the rear jack)
 
     @property
     def theta_deg(self):
@@ -180,7 +181,8 @@ class SimulationResult:
             large_deflection=np.abs(self.node_deflection_m[:, -1])
             > s.max_tip_deflection_fraction * boom_length_m,
             buckling=(self.buckling_ratio if self.buckling_ratio is not None
-                      else np.zeros_like(self.t)) > s.max_buckling_ratio)
+                      else np.zeros_like(self.t)) > s.max_buckling_ratio,
+            rear_tipping=(self.F_B_N if self.F_B_N is not None else np.ones_like(self.t)) <= 0.0)
 
     def to_dataframe(self, node_stations_m=None):
         """The history table; deflection columns are named by node and station
@@ -197,6 +199,7 @@ class SimulationResult:
             "t_s": self.t, "theta_deg": self.theta_deg, "radius_m": self.radius_m,
             "piston_force_N": self.piston_force_N, "F_A_N": self.F_A_N,
             "F_A_dalembert_N": self.F_A_dalembert_N,
+            **({"F_B_N": self.F_B_N} if self.F_B_N is not None else {}),
             "F_A0x_N": self.F_A0_N[:, 0], "F_A0y_N": self.F_A0_N[:, 1],
             "F_B0x_N": self.F_B0_N[:, 0], "F_B0y_N": self.F_B0_N[:, 1],
         }
@@ -525,7 +528,8 @@ def postprocess(model: CraneModel, settings: RunSettings, eom: EquationsOfMotion
         energy=dict(kinetic=kin, potential=pot, elastic=elastic, piston_power=p_piston,
                     winch_power=p_winch, damping_power=p_damp),
         drift_m=drift, n_rhs=eom.n_eval, n_steps=eom.n_steps,
-        theory="second_order" if b.second_order else "linear")
+        theory="second_order" if b.second_order else "linear",
+        F_B_N=jack_front_eq21_mirror(model, jf["F_A0"], jf["F_B0"]))
     if not model.rigid:
         # the rope force's component along the boom axis (tension positive) and the frame's
         # θ̇: the axial force state N(s, t) of the boom (README "Second-order boom")
@@ -542,7 +546,9 @@ def postprocess(model: CraneModel, settings: RunSettings, eom: EquationsOfMotion
                        ("large_deflection", f"tip deflection above "
                                             f"{settings.max_tip_deflection_fraction:.0%} of the boom"),
                        ("buckling", f"axial force above {settings.max_buckling_ratio:g} of the "
-                                    f"boom's buckling load")):
+                                    f"boom's buckling load"),
+                       ("rear_tipping", "front jack reaction F_B <= 0 (the crane tips backwards "
+                                        "over its rear jack)")):
         flag = res.flags[name]
         if flag.any():
             i = int(np.argmax(flag))

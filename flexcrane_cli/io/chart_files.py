@@ -20,7 +20,9 @@ def flag_notes(cfg) -> dict[str, str]:
     v = cfg.validity
     return {"large_deflection": f"tip deflection > {v.max_tip_deflection_fraction:.0%} of the boom",
             "large_swing": f"load swing > {v.max_swing_deg:g}°",
-            "slack_rope": "rope tension ≤ 0"}
+            "slack_rope": "rope tension ≤ 0",
+            "buckling": f"axial force > {v.max_buckling_ratio:g} of the boom's buckling load",
+            "rear_tipping": "front jack reaction F_B ≤ 0 (tips backwards)"}
 
 
 def _crane_title(cfg, motion: str) -> str:

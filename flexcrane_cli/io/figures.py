@@ -144,6 +144,12 @@ def _deflection_column(history: pd.DataFrame, node: int) -> str:
     return cols[node][0]
 
 
+def plain_text(text) -> str:
+    """User text (a crane or station name) as literal figure text: a '$' is escaped, so that
+    matplotlib never parses '$...$' as mathtext (an unknown command would fail the figure)."""
+    return str(text).replace("$", r"\$")
+
+
 def _node_label(history: pd.DataFrame, node: int, meta: Mapping[str, Any]) -> str:
     """Legend text of a node, e.g. 'node 13, s = 19.50 m (tip)'."""
     s_m = deflection_columns(history)[node][1]
@@ -154,7 +160,7 @@ def _node_label(history: pd.DataFrame, node: int, meta: Mapping[str, Any]) -> st
         try:
             named = f" (nearest to {float(name):g} m)"
         except ValueError:
-            named = f" ({name})"
+            named = f" ({plain_text(name)})"
     return f"node {node}, s = {s_m:.2f} m{named}"
 
 
@@ -162,7 +168,7 @@ def _run_label(meta: Mapping[str, Any]) -> str:
     """One-line description of a run, e.g. 'Crane X, 100 kN, luffing up in 10 s, flexible boom'."""
     parts = []
     if meta.get("crane_name"):
-        parts.append(str(meta["crane_name"]))
+        parts.append(plain_text(meta["crane_name"]))
     if meta.get("load_kN") is not None:
         parts.append(f"{float(meta['load_kN']):g} kN")
     direction = meta.get("direction")
@@ -577,7 +583,8 @@ def load_chart_figure(chart: pd.DataFrame, meta: Mapping[str, Any], scale: str =
             _log_ticks(sec.yaxis, lo / g, hi / g)
     if len(ax.lines) > 1:
         ax.legend(loc="upper right", fontsize=8)
-    title = f"{meta['crane_name']}: tipping-load chart" if meta.get("crane_name") else "Tipping-load chart"
+    title = (f"{plain_text(meta['crane_name'])}: tipping-load chart" if meta.get("crane_name")
+             else "Tipping-load chart")
     note = meta.get("rating_note")
     fig.suptitle(f"{title}\n{note}" if note else title, fontsize=12)
     return fig
@@ -634,7 +641,7 @@ def rated_chart_figure(table: pd.DataFrame, meta: Mapping[str, Any]) -> Figure:
             cell.set_text_props(weight="bold")
     tab.set_gid("rated_table")
     fig.text(0.1 / width_in, 0.08 / height_in, text, fontsize=7.5, va="bottom", ha="left", gid="rated_notes")
-    title = f"{meta['crane_name']}: rated loads" if meta.get("crane_name") else "Rated loads"
+    title = f"{plain_text(meta['crane_name'])}: rated loads" if meta.get("crane_name") else "Rated loads"
     fig.suptitle(f"{title} (radius from the slewing axis; 1 t = weight of 1000 kg)", fontsize=11,
                  y=1 - 0.12 / height_in, va="top")
     return fig

@@ -7,7 +7,7 @@ import matplotlib
 import numpy as np
 import pandas as pd
 
-from .figures import _new_figure
+from .figures import _new_figure, plain_text
 
 
 def safe_luffing_figure(table: pd.DataFrame, meta: Mapping[str, Any]) -> Any:
@@ -47,7 +47,7 @@ def safe_luffing_figure(table: pd.DataFrame, meta: Mapping[str, Any]) -> Any:
     ax.set_ylabel("shortest safe full-range motion time T [s]")
     ax.legend(loc="best", fontsize=8, title="▽ safe at the fastest, × never safe, □ not monotone in T",
               title_fontsize=8)
-    fig.suptitle(f"{meta.get('crane_name', '')}: safe luffing time (F_A ≥ {meta['margin_kN']:g} kN)\n"
+    fig.suptitle(f"{plain_text(meta.get('crane_name', ''))}: safe luffing time (F_A ≥ {meta['margin_kN']:g} kN)\n"
                  f"shorter T = faster luffing; ramps {meta['ramp_s']:g} s", fontsize=12)
     return fig
 
@@ -74,7 +74,7 @@ def lmi_figure(table: pd.DataFrame, meta: Mapping[str, Any]) -> Any:
     ax.set_xlabel("boom angle θ [deg]")
     ax.set_ylabel("cylinder pressure [bar]")
     ax.legend(loc="best", fontsize=8)
-    fig.suptitle(f"{meta.get('crane_name', '')}: LMI table (pressure = piston force / bore area, "
+    fig.suptitle(f"{plain_text(meta.get('crane_name', ''))}: LMI table (pressure = piston force / bore area, "
                  f"d = {meta['bore_mm']:g} mm)\ndynamic band: rest value + min/max of p(t) − p_rest(θ(t)) "
                  f"over the part of the motion at θ ≥ θ_R",
                  fontsize=11)

@@ -8,10 +8,15 @@ dependency (``pip install '.[cluster]'``).
 """
 from __future__ import annotations
 
+import threading
 import uuid
 
 ENV_SCHEDULER = "FLEXCRANE_SCHEDULER"
 CONNECT_TIMEOUT_S = 10
+#: Seconds for the whole connection, handshake included: something that accepts the TCP
+#: connection but does not speak the Dask protocol never answers (distributed then waits
+#: forever); the client is made in a helper thread and abandoned after this.
+HANDSHAKE_TIMEOUT_S = 20
 
 
 class ExecutorError(RuntimeError):
@@ -31,13 +36,31 @@ class DaskExecutor:
             raise ExecutorError(f"--scheduler {self.address}: dask.distributed is not installed; "
                                 f"pip install 'flexcrane[cluster]' (or drop --scheduler / "
                                 f"{ENV_SCHEDULER} to use the local process pool)") from None
-        try:
-            return Client(self.address, timeout=CONNECT_TIMEOUT_S)
-        except (OSError, TimeoutError, ValueError) as exc:
+        box: dict = {}
+
+        def connect():
+            try:
+                box["client"] = Client(self.address, timeout=CONNECT_TIMEOUT_S)
+            except BaseException as exc:  # handed to the caller below
+                box["error"] = exc
+
+        helper = threading.Thread(target=connect, daemon=True, name="dask-connect")
+        helper.start()
+        helper.join(HANDSHAKE_TIMEOUT_S)
+        if helper.is_alive():
+            raise ExecutorError(f"--scheduler {self.address}: no Dask scheduler answered within "
+                                f"{HANDSHAKE_TIMEOUT_S:g} s (something accepts connections there "
+                                f"but does not speak the Dask protocol); check the address and "
+                                f"port of 'dask scheduler', or drop --scheduler / {ENV_SCHEDULER}")
+        exc = box.get("error")
+        if isinstance(exc, (OSError, TimeoutError, ValueError)):
             raise ExecutorError(f"--scheduler {self.address}: cannot connect to the Dask scheduler "
                                 f"({type(exc).__name__}: {exc}); start one with 'dask scheduler' "
                                 f"and workers with 'dask worker {self.address}', or drop "
                                 f"--scheduler / {ENV_SCHEDULER}") from None
+        if exc is not None:
+            raise exc
+        return box["client"]
 
     def run(self, fn, tasks):
         from distributed import as_completed

@@ -196,10 +196,13 @@ def _prepare(inp, name, times, directions, radii, tolerance_kN, rigid, slew=None
     try:
         preflight(cfg, crane.run_model)
     except ConfigError as exc:
-        if times is None:
-            raise
-        raise ConfigError([f"--times (overrides {p})" if p.startswith("motion.times_s") else p
-                           for p in exc.problems]) from None
+        given = {"motion.times_s": ("--times", times), "chart.tolerance_kN": ("--tolerance-kN",
+                                                                              tolerance_kN)}
+        lines = []
+        for p in exc.problems:
+            opt = next((o for k, (o, v) in given.items() if v is not None and p.startswith(k)), None)
+            lines.append(f"{opt} (overrides {p})" if opt else p)
+        raise ConfigError(lines) from None
     return crane, plan_curves(crane, motion, slew), hashlib.sha256(data).hexdigest()
 
 
@@ -348,6 +351,7 @@ def _finish(name, path, crane, tasks, sha, mine, out_dir, check, quiet, echo, er
         rating_basis={k: v for k, v in rating_basis(cfg.chart).items() if k != "envelope_label"},
         n_simulations=n_sims,
         largest_bracket_kN=float(brackets.max()) if len(brackets) else 0.0,
+        self_check=_self_check_summary(mine),
         tasks=[{k: r[k] for k in ("label", "n_simulations", "n_batches")} for r in mine])
     # wall times change on every run: kept out of the tracked manifest (README, "Load charts")
     run_log = dict(crane=cfg.name, created_utc=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
@@ -388,6 +392,14 @@ def _finish(name, path, crane, tasks, sha, mine, out_dir, check, quiet, echo, er
         _print_chart(echo, name, chart, manifest, "compared only (no --out: nothing written)", quiet,
                      run_log)
     return ok, chart
+
+
+def _self_check_summary(results) -> dict:
+    """What the curves' self-checks re-ran (docs/numerics.md): simulations at halved solver
+    tolerances (included in n_simulations) and the largest move of a checked tipping load."""
+    checks = [r["self_check"] for r in results if r.get("self_check")]
+    return dict(n_simulations=sum(c["n_simulations"] for c in checks),
+                largest_shift_kN=round(max((c["largest_shift_kN"] for c in checks), default=0.0), 6))
 
 
 def verify_capacities(chart: pd.DataFrame) -> None:
