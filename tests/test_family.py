@@ -106,7 +106,7 @@ def test_failed_member_blocks_summary(tmp_path):
     """A member whose chart fails: reported by name, the others written, no summary."""
     p = _family(tmp_path, variations={"chassis.counterweight_N": [0.0]},
                 options={"boom": {"ok": {"boom.damping_ratio": 0.02},
-                                  "bad": {"solver.max_drift_m": 1e-30}}})
+                                  "bad": {"motion.ramp_s_by_time": {10.0: 0.1}}}})  # tips unloaded
     res = runner.invoke(app, ["sweep", str(p), *SMALL, "--jobs", "1", "--out", str(tmp_path / "o")])
     assert res.exit_code == 1, res.output
     assert "boom-bad" in res.output and "Traceback" not in res.output

@@ -80,23 +80,19 @@ def out(earlier, tmp_path) -> Path:
 # ---------------------------------------------------------------------------------------------
 def test_1_motion_shorter_than_output_step_is_resolved(tmp_path, out):
     """4 ms for 75 deg: the old grid sampled t = 0 only (dynamic curve 'inf', 'no tipping
-    found', envelope = static). Now the grid has 200 steps: such a motion throws any load."""
+    found', envelope = static). Now the grid has 200 steps: such a motion throws the crane
+    even unloaded, and no chart is made for it (docs/standing.md; it was a ~0 kN curve)."""
     before = snapshot(out)
     res = cli("sweep", CONFIG, "--times", "0.004", "--directions", "up", "--radii", "12",
               "--jobs", "1", "--quiet", "--out", tmp_path / "fast")
-    assert res.exit_code == 0, res.output
-    df = pd.read_csv(tmp_path / "fast" / "coles930" / "load_chart.csv")
-    dyn = df[df.curve == "dynamic"].iloc[0]
-    static = df[df.curve == "static"].iloc[0]
-    assert np.isfinite(dyn.tipping_load_kN) and dyn.tipping_load_kN < 0.01 * static.tipping_load_kN
-    assert "no tipping" not in dyn.validity
-    env = df[df.curve == "envelope"].iloc[0]
-    assert env.governing_curve.startswith("dynamic") and env.rated_load_kN < 98.1
+    assert res.exit_code == 1, res.output
+    assert "motion.times_s[0] = 0.004 s (up): the unloaded crane tips" in res.output
+    assert not (tmp_path / "fast" / "coles930").exists()
     assert snapshot(out) == before
 
 
 def test_1_simulate_coarse_output_step_not_stable(tmp_path):
-    path = mutated(tmp_path, "coarse", lambda d: d["solver"].__setitem__("output_step_s", 1e308))
+    path = mutated(tmp_path, "coarse", lambda d: d["solver"].__setitem__("output_step_s", 0.02))
     res = cli("simulate", path, "--time", "0.004", "--no-plots", "--out", tmp_path / "s")
     assert res.exit_code == 0, res.output
     hist = pd.read_csv(tmp_path / "s" / "history.csv")

@@ -17,6 +17,7 @@ crane's own loads (before any work), and the self-check of every chart curve.
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import replace
 
 import numpy as np
@@ -85,9 +86,10 @@ def check_brackets(g_half, points, columns, tolerance_kN: float, settings, names
     """The self-check of searched points: ``g_half(loads) -> (n_loads, n_columns)`` is the
     deciding reaction at the halved tolerances; ``points`` the chart points (brackets) of the
     columns ``columns`` (the sample); ``names[i]`` says which point column i is."""
+    t0 = time.perf_counter()
     pts = [(i, points[i]) for i in columns if np.isfinite(points[i].hi_kN) and points[i].lo_kN > 0]
     if not pts:
-        return dict(n_simulations=0, largest_shift_kN=0.0)
+        return dict(n_simulations=0, largest_shift_kN=0.0, wall_s=0.0)
     loads = sorted({float(w) for _, p in pts for w in (p.lo_kN, p.hi_kN)})
     g = np.asarray(g_half(loads), float)
     if log is not None:
@@ -99,13 +101,14 @@ def check_brackets(g_half, points, columns, tolerance_kN: float, settings, names
         if not abs(shift) <= tolerance_kN * (1 + 1e-9):
             _fail(settings, tolerance_kN, names[i], abs(shift))
         worst = max(worst, abs(shift))
-    return dict(n_simulations=len(loads), largest_shift_kN=worst)
+    return dict(n_simulations=len(loads), largest_shift_kN=worst, wall_s=time.perf_counter() - t0)
 
 
 def check_exact(recompute, loads_kN, tolerance_kN: float, settings, names, n_simulations: int,
                 log=None) -> dict:
     """The self-check of exact (rigid) points: ``recompute()`` gives them again at the halved
     tolerances; each must agree within the chart tolerance."""
+    t0 = time.perf_counter()
     again = np.asarray(recompute(), float)
     if log is not None:
         log.n_simulations += n_simulations
@@ -117,7 +120,8 @@ def check_exact(recompute, loads_kN, tolerance_kN: float, settings, names, n_sim
     i = int(np.argmax(diff)) if len(diff) else 0
     if len(diff) and not diff[i] <= tolerance_kN * (1 + 1e-9):
         _fail(settings, tolerance_kN, names[i], float(diff[i]))
-    return dict(n_simulations=n_simulations, largest_shift_kN=float(diff.max()) if len(diff) else 0.0)
+    return dict(n_simulations=n_simulations, largest_shift_kN=float(diff.max()) if len(diff) else 0.0,
+                wall_s=time.perf_counter() - t0)
 
 
 def check_converged(points, tolerance_kN: float, names) -> None:
@@ -189,7 +193,7 @@ def self_check_radii(model, settings_of, radii_eval_m, points, loads_kN, toleran
     if points is not None:
         check_converged([p for p in points if p is not None], tolerance_kN,
                         [n for n, p in zip(names, points) if p is not None])
-    total, worst = 0, 0.0
+    total, worst, wall = 0, 0.0, 0.0
     for i in sample(len(radii)):
         st = settings_of(i)
         half = halved(st)
@@ -203,4 +207,5 @@ def self_check_radii(model, settings_of, radii_eval_m, points, loads_kN, toleran
                                  [points[i]], [0], tolerance_kN, st, [names[i]], log)
         total += res["n_simulations"]
         worst = max(worst, res["largest_shift_kN"])
-    return dict(n_simulations=total, largest_shift_kN=worst)
+        wall += res["wall_s"]
+    return dict(n_simulations=total, largest_shift_kN=worst, wall_s=wall)

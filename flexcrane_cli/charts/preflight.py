@@ -89,7 +89,8 @@ def preflight_problems(cfg, model) -> list[str]:
     problems = unloaded_stability_problems(cfg, model)
     if not problems:
         problems = standing_problems(cfg, model)
-    problems += numerics_problems(cfg, model)
+    if not problems:  # the chart tolerance is scaled by the loads of a crane that stands
+        problems = numerics_problems(cfg, model)
     for i, T in enumerate(cfg.motion.times_s):
         st = settings_from_config(cfg, motion_time_s=float(T))
         try:

@@ -489,8 +489,10 @@ def fragility_loads(W, g, tipping_kN: float, fraction: float) -> tuple[float, fl
 
 
 def _with_fragility(p: ChartPoint, W, g, fraction: float) -> ChartPoint:
-    """The point with its fragility band (:func:`fragility_loads`)."""
-    p.fragile_plus_kN, p.fragile_minus_kN = fragility_loads(W, g, p.tipping_load_kN, fraction)
+    """The point with its fragility band (:func:`fragility_loads`), its level f·W taken at
+    the bracket's middle (the root's estimate), as :func:`bracket_search` does."""
+    mid = 0.5 * (p.lo_kN + p.hi_kN) if np.isfinite(p.hi_kN) else np.inf
+    p.fragile_plus_kN, p.fragile_minus_kN = fragility_loads(W, g, mid, fraction)
     return p
 
 

@@ -356,7 +356,9 @@ def _finish(name, path, crane, tasks, sha, mine, out_dir, check, quiet, echo, er
     # wall times change on every run: kept out of the tracked manifest (README, "Load charts")
     run_log = dict(crane=cfg.name, created_utc=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
                    wall_time_s=round(time.perf_counter() - t_start, 2),
-                   tasks=[dict(label=r["label"], wall_s=round(r["wall_s"], 2)) for r in mine])
+                   tasks=[dict(label=r["label"], wall_s=round(r["wall_s"], 2),
+                               self_check_s=round(r.get("self_check", {}).get("wall_s", 0.0), 2))
+                          for r in mine])
     ok = True
     if check is not None:
         ok = _check_against(name, chart, Path(check) / name / chart_file_name(motion, "csv"),
