@@ -221,8 +221,11 @@ class Crane:
         from .run.sweep import verify_capacities
 
         check_motion_kind(motion)
+        from .charts.preflight import preflight
+
         cfg = with_overrides(self.cfg, times_s, directions, radii_m, tolerance_kN)
         built = BuiltCrane(cfg, self.built.model, self.built.rigid)
+        preflight(cfg, built.run_model)  # the overrides obey the checks of sweep
         results = run_all(make_executor(jobs), run_curve_safely, plan_curves(built, motion))
         failed = [r for r in results if "error" in r]
         if failed:

@@ -313,6 +313,24 @@ def test_13_crane_that_tips_backwards_in_a_motion_is_not_charted(tmp_path):
     assert not (tmp_path / "o" / "light").exists()
 
 
+def test_13_safe_luffing_time_counts_tipping_backwards():
+    """The light crane with 0.4 s valve ramps, 5 kN at 12 m: F_A stays far above the margin
+    (169 kN) but the stop at the top of a 5 s motion lifts the front jack (F_B = −33 kN): that
+    time is unsafe; at 10 s it is safe (F_B = +2.7 kN decides)."""
+    from flexcrane_cli.charts.safe_luffing import deciding_reactions_N
+    from flexcrane_cli.config.reading import parse_config
+    from flexcrane_cli.model.crane import build_model
+
+    d = copy.deepcopy(BASE)
+    d["points"]["chassis_cg_x_m"] = -0.5
+    d.pop("footprint")
+    d["safe_luffing"] = {"ramp_s": 0.4}
+    cfg = parse_config(d)
+    model = build_model(cfg, rigid=True)
+    assert deciding_reactions_N(model, cfg, 5.0, "up", "full", [(12.0, 5.0)])[0] < -30e3
+    assert 0 < deciding_reactions_N(model, cfg, 10.0, "up", "full", [(12.0, 5.0)])[0] < 5e3
+
+
 def test_13_unloaded_crane_at_rest_tipping_backwards(tmp_path):
     """At rest: the config's checks keep the chassis' centre between the jacks; a moving mass
     behind the rear jack (here: the chassis moved behind it in the model) is the preflight's."""
@@ -568,3 +586,33 @@ def test_12_family_file_for_a_single_crane_command(tmp_path):
     with pytest.raises(fc.ConfigError, match="chart family of 6 cranes"):
         fc.load_crane(p)
     one_error(cli("simulate", p, "--no-plots", "--out", tmp_path / "s"), 2, "chart family")
+
+
+# ---------------------------------------------------------------------------------------------
+# the documented bounds are the code's
+# ---------------------------------------------------------------------------------------------
+def test_docs_bounds_tables_are_the_constants():
+    """docs/numerics.md's bounds table is NUMERICAL_BOUNDS (and its tolerance fraction),
+    docs/limits.md's size table the constants it names."""
+    from flexcrane_cli import cli as cli_module
+    from flexcrane_cli.charts import numerics, slewing
+    from flexcrane_cli.config import family, reading, values
+
+    text = (REPO / "docs" / "numerics.md").read_text()
+    rows = {}
+    for line in text.splitlines():
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        if line.startswith("| `") and len(cells) == 3:
+            rows[cells[0].strip("`").replace("[i]", "[]")] = (float(cells[1]), float(cells[2]))
+    assert rows == {k: (float(lo), float(hi)) for k, (lo, hi) in values.NUMERICAL_BOUNDS.items()}
+    lo, hi = numerics.TOLERANCE_FRACTION
+    assert f"between {lo:g} and {hi:.0%}" in text
+    limits = (REPO / "docs" / "limits.md").read_text()
+    for const in (family.MAX_FAMILY_MEMBERS, values.MAX_CHART_RADII, values.MAX_MOTION_TIMES,
+                  values.MAX_PLOT_STATIONS, values.MAX_MANUFACTURER_POINTS, slewing.MAX_SECTORS,
+                  cli_module.MAX_EXTRA_LOADS, cli_module.MAX_OPTION_ITEMS,
+                  reading.MAX_OUTPUT_NAME_BYTES):
+        assert f"| {const} " in limits or f"| {const} radii" in limits or f"| {const} times" in \
+            limits or f"| {const} sectors" in limits or f"| {const} loads" in limits or \
+            f"| {const} items" in limits or f"| {const} bytes" in limits or \
+            f"| {const} points" in limits, const

@@ -31,7 +31,8 @@ def test_run_task_reports_every_batch(cfg):
     assert kinds[0] == "start" and kinds[-1] == "validity"
     batches = [e for e in events if e["event"] == "batch"]
     assert [e["n_batches"] for e in batches] == list(range(1, res["n_batches"] + 1))
-    assert batches[0]["n_simulations"] == 2  # the two rigid runs of the first guess
+    assert batches[0]["n_simulations"] == 1  # the unloaded run (docs/standing.md)
+    assert batches[1]["n_simulations"] == 3  # and the two rigid runs of the first guess
     sims = [e["n_simulations"] for e in batches]
     assert sims == sorted(sims) and sims[-1] <= res["n_simulations"]
     assert all(e["label"] == "10 s up" for e in events)
@@ -50,7 +51,7 @@ def test_sweep_prints_progress_before_a_curve_is_done(tmp_path, jobs):
     assert lines[0].startswith("coles930: 2 chart curves (10 s up, 10 s down)")
     before = lines[:first_done]
     assert any("10 s up: started" in ln for ln in before) or any("10 s down: started" in ln for ln in before)
-    assert any("batch 1 done, 2 simulations" in ln for ln in before)
+    assert any("batch 2 done, 3 simulations" in ln for ln in before)  # unloaded + 2 rigid runs
 
 
 def test_manifest_is_reproducible_and_timings_are_untracked(tmp_path):

@@ -65,11 +65,17 @@ def run_settings(cfg, motion_time_s: float, direction: str, motion: str, theta_R
 
 
 def deciding_reactions_N(model, cfg, motion_time_s: float, direction: str, motion: str, pairs):
-    """min F_A (N) over the deciding part of the run for each (radius_m, load_kN) pair.
+    """min F_A (N) over the deciding part of the run for each (radius_m, load_kN) pair, or,
+    where lower, the front-jack reaction's minimum over the whole run plus the margin: a time
+    is safe only if the crane tips neither forwards (F_A ≥ margin) nor backwards (F_B > 0,
+    docs/standing.md).
 
     Full-range motion: one batched run of all loads serves every radius. Operator motions:
     one batched run per radius (each radius has its own motion).
     """
+    from .standing import jack_reactions_N
+
+    margin_N = cfg.safe_luffing.margin_kN * KN
     geo = model.geometry
     out = np.empty(len(pairs))
     groups = {None: list(range(len(pairs)))} if motion == "full" else {}
@@ -80,10 +86,11 @@ def deciding_reactions_N(model, cfg, motion_time_s: float, direction: str, motio
         th_key = float(geo.theta_at_radius(r_key)) if r_key is not None else 0.0
         st = run_settings(cfg, motion_time_s, direction, motion, th_key)
         loads = sorted({float(pairs[k][1]) for k in idx})
-        _, theta, FA = simulate_batch(model, st, loads, jack_only=True)
+        _, theta, FA, FB = jack_reactions_N(model, st, loads)
         radii = sorted({float(pairs[k][0]) for k in idx})
         th_R = geo.theta_at_radius(np.array(radii)) - _INSIDE
-        g = min_reaction_beyond(theta, FA, th_R)  # (n_loads, n_radii)
+        g = np.minimum(min_reaction_beyond(theta, FA, th_R),  # (n_loads, n_radii)
+                       FB.min(-1)[:, None] + margin_N)
         for k in idx:
             out[k] = g[loads.index(float(pairs[k][1])), radii.index(float(pairs[k][0]))]
     return out

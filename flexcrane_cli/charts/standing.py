@@ -168,21 +168,29 @@ def standing_problems(cfg, model) -> list[str]:
     return out + chart_buckling_problems(cfg, model)
 
 
-# --- at the start of a chart curve -----------------------------------------------------------
+# --- in a run ------------------------------------------------------------------------------
+def jack_reactions_N(model, settings, loads_kN):
+    """(t, θ(t), F_A, F_B (n_loads, nt)) of one batched run: d'Alembert's moments of the
+    moving bodies about both jacks (equation (21) and its mirror about the rear jack)."""
+    from ..dynamics.simulate import simulate_batch
+
+    geo = model.geometry
+    t, th, M = simulate_batch(model, settings, loads_kN,
+                              chassis_moments_about=[geo.jack_front, geo.jack_rear])
+    F = model.chassis_weight_N
+    FA = (F * geo.arm_chassis_m + M[:, 0]) / geo.arm_jacks_m
+    FB = (F * (geo.chassis_cg_x - geo.jack_rear[0]) - M[:, 1]) / geo.arm_jacks_m
+    return t, th, FA, FB
+
+
 def unloaded_run_problem(model, settings, what: str) -> str | None:
     """The unloaded crane over one motion (the lightest hook load, :data:`UNLOADED_KN`): a
     message naming the motion when it tips forwards (F_A ≤ 0) or backwards (F_B ≤ 0)
     anywhere, else None. One simulation (the moments about both jacks)."""
     from dataclasses import replace
 
-    from ..dynamics.simulate import simulate_batch
-
-    geo = model.geometry
-    t, th, M = simulate_batch(model, replace(settings, load_kN=UNLOADED_KN), [UNLOADED_KN],
-                              chassis_moments_about=[geo.jack_front, geo.jack_rear])
-    F = model.chassis_weight_N
-    FA = (F * geo.arm_chassis_m + M[0, 0]) / geo.arm_jacks_m
-    FB = (F * (geo.chassis_cg_x - geo.jack_rear[0]) - M[0, 1]) / geo.arm_jacks_m
+    t, th, FA, FB = jack_reactions_N(model, replace(settings, load_kN=UNLOADED_KN), [UNLOADED_KN])
+    FA, FB = FA[0], FB[0]
     for name, jack, f in (("forwards over its front jack (rear jack reaction F_A", "F_A", FA),
                           ("backwards over its rear jack (front jack reaction F_B", "F_B", FB)):
         i = int(np.argmin(f))
