@@ -6,8 +6,8 @@ from a notebook with the same functions the command line uses.
     >>> run = crane.simulate(time_s=10, load_kN=32.4)
     >>> run.to_dataframe()[["t_s", "theta_deg", "F_A_N"]]
 
-:func:`load_crane` runs every check of ``crane-chart validate`` (the description, then the
-crane's statics: it stands unloaded, its output grids fit); bad arguments raise
+:func:`load_crane` runs every check of ``crane-chart validate`` (the same reader and the same
+:func:`~flexcrane_cli.charts.preflight.preflight_problems`); bad arguments raise
 :class:`ConfigError` naming the argument, numerical failures :class:`SimulationError`. The
 command line (:mod:`.cli`) calls :func:`run_settings` with its option names, so that both
 explain a bad value the same way.

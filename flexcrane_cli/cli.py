@@ -167,7 +167,8 @@ def simulate(
     \b
     Writes into the output directory (all files or none):
       history.csv         time history, SI units in the column names: t_s, theta_deg,
-                          radius_m, piston_force_N, F_A_N, defl_node<j>_s<s>m_m (transverse
+                          radius_m, piston_force_N, F_A_N, F_B_N (front jack: tips
+                          backwards when <= 0), defl_node<j>_s<s>m_m (transverse
                           deflection of node j at s m from A0), quasi_static_defl_...,
                           swing_deg, rope_tension_N, eta<k>, flag_<validity limit>
       piston_force.png    piston force [kN] vs boom angle

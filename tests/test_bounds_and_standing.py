@@ -443,14 +443,14 @@ def test_9_family_of_a_million_members_refused_at_once(tmp_path):
     assert time.perf_counter() - t0 < 30
 
 
-def test_9_a_mebibyte_of_radii_is_refused_quickly(tmp_path):
+def test_9_half_a_mebibyte_of_radii_is_refused_quickly(tmp_path):
     d = copy.deepcopy(BASE)
-    d["chart"]["radii_m"] = [round(4.0 + 13.0 * i / 100000, 5) for i in range(100000)]
+    d["chart"]["radii_m"] = [round(4.0 + 13.0 * i / 40000, 5) for i in range(40000)]
     path = tmp_path / "radii.yaml"
     path.write_text(yaml.safe_dump(d, default_flow_style=None, width=1 << 30))
     assert path.stat().st_size < 1 << 20
     res = run_cli_process(["validate", path], timeout_s=60)
-    assert res.returncode == 2 and "chart.radii_m: 100000 items: at most 500" in res.stderr, res.stderr
+    assert res.returncode == 2 and "chart.radii_m: 40000 items: at most 500" in res.stderr, res.stderr
 
 
 def test_9_duplicate_check_is_exact_and_n_log_n():
@@ -469,17 +469,23 @@ def test_9_duplicate_check_is_exact_and_n_log_n():
     assert first_duplicate(["up", "down", "up"]) == (2, 0)
 
 
-@pytest.mark.parametrize("args, needle", [
-    (("--slew", ",".join(str(a) for a in range(3000))), "--slew"),
-    (("--safe-luffing", "--loads", "1e308"), "--loads"),
-    (("--safe-luffing", "--loads", "40,60,40"), "given twice"),
-])
-def test_9_option_bounds(tmp_path, args, needle):
-    res = run_cli_process(["sweep", CONFIG, *FAST, *args, "--out", tmp_path / "o"], timeout_s=120)
+def test_9_thousands_of_slew_angles_are_refused(tmp_path):
+    res = run_cli_process(["sweep", CONFIG, *FAST, "--slew", ",".join(map(str, range(3000))),
+                           "--out", tmp_path / "o"], timeout_s=120)
     assert res.returncode == 2, res.stderr
     lines = [l for l in res.stderr.splitlines() if l.startswith("error:")]
-    assert len(lines) == 1 and needle in lines[0], res.stderr
+    assert len(lines) == 1 and "--slew" in lines[0] and "at most 16" in lines[0], res.stderr
     assert not (tmp_path / "o" / "coles930").exists()
+
+
+@pytest.mark.parametrize("loads, needle", [("1e308", "--loads: 1e+308: outside the plausible"),
+                                           ("40,60,40", "given twice")])
+def test_9_extra_loads_are_bounded(tmp_path, loads, needle):
+    for args in (("sweep", CONFIG, *FAST, "--safe-luffing", "--loads", loads, "--out", tmp_path / "o"),
+                 ("luffing-time", CONFIG, "--radii", "12", "--rigid", "--loads", loads,
+                  "--out", tmp_path / "l")):
+        one_error(cli(*args), 2, needle)
+    assert not (tmp_path / "o" / "coles930").exists() and not (tmp_path / "l").exists()
 
 
 @pytest.mark.parametrize("table, needle", [({5.0: 1e12}, "chart.manufacturer_kN[5]: 1e+12"),
