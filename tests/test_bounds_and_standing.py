@@ -238,6 +238,20 @@ def test_4_sagged_static_load_below_the_buckling_load(tmp_path):
     assert abs(jack_reaction_at_rest_N(model, th, [w])[0]) < 1e-3 * w * 1e3
 
 
+def test_4_a_chart_load_the_boom_cannot_hold_is_no_chart_point():
+    """A dynamic tipping load above the boom's buckling load at its radius (coles930 at 6 m:
+    about 2710 kN) is never published: SimulationError naming the point."""
+    from flexcrane_cli.charts.numerics import check_loads_stand
+    from flexcrane_cli.config.reading import load_config
+    from flexcrane_cli.dynamics.simulate import SimulationError
+    from flexcrane_cli.model.crane import build_model
+
+    model = build_model(load_config(CONFIG))
+    check_loads_stand(model, [6.0, 12.0], [533.0, 65.0], ["a", "b"])
+    with pytest.raises(SimulationError, match="the tipping load b is 3000 kN, but the boom buckles"):
+        check_loads_stand(model, [12.0, 6.0], [65.0, 3000.0], ["a", "b"])
+
+
 def test_4_hook_load_below_the_ground_is_refused(tmp_path):
     path = crane_file(tmp_path, "rope", lambda d: d["rope"].update(initial_length_m=5.0))
     one_error(cli("validate", path), 2, "rope.initial_length_m: 5", "below the ground",

@@ -168,6 +168,7 @@ def self_check_planar(model, settings, radii_m, points, loads_kN, tolerance_kN: 
 
     radii = np.asarray(radii_m, float)
     names = [f"at R = {r:g} m ({label})" for r in radii]
+    check_loads_stand(model, radii, loads_kN, names)
     half = halved(settings)
     if points is None:
         return check_exact(lambda: rigid_tipping_loads_kN(model, half, radii), loads_kN,
@@ -190,6 +191,7 @@ def self_check_radii(model, settings_of, radii_eval_m, points, loads_kN, toleran
 
     radii = np.asarray(radii_eval_m, float)
     names = [f"at R = {r:.6g} m ({label})" for r in radii]
+    check_loads_stand(model, radii, loads_kN, names)
     if points is not None:
         check_converged([p for p in points if p is not None], tolerance_kN,
                         [n for n, p in zip(names, points) if p is not None])
@@ -209,3 +211,26 @@ def self_check_radii(model, settings_of, radii_eval_m, points, loads_kN, toleran
         worst = max(worst, res["largest_shift_kN"])
         wall += res["wall_s"]
     return dict(n_simulations=total, largest_shift_kN=worst, wall_s=wall)
+
+
+def check_loads_stand(model, radii_m, loads_kN, names) -> None:
+    """Every published chart load is one the boom holds at rest at its radius (λ_cr > 1,
+    docs/standing.md): a dynamic tipping load above the boom's buckling load is no chart
+    point (SimulationError naming it). The static column is checked before any work."""
+    from ..dynamics.modal import buckling_load_factors
+    from ..dynamics.simulate import SimulationError
+
+    radii = np.asarray(radii_m, float)
+    loads = np.asarray(loads_kN, float)
+    ok = np.isfinite(loads) & (loads > 0)
+    if not ok.any():
+        return
+    lam = buckling_load_factors(model, model.geometry.theta_at_radius(radii[ok]),
+                                loads[ok] * 1e3 / model.gravity)
+    bad = np.nonzero(~(lam > 1.0))[0]
+    if len(bad):
+        i = int(np.flatnonzero(ok)[bad[0]])
+        raise SimulationError(
+            f"the tipping load {names[i]} is {loads[i]:.6g} kN, but the boom buckles at rest under "
+            f"it (buckling load factor {lam[bad[0]]:.4g} <= 1): no chart point; a stiffer boom "
+            f"(boom.youngs_modulus_Pa, boom.section) or other chart.radii_m (docs/standing.md)")

@@ -18,7 +18,8 @@ from ..dynamics.simulate import settings_from_config, simulate_batch
 from .plan import CurveTask
 from .slewing import (Sector, first_tipping_affine_kN, footprint_from_config, parse_slew,
                       sector_lines, sector_reaction_N, static_sector_tipping_kN)
-from .numerics import check_brackets, check_converged, check_exact, halved, sample
+from .numerics import (check_brackets, check_converged, check_exact, check_loads_stand, halved,
+                       sample)
 from .tipping import SearchLog, dynamic_tipping_loads, min_reaction_beyond, rated_load_kN
 
 SECTOR_COLUMNS = ["sector", "slew_from_deg", "slew_to_deg", "curve", "direction", "motion_time_s",
@@ -89,6 +90,7 @@ def run_sector_task(task: CurveTask) -> dict:
     guess = rigid_sector_tipping_kN(model, fp, st, sectors, radii, log)  # (ns, nr)
     ns, nr = guess.shape
     names = [f"in sector {s.name} at R = {r:g} m ({task.label})" for s in sectors for r in radii]
+    stands = lambda loads: check_loads_stand(model, np.tile(radii, ns), loads, names)  # noqa: E731
 
     def g_of(settings):
         def g_of_loads(chunk):
@@ -99,6 +101,7 @@ def run_sector_task(task: CurveTask) -> dict:
 
     if model.rigid:
         loads, brackets = guess.ravel(), np.zeros(ns * nr)
+        stands(loads)
         self_check = check_exact(  # halved solver tolerances (docs/numerics.md)
             lambda: rigid_sector_tipping_kN(model, fp, halved(st), sectors, radii).ravel(), loads,
             task.tolerance_kN, st, names, 2, log)
@@ -108,6 +111,7 @@ def run_sector_task(task: CurveTask) -> dict:
         loads = np.array([p.tipping_load_kN for p in points])
         brackets = np.array([p.bracket_kN for p in points])
         check_converged(points, task.tolerance_kN, names)
+        stands(loads)
         self_check = check_brackets(g_of(halved(st)), points, sample(len(points)),
                                     task.tolerance_kN, st, names, log)
     validity = _validity_at(model, st, list(loads), np.tile(theta_R, ns))
