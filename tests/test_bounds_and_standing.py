@@ -457,14 +457,16 @@ def test_9_family_of_a_million_members_refused_at_once(tmp_path):
     assert time.perf_counter() - t0 < 30
 
 
-def test_9_half_a_mebibyte_of_radii_is_refused_quickly(tmp_path):
+def test_9_ten_thousand_radii_are_refused_quickly(tmp_path):
+    """(The old O(n²) duplicate check took minutes on a 1 MiB list; the count is refused
+    first, and the duplicate check is O(n log n): test_9_duplicate_check_is_exact_and_n_log_n.)"""
     d = copy.deepcopy(BASE)
-    d["chart"]["radii_m"] = [round(4.0 + 13.0 * i / 40000, 5) for i in range(40000)]
+    d["chart"]["radii_m"] = [round(4.0 + 13.0 * i / 10000, 4) for i in range(10000)]
     path = tmp_path / "radii.yaml"
     path.write_text(yaml.safe_dump(d, default_flow_style=None, width=1 << 30))
     assert path.stat().st_size < 1 << 20
     res = run_cli_process(["validate", path], timeout_s=60)
-    assert res.returncode == 2 and "chart.radii_m: 40000 items: at most 500" in res.stderr, res.stderr
+    assert res.returncode == 2 and "chart.radii_m: 10000 items: at most 500" in res.stderr, res.stderr
 
 
 def test_9_duplicate_check_is_exact_and_n_log_n():
