@@ -19,6 +19,8 @@ from ..dynamics.simulate import settings_from_config, simulate_batch
 from .plan import CurveTask
 from .slewing import (Sector, first_tipping_affine_kN, footprint_from_config, parse_slew,
                       sector_lines, sector_reaction_N, static_sector_tipping_kN)
+from .numerics import (check_brackets, check_converged, check_exact, check_loads_stand, halved,
+                       sample)
 from .tipping import SearchLog, dynamic_tipping_loads, min_reaction_beyond, rated_load_kN
 
 SECTOR_COLUMNS = ["sector", "slew_from_deg", "slew_to_deg", "curve", "direction", "motion_time_s",
@@ -95,18 +97,31 @@ def run_sector_task(task: CurveTask) -> dict:
     log = SearchLog()
     guess = rigid_sector_tipping_kN(model, fp, st, sectors, radii, log)  # (ns, nr)
     ns, nr = guess.shape
-    if model.rigid and model.load_case.load_drag_is_affine:
-        loads, brackets = guess.ravel(), np.zeros(ns * nr)
-    else:
+    names = [f"in sector {s.name} at R = {r:g} m ({task.label})" for s in sectors for r in radii]
+    stands = lambda loads: check_loads_stand(model, np.tile(radii, ns), loads, names)  # noqa: E731
+
+    def g_of(settings):
         def g_of_loads(chunk):
-            theta, V, M = slew_axis_loads(model, st, chunk)
+            theta, V, M = slew_axis_loads(model, settings, chunk)
             return np.concatenate([min_reaction_beyond(theta, sector_reaction_N(fp, V, M, s), theta_R)
                                    for s in sectors], axis=-1)
+        return g_of_loads
 
+    if model.rigid and model.load_case.load_drag_is_affine:
+        loads, brackets = guess.ravel(), np.zeros(ns * nr)
+        stands(loads)
+        self_check = check_exact(  # halved solver tolerances (docs/numerics.md)
+            lambda: rigid_sector_tipping_kN(model, fp, halved(st), sectors, radii).ravel(), loads,
+            task.tolerance_kN, st, names, 2, log)
+    else:
         points = dynamic_tipping_loads(model, st, np.tile(radii, ns), task.tolerance_kN,
-                                       guess.ravel(), log=log, g_of_loads=g_of_loads)
+                                       guess.ravel(), log=log, g_of_loads=g_of(st))
         loads = np.array([p.tipping_load_kN for p in points])
         brackets = np.array([p.bracket_kN for p in points])
+        check_converged(points, task.tolerance_kN, names)
+        stands(loads)
+        self_check = check_brackets(g_of(halved(st)), points, sample(len(points)),
+                                    task.tolerance_kN, st, names, log)
     validity = _validity_at(model, st, list(loads), np.tile(theta_R, ns))
     log.n_simulations += len({w for w in loads if np.isfinite(w)})
     rows = []
@@ -119,7 +134,7 @@ def run_sector_task(task: CurveTask) -> dict:
                              theta_deg=math.degrees(theta_R[i]), tipping_load_kN=loads[j],
                              bracket_kN=brackets[j], validity=validity[j]))
     return dict(kind="sector", rows=rows, n_simulations=log.n_simulations, n_batches=log.n_batches,
-                wall_s=time.perf_counter() - t0, label=task.label)
+                wall_s=time.perf_counter() - t0, label=task.label, self_check=self_check)
 
 
 def assemble_sector_chart(crane, tasks: list[CurveTask], dynamic_rows: list[dict]) -> pd.DataFrame:

@@ -180,20 +180,24 @@ def read_config_bytes(path: Path | str | None) -> bytes:
     return data
 
 
+def read_yaml_data(path: Path | str | None, data: bytes | None = None) -> tuple[dict, str]:
+    """:func:`read_yaml`, or with ``data`` (the file's bytes, read once by the caller) the
+    mapping of those bytes: the file is not read again."""
+    if data is None:
+        return read_yaml(path)
+    source = str(path) if path is not None else f"<built-in {BUILTIN_NAME}>"
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ConfigError([f"cannot read the config file: not UTF-8 text (byte "
+                           f"{exc.object[exc.start]:#04x} at offset {exc.start})"], source) from None
+    return _load_yaml_text(text, source), source
+
+
 def load_config(path: Path | str | None = None, data: bytes | None = None) -> CraneConfig:
     """Load and validate a crane description; ``None`` gives the built-in COLES 930. With
     ``data`` (the file's bytes, read once by the caller) the file is not read again."""
-    if data is None:
-        yaml_data, source = read_yaml(path)
-    else:
-        source = str(path) if path is not None else f"<built-in {BUILTIN_NAME}>"
-        try:
-            text = data.decode("utf-8")
-        except UnicodeDecodeError as exc:
-            raise ConfigError([f"cannot read the config file: not UTF-8 text (byte "
-                               f"{exc.object[exc.start]:#04x} at offset {exc.start})"], source) from None
-        yaml_data = _load_yaml_text(text, source)
-    return parse_config(yaml_data, source)
+    return parse_config(*read_yaml_data(path, data))
 
 
 _SAFE_NAME_RE = re.compile(r"^\w[\w.+-]*$")
@@ -203,9 +207,19 @@ def config_name(path: Path | str | None) -> str:
     return BUILTIN_NAME if path is None else Path(path).stem
 
 
+#: Bytes of an output folder name (a config file's name, a family member's): the file
+#: system allows 255, the staging folders add a prefix and a suffix of 26.
+MAX_OUTPUT_NAME_BYTES = 200
+
+
 def check_output_name(name: str, path) -> None:
-    """The output folder named after a config file must be a plain folder name inside --out."""
+    """The output folder named after a config file (or a family member) must be a plain
+    folder name inside --out, short enough for the file system with the staging prefixes."""
     if not _SAFE_NAME_RE.match(name) or name in (".", ".."):
         raise ConfigError([f"the file name gives the output folder name {name!r}, which is not a "
                            f"plain folder name: rename the file (letters, digits, '_', '-', '.', "
                            f"'+', not starting with '.' or '-')"], str(path))
+    if len(name.encode()) > MAX_OUTPUT_NAME_BYTES:
+        raise ConfigError([f"the output folder name {name[:40]!r}... has {len(name.encode())} "
+                           f"bytes: at most {MAX_OUTPUT_NAME_BYTES} (shorter file, variation or "
+                           f"option names; docs/limits.md)"], str(path))

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+from .figures import plain_text
 
 
 _EN_STYLES = ((0, (1, 1)), (0, (3, 2)), (0, (6, 2)), (0, (8, 2, 1, 2)))
@@ -47,7 +48,7 @@ def lift_off_history_figure(history: pd.DataFrame, meta: dict):
     ax2.set_ylabel("rear-jack reaction F_A (kN)")
     ax2.set_xlabel("time t (s) from the rope becoming taut")
     ax2.legend(loc="upper right", fontsize=8)
-    fig.suptitle(f"{meta['crane_name']}: lifting {meta['load_kN']:g} kN off the ground at "
+    fig.suptitle(f"{plain_text(meta['crane_name'])}: lifting {meta['load_kN']:g} kN off the ground at "
                  f"R = {meta['radius_m']:g} m, hook speed {meta['hook_speed_m_s']:g} m/s"
                  f"{' (rigid boom)' if meta.get('rigid') else ''}", fontsize=11)
     fig.tight_layout(rect=(0, 0, 1, 0.96))
@@ -85,7 +86,7 @@ def lift_off_chart_figure(chart: pd.DataFrame, phi: pd.DataFrame, meta: dict):
     ax2.legend(fontsize=7)
     for ax in (ax1, ax2):
         ax.grid(True, which="both", alpha=0.3)
-    fig.suptitle(f"{meta['crane_name']}: lifting the load off the ground"
+    fig.suptitle(f"{plain_text(meta['crane_name'])}: lifting the load off the ground"
                  f"{' (rigid boom)' if meta.get('rigid') else ''}", fontsize=11)
     fig.tight_layout(rect=(0, 0, 1, 0.95))
     return fig

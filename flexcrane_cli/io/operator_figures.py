@@ -7,7 +7,7 @@ import matplotlib
 import numpy as np
 import pandas as pd
 
-from .figures import _FLAG_STYLE, _OTHER_FLAG_STYLE, _new_figure
+from .figures import _FLAG_STYLE, _OTHER_FLAG_STYLE, _new_figure, plain_text
 from .layout import fit_suptitle, stamp
 
 #: Validity entries of the safe-luffing table that are not model-validity flags.
@@ -65,7 +65,7 @@ def safe_luffing_figure(table: pd.DataFrame, meta: Mapping[str, Any]) -> Any:
     ax.set_ylabel("shortest safe full-range motion time T [s]")
     ax.legend(loc="best", fontsize=8, title="▽ safe at the fastest, × never safe, □ not monotone in T",
               title_fontsize=8)
-    fit_suptitle(fig, f"{meta.get('crane_name', '')}: safe luffing time (F_A ≥ {meta['margin_kN']:g} kN)"
+    fit_suptitle(fig, f"{plain_text(meta.get('crane_name', ''))}: safe luffing time (F_A ≥ {meta['margin_kN']:g} kN)"
                       + (" (rigid boom)" if meta.get("rigid") else "")
                       + f"\nshorter T = faster luffing; ramps {meta['ramp_s']:g} s")
     stamp(fig, meta)
@@ -94,7 +94,7 @@ def lmi_figure(table: pd.DataFrame, meta: Mapping[str, Any]) -> Any:
     ax.set_xlabel("boom angle θ [deg]")
     ax.set_ylabel("cylinder pressure [bar]")
     ax.legend(loc="best", fontsize=8)
-    fit_suptitle(fig, f"{meta.get('crane_name', '')}: LMI table (pressure = piston force / bore area, "
+    fit_suptitle(fig, f"{plain_text(meta.get('crane_name', ''))}: LMI table (pressure = piston force / bore area, "
                       f"d = {meta['bore_mm']:g} mm)" + (" (rigid boom)" if meta.get("rigid") else "")
                       + "\ndynamic band: rest value + min/max of p(t) − p_rest(θ(t)) over the part of "
                       "the motion at θ ≥ θ_R", fontsize=11)

@@ -8,6 +8,7 @@ from typing import Any, Mapping
 
 import numpy as np
 import pandas as pd
+from .figures import plain_text
 
 
 def sector_chart_figure(df: pd.DataFrame, meta: Mapping[str, Any]):
@@ -55,7 +56,7 @@ def sector_chart_figure(df: pd.DataFrame, meta: Mapping[str, Any]):
     ax.set_ylabel("hook load [kN]")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8, loc="upper right")
-    title = f"{meta.get('crane_name', '')}: envelope per slewing sector"
+    title = f"{plain_text(meta.get('crane_name', ''))}: envelope per slewing sector"
     if meta.get("rigid"):
         title += " (rigid boom)"
     fit_suptitle(fig, title + (f"\n{meta['rating_note']}" if meta.get("rating_note") else ""))

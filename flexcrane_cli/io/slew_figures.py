@@ -8,7 +8,7 @@ import matplotlib
 import numpy as np
 import pandas as pd
 
-from .figures import _new_figure, plain_log_ticks
+from .figures import _new_figure, plain_log_ticks, plain_text
 
 EDGES = ("front", "left", "rear", "right")
 _EDGE_COLOURS = {"front": "C0", "left": "C3", "rear": "C2", "right": "C1"}
@@ -45,7 +45,7 @@ def slew_history_figure(history: pd.DataFrame, meta: Mapping[str, Any]):
     a2.set_ylabel("stabilising moment [kN·m]")
     a2.set_xlabel("time t [s]")
     a2.legend(loc="upper right", fontsize=8, ncol=3)
-    title = (f"{meta.get('crane_name', '')}: slew {meta['slew_from_deg']:g}° → "
+    title = (f"{plain_text(meta.get('crane_name', ''))}: slew {meta['slew_from_deg']:g}° → "
              f"{meta['slew_to_deg']:g}° in {meta['slew_time_s']:g} s, then at rest")
     sub = (f"R = {meta['radius_m']:g} m (θ = {meta['theta_deg']:.1f}°), hook load "
            f"{meta['load_kN']:g} kN, {'rigid' if meta.get('rigid') else 'flexible'} boom")
@@ -101,6 +101,6 @@ def slew_chart_figure(df: pd.DataFrame, crane_name: str, rating_note: str):
     ratio.set_ylabel("dynamic / static [%]")
     ratio.set_xlabel("radius from the slew axis R [m]")
     ratio.legend(fontsize=8, title="slew time", title_fontsize=8, loc="lower right")
-    fig.suptitle(f"{crane_name}: tipping load while slewing with the load swinging\n{rating_note}",
+    fig.suptitle(f"{plain_text(crane_name)}: tipping load while slewing with the load swinging\n{rating_note}",
                  fontsize=12)
     return fig
