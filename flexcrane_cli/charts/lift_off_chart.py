@@ -116,8 +116,8 @@ def lift_off_tipping_loads(model: CraneModel, radii_m, hoist: Hoist, tolerance_k
 def lift_off_chart(model: CraneModel, cfg, hoist: Hoist, radii_m=None, log=None,
                    step_scale: float = 1.0) -> pd.DataFrame:
     """``lift_off_chart.csv``: per chart radius the static tipping loads (closed form of the
-    rigid crane; the crane at rest with its boom sagged), the lift-off tipping load (middle of
-    its bracket), φ there and the rated load by the chart's rating basis; ``notes``: what the
+    rigid crane; the crane at rest with its boom sagged), the lift-off tipping load (the safe
+    end of its bracket), φ there and the rated load by the chart's rating basis; ``notes``: what the
     run at the bracket's upper end reported (e.g. the load touching down again), else ok."""
     from .tipping import static_tipping_load_sagged_N
 
@@ -127,7 +127,8 @@ def lift_off_chart(model: CraneModel, cfg, hoist: Hoist, radii_m=None, log=None,
     rows = []
     for p, ws in zip(lift_off_tipping_loads(model, radii, hoist, float(ch.tolerance_kN), log=log,
                                             step_scale=step_scale), sagged):
-        W = 0.5 * (p["lo_kN"] + p["hi_kN"]) if math.isfinite(p["hi_kN"]) else math.inf
+        # the safe end of the bracket: the largest load known not to tip (docs/numerics.md)
+        W = p["lo_kN"] if math.isfinite(p["hi_kN"]) else math.inf
         rows.append(dict(radius_m=p["radius_m"], theta_deg=p["theta_deg"],
                          static_tipping_load_kN=p["static_tipping_load_kN"],
                          static_sagged_tipping_load_kN=float(ws),

@@ -121,7 +121,7 @@ def slew_point(crane, radius_m: float, slew_time_s: float, slew_rad, tolerance_k
             return out
 
         lo, hi = bracket_root(g_of_loads, W, tolerance_kN, tuple(cfg.chart.scan_factors_of_rigid))
-        W = 0.5 * (lo + hi) if np.isfinite(hi) else math.inf
+        W = lo if np.isfinite(hi) else math.inf  # the safe end: the largest load known to stand
         bracket = hi - lo
         if np.isfinite(hi):
             t_tip, edge = found[hi]
