@@ -15,11 +15,13 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import shutil
+import stat
 from pathlib import Path
 
 import pytest
 
-from flexcrane_cli.io.commit import ChartDirectoryUpdate, OutputLock, StagedOutput
+from flexcrane_cli.io.commit import ChartDirectoryUpdate, OutputError, OutputLock, StagedOutput
 
 NAMES = ("load_chart.csv", "load_chart.png", "manifest.json")
 
@@ -37,14 +39,21 @@ def publish(kind: str, target: Path, run: str) -> None:
         st.write_json("manifest.json", {"run": run, "files_sha256": st.staged_sha256()})
 
 
+def notes_dir(target: Path) -> Path:
+    """Where the user's own file lies: beside a chart folder (which holds only one run's
+    files), inside the directory a file set is published into (only its names are touched)."""
+    return target.parent if target.parent.name.startswith("chart-") else target
+
+
 def run_of(target: Path) -> str:
     """The run whose complete set the directory holds; fails on a mix or a missing file."""
-    assert {p.name for p in target.iterdir()} == set(NAMES) | {"notes.txt"}
+    mine = {"notes.txt"} if notes_dir(target) == target else set()
+    assert {p.name for p in target.iterdir()} == set(NAMES) | mine
     man = json.loads((target / "manifest.json").read_text())
     assert set(man["files_sha256"]) == {"load_chart.csv", "load_chart.png"}
     for name, digest in man["files_sha256"].items():
         assert hashlib.sha256((target / name).read_bytes()).hexdigest() == digest, name
-    assert (target / "notes.txt").read_text() == "the user's own file\n"  # carried over / kept
+    assert (notes_dir(target) / "notes.txt").read_text() == "the user's own file\n"  # kept
     return man["run"]
 
 
@@ -53,9 +62,9 @@ def hidden_leftovers(*dirs: Path) -> list[str]:
 
 
 def fresh(tmp_path: Path, kind: str, k: int) -> Path:
-    target = tmp_path / f"k{k}" / "coles930"
+    target = tmp_path / f"{'chart-' if kind == 'chart' else ''}k{k}" / "coles930"
     target.mkdir(parents=True)
-    (target / "notes.txt").write_text("the user's own file\n")
+    (notes_dir(target) / "notes.txt").write_text("the user's own file\n")
     publish(kind, target, "old")
     assert run_of(target) == "old"
     return target
@@ -138,29 +147,48 @@ def test_death_at_every_step_then_recovery(tmp_path, monkeypatch, kind):
     assert any(died for died, _ in outcomes) and ("old" in {r for _, r in outcomes})
 
 
-def test_swap_keeps_mode_and_foreign_hidden_entries(tmp_path):
+def tree(root: Path) -> dict[str, tuple]:
+    """Every entry under ``root`` (links not followed): kind, mode and the bytes of files."""
+    out = {}
+    for p in sorted(root.rglob("*")):
+        st = p.lstat()
+        out[str(p.relative_to(root))] = (stat.S_IFMT(st.st_mode), st.st_mode & 0o7777,
+                                         p.read_bytes() if stat.S_ISREG(st.st_mode) else None)
+    return out
+
+
+def test_swap_keeps_mode_and_refuses_foreign_entries(tmp_path):
+    """A chart folder holds only one run's files: an entry crane-chart did not write (a
+    user's file, a directory named like a staging directory but without its marker) makes the
+    update refuse before anything moves, exit 2 naming it; the lock's recovery leaves it too.
+    Once it is moved away the update goes through and keeps the folder's mode."""
     target = tmp_path / "charts" / "coles930"
     publish("chart", target, "one")
     umask = os.umask(0)
     os.umask(umask)
     assert target.stat().st_mode & 0o777 == 0o777 & ~umask  # not mkdtemp's 0o700
     os.chmod(target, 0o750)
-    mine = target / ".staging-mine"  # not ours: it holds other things
-    mine.mkdir()
-    (mine / "draft.txt").write_text("keep me")
-    (target / "notes.txt").write_text("the user's own file\n")
-    publish("chart", target, "two")
-    assert run_of_with(target, {".staging-mine"}) == "two"
-    assert target.stat().st_mode & 0o777 == 0o750
-    assert (mine / "draft.txt").read_text() == "keep me"
+    mine = target / ".staging-mine"  # not ours: no staging marker, other contents
+    (mine / "files").mkdir(parents=True)
+    (mine / "files" / "draft.txt").write_text("keep me")
+    before = tree(tmp_path)
+    with pytest.raises(OutputError) as err:
+        publish("chart", target, "two")
+    assert err.value.exit_code == 2 and ".staging-mine" in str(err.value), str(err.value)
+    assert tree(tmp_path) == before
     with OutputLock(tmp_path / "charts"):
         pass
-    assert (mine / "draft.txt").read_text() == "keep me"
-
-
-def run_of_with(target: Path, extra: set[str]) -> str:
-    assert {p.name for p in target.iterdir()} == set(NAMES) | {"notes.txt"} | extra
-    return json.loads((target / "manifest.json").read_text())["run"]
+    assert tree(tmp_path) == before
+    shutil.move(mine, tmp_path / "mine")
+    (target / "notes.txt").write_text("the user's own file\n")
+    with pytest.raises(OutputError, match="notes.txt"):
+        publish("chart", target, "two")
+    shutil.move(target / "notes.txt", tmp_path / "notes.txt")
+    publish("chart", target, "two")
+    assert {p.name for p in target.iterdir()} == set(NAMES)
+    assert json.loads((target / "manifest.json").read_text())["run"] == "two"
+    assert target.stat().st_mode & 0o777 == 0o750
+    assert (tmp_path / "mine" / "files" / "draft.txt").read_text() == "keep me"
 
 
 @pytest.mark.parametrize("kind", ["chart", "file-set"])
