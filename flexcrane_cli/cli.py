@@ -467,19 +467,19 @@ def report(
     no_checks: bool = typer.Option(False, "--no-checks", help="Do not run the quick self-checks."),
 ):
     """Write report.html per crane: inputs, rated chart, figures, validity, verification, provenance."""
-    from .io.report import ReportError, write_report
+    from .io.report import ReportError, chart_folders, write_reports
 
     if not folder.is_dir():
         _bad("FOLDER", str(folder), "must be an existing chart folder")
-    folders = [folder] if (folder / "manifest.json").is_file() else sorted(
-        p.parent for p in folder.glob("*/manifest.json"))
+    folders = chart_folders(folder)
     if not folders:
         _bad("FOLDER", str(folder), "holds no manifest.json (run crane-chart sweep first)")
-    for f in folders:
-        try:
-            path = write_report(f, config_path=config, run_checks=not no_checks)
-        except ReportError as exc:
-            _bad("FOLDER", str(f), str(exc))
+    try:  # every file verified against its manifest; one that does not: no report at all
+        paths = write_reports(folders, config_path=config, run_checks=not no_checks)
+    except ReportError as exc:
+        _err(str(exc))
+        raise typer.Exit(EXIT_BAD_INPUT)
+    for path in paths:
         typer.echo(f"wrote {path}")
 
 

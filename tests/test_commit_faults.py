@@ -206,3 +206,92 @@ def test_real_ctrl_c_during_the_moves_is_held_back(tmp_path, monkeypatch, kind):
     monkeypatch.undo()
     assert run_of(target) == "new"
     assert hidden_leftovers(target, target.parent) == []
+
+
+def die_at(monkeypatch, kind: str, target: Path, k: int) -> bool:
+    """Run an update that dies (os._exit, like SIGKILL) at its k-th move; whether it died."""
+    pid = os.fork()
+    if pid == 0:
+        try:
+            patch_moves(monkeypatch, k, lambda: os._exit(3))
+            publish(kind, target, "new")
+        finally:
+            os._exit(0)
+    _, status = os.waitpid(pid, 0)
+    return os.waitstatus_to_exitcode(status) == 3
+
+
+def journals(d: Path) -> list[Path]:
+    return sorted(p for p in d.rglob("*") if p.name == "journal.json"
+                  or (p.name.startswith(".crane-chart-swap-") and p.name.endswith(".json")))
+
+
+@pytest.mark.parametrize("kind", ["chart", "file-set"])
+def test_death_then_tampering_recovery_checks_before_acting(tmp_path, monkeypatch, kind):
+    """After a death at every step that leaves a journal, the entries it names are tampered
+    with before the next run: a chart's new folder gets a changed file, a published file of a
+    file set is replaced by the user's own (another inode). Recovery then leaves what does not
+    match the journal alone, says so, and (chart) completes once the file is put back."""
+    from flexcrane_cli.io.journal import recover_leftovers
+
+    n = count_moves(tmp_path, monkeypatch, kind)
+    tampered = 0
+    for k in range(n + 1):
+        target = fresh(tmp_path, kind, k)
+        died = die_at(monkeypatch, kind, target, k)
+        if not died or not journals(target.parent):
+            continue
+        if kind == "chart":
+            new = next(target.parent.glob(".crane-chart-new-coles930-*"), None)
+            if new is None:
+                continue
+            original = (new / "load_chart.csv").read_bytes()
+            (new / "load_chart.csv").write_bytes(original.replace(b"new", b"NEW"))
+            before = tree(target.parent)
+            lines = recover_leftovers(target.parent)
+            assert any(line.startswith("left alone:") and "swap" in line for line in lines), lines
+            assert tree(target.parent) == before  # nothing renamed, nothing removed
+            (new / "load_chart.csv").write_bytes(original)
+            with OutputLock(target.parent):
+                pass
+            assert run_of(target) == "new"
+        else:
+            published = [p for p in ("load_chart.csv", "load_chart.png", "manifest.json")
+                         if not (next(target.glob(".staging-*")) / "files" / p).exists()]
+            if not published:
+                continue
+            name = published[0]
+            (target / ".mine").write_text("the user's own version\n")
+            os.replace(target / ".mine", target / name)  # another inode at the published name
+            lines = recover_leftovers(target)
+            assert any(line.startswith("left alone:") and name in line for line in lines), lines
+            assert (target / name).read_text() == "the user's own version\n"
+        tampered += 1
+    assert tampered >= 1
+
+
+@pytest.mark.parametrize("journal", [
+    {"target": "coles930", "new": ".crane-chart-new-coles930-x", "old": "../victim"},
+    {"created_by": "crane-chart", "kind": "chart-folder", "target": "coles930",
+     "new": "mydata", "old": ".crane-chart-old-coles930-x", "files": {}},
+    {"created_by": "crane-chart", "kind": "chart-folder", "target": "coles930",
+     "new": ".crane-chart-new-coles930-x", "old": ".crane-chart-old-coles930-y", "files": {}},
+], ids=["no-marker", "new-is-a-user-folder", "suffixes-differ"])
+def test_planted_swap_journal_is_left_alone(tmp_path, journal):
+    """A swap journal crane-chart did not write (no marker, a 'new' folder that is not named
+    like one, mismatched parking names): recovery renames and removes nothing, reports it."""
+    from flexcrane_cli.io.journal import recover_leftovers
+
+    parent = tmp_path / "charts"
+    publish("chart", parent / "coles930", "old")
+    (parent / "mydata").mkdir()
+    (parent / "mydata" / "keep.txt").write_text("mine\n")
+    (parent / ".crane-chart-new-coles930-x").mkdir()
+    (parent / ".crane-chart-swap-coles930.json").write_text(json.dumps(journal))
+    before = tree(tmp_path)
+    lines = recover_leftovers(parent)
+    assert any(line.startswith("left alone:") for line in lines), lines
+    after = tree(tmp_path)
+    before.pop("charts/.crane-chart-new-coles930-x")  # an empty parked folder of ours may go
+    after.pop("charts/.crane-chart-new-coles930-x", None)
+    assert after == before

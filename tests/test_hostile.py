@@ -317,13 +317,19 @@ def test_5_interrupt_leaves_previous_set_and_message_is_true(out, monkeypatch):
 # 6. SIGTERM like Ctrl-C; stale staging of dead runs is removed
 # ---------------------------------------------------------------------------------------------
 def test_6_stale_staging_of_dead_runs_removed(out):
-    (out / ".staging-deadrun").mkdir()
-    (out / ".staging-deadrun" / "files").mkdir()
+    """What dead runs left is removed, once it carries crane-chart's marks (the staging marker;
+    the new-folder prefix with product files only); a look-alike without them is left alone."""
+    for staging in (out / ".staging-deadrun", out / "coles930" / ".staging-report"):
+        (staging / "files").mkdir(parents=True)
+        (staging / ".crane-chart-staging").write_text("crane-chart staging directory\n")
+        (staging / "files" / "report.html").write_text("<html></html>")
     (out / ".crane-chart-new-coles930-dead").mkdir()
-    (out / "coles930" / ".staging-old").mkdir()  # left by an older version inside the chart
+    (out / ".crane-chart-new-coles930-dead" / "load_chart.csv").write_text("curve\n")
+    (out / ".staging-mine" / "files").mkdir(parents=True)  # no marker: not ours
     res = cli("sweep", CONFIG, *FAST, "--out", out)
     assert res.exit_code == 0, res.output
-    assert sorted(p.name for p in out.iterdir()) == ["coles930"]
+    assert ".staging-mine" in res.output and "left alone" in res.output
+    assert sorted(p.name for p in out.iterdir()) == [".staging-mine", "coles930"]
     assert sorted(p.name for p in (out / "coles930").iterdir()) == \
         ["load_chart.csv", "load_chart.png", "manifest.json", "rated_chart.csv", "rated_chart.png",
          "run_log.json"]
@@ -487,7 +493,7 @@ def test_10_resource_bounds_before_any_work(out, args, needle):
 def test_10_disk_full_in_simulate(tmp_path, monkeypatch):
     import errno
 
-    import flexcrane_cli.io.commit as output
+    import flexcrane_cli.io.atomic as output  # the single-file writers (write_csv calls it)
 
     dst = tmp_path / "sim"
     assert cli("simulate", "--time", "10", "--rigid", "--no-plots", "--out", dst).exit_code == 0

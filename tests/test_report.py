@@ -56,12 +56,40 @@ def chart_dir(tmp_path_factory):
                         "--jobs", "1", "--lmi", "--safe-luffing", "--report", "--quiet",
                         "--out", str(out)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    # an operator-motion chart beside it, written first: the report run after it has both
+    return out / "coles930"
+
+
+@pytest.fixture(scope="module")
+def operator_dir(tmp_path_factory):
+    """An operator-motion chart: a run of its own, in a folder of its own (a chart folder holds
+    the files of one run only, docs/robustness.md)."""
+    out = tmp_path_factory.mktemp("report_op")
     r = subprocess.run(["crane-chart", "sweep", "--radii", "8,12,16", "--times", "10", "--rigid",
                         "--jobs", "1", "--motion", "to_radius", "--report", "--quiet",
                         "--out", str(out)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     return out / "coles930"
+
+
+def parse(path):
+    p = _Collect()
+    p.feed(path.read_text())
+    p.close()
+    return p
+
+
+def test_operator_motion_report(operator_dir):
+    """The report of an operator-motion chart: its own table, its figures, nothing else."""
+    p = parse(operator_dir / "report.html")
+    op = pd.read_csv(operator_dir / "load_chart_to_radius.csv")
+    op_header, op_rows = p.tables["rated-chart-to_radius"][0], p.tables["rated-chart-to_radius"][1:]
+    op_env = op[op.curve == "envelope"].sort_values("radius_m")
+    assert [float(r[0]) for r in op_rows] == list(op_env.radius_m)
+    assert [float(r[op_header.index("rated_kN")]) for r in op_rows] == pytest.approx(
+        list(op_env.rated_load_kN), rel=1e-3)
+    assert "rated-chart" not in p.tables
+    assert sorted(i["alt"] for i in p.images) == ["load_chart_to_radius.png",
+                                                  "rated_chart_to_radius.png"]
 
 
 def test_report_content(chart_dir):
@@ -83,16 +111,9 @@ def test_report_content(chart_dir):
         for _, d in chart[(chart.curve == "dynamic") & (chart.radius_m == e.radius_m)].iterrows():
             assert float(cells[f"{d.motion_time_s:g} s {d.direction} (kN)"]) == pytest.approx(
                 d.tipping_load_kN, rel=1e-3)
-    op = pd.read_csv(chart_dir / "load_chart_to_radius.csv")
-    op_header, op_rows = p.tables["rated-chart-to_radius"][0], p.tables["rated-chart-to_radius"][1:]
-    op_env = op[op.curve == "envelope"].sort_values("radius_m")
-    assert [float(r[0]) for r in op_rows] == list(op_env.radius_m)
-    assert [float(r[op_header.index("rated_kN")]) for r in op_rows] == pytest.approx(
-        list(op_env.rated_load_kN), rel=1e-3)
     # every figure of the folder, embedded and decodable
     pngs = sorted(f.name for f in chart_dir.glob("*.png"))
-    assert pngs == ["lmi_table.png", "load_chart.png", "load_chart_to_radius.png",
-                    "rated_chart.png", "rated_chart_to_radius.png", "safe_luffing_time.png"]
+    assert pngs == ["lmi_table.png", "load_chart.png", "rated_chart.png", "safe_luffing_time.png"]
     assert sorted(i["alt"] for i in p.images) == pngs
     for img in p.images:
         assert img["src"].startswith("data:image/png;base64,")

@@ -3,7 +3,9 @@ with line numbers, duplicate keys rejected, and the validation of the mapping in
 :class:`~.description.CraneConfig` (:func:`parse_config`, :func:`load_config`)."""
 from __future__ import annotations
 
+import os
 import re
+import stat
 from importlib import resources
 from pathlib import Path
 
@@ -160,18 +162,28 @@ def read_yaml(path: Path | str | None) -> tuple[dict, str]:
 
 
 def read_config_bytes(path: Path | str | None) -> bytes:
-    """The bytes of a config file (the built-in one for None), refused above MAX_CONFIG_BYTES
-    before it is read."""
+    """The bytes of a config file (the built-in one for None): a regular file only (a FIFO,
+    device or directory is refused without blocking), refused above MAX_CONFIG_BYTES before
+    it is read."""
     if path is None:
         return resources.files("flexcrane_cli.data").joinpath(f"{BUILTIN_NAME}.yaml").read_bytes()
     path = Path(path)
-    try:
-        size = path.stat().st_size
-        if size > MAX_CONFIG_BYTES:
-            raise ConfigError([f"the file has {size} bytes: at most {MAX_CONFIG_BYTES} bytes are "
-                               f"allowed for a crane description"], str(path))
-        with open(path, "rb") as f:
-            data = f.read(MAX_CONFIG_BYTES + 1)
+    try:  # non-blocking, type checked on the open file: a FIFO or a device never hangs a run
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_NOCTTY", 0))
+        try:
+            st = os.fstat(fd)
+            if not stat.S_ISREG(st.st_mode):
+                kind = ("a directory" if stat.S_ISDIR(st.st_mode) else "a FIFO (named pipe)"
+                        if stat.S_ISFIFO(st.st_mode) else "a device or special file")
+                raise ConfigError([f"is {kind}: a crane description must be a regular file"],
+                                  str(path))
+            if st.st_size > MAX_CONFIG_BYTES:
+                raise ConfigError([f"the file has {st.st_size} bytes: at most {MAX_CONFIG_BYTES} "
+                                   f"bytes are allowed for a crane description"], str(path))
+            with os.fdopen(os.dup(fd), "rb") as f:
+                data = f.read(MAX_CONFIG_BYTES + 1)
+        finally:
+            os.close(fd)
     except OSError as exc:
         raise ConfigError([f"cannot read the config file: {exc.strerror or exc}"], str(path)) from None
     if len(data) > MAX_CONFIG_BYTES:  # a device or pipe without a size

@@ -10,6 +10,17 @@ import pandas as pd
 RUN_LOG_NAME = "run_log.json"
 
 
+def crane_description_sha256(cfg) -> str:
+    """SHA-256 of the crane description as parsed (every value, canonical JSON): the
+    manifest's ``crane_sha256``. It ties a family member's chart to the member itself (base
+    file included), which the family file's bytes alone do not."""
+    import hashlib
+
+    from .atomic import to_json_text
+
+    return hashlib.sha256(to_json_text(cfg.model_dump(mode="json")).encode()).hexdigest()
+
+
 def chart_file_name(motion: str, ext: str, stem: str = "load_chart") -> str:
     """load_chart.csv for the paper's motion, load_chart_<motion>.csv for the others."""
     return f"{stem}.{ext}" if motion == "full" else f"{stem}_{motion}.{ext}"

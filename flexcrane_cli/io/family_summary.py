@@ -3,12 +3,16 @@ rated-load table (radius x member, t) and the comparison figure, written togethe
 ``<out>/<family>/`` only when every member's chart was made."""
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from .commit import StagedOutput
+
+#: The family summary's files in ``<out>/<family>/``, written (or removed) together.
+SUMMARY_NAMES = ("family_chart.csv", "family_rated_t.csv", "family_comparison.png")
 
 
 def family_summary(members: list[tuple[str, dict, pd.DataFrame, object]]):
@@ -69,15 +73,21 @@ def write_family_summaries(out: Path, inputs, charts: dict, err) -> bool:
             families.setdefault(inp.family, []).append(inp)
     for fam, inps in families.items():
         missing = [i.name for i in inps if i.name not in charts]
-        if missing:
-            err(f"{fam}: no family summary: {len(missing)} member(s) failed ({missing[0]}, ...)")
+        if missing:  # a summary of an earlier run would mix old and new members: it goes
+            stale = [n for n in SUMMARY_NAMES if os.path.lexists(Path(out) / fam / n)]
+            if stale:
+                with StagedOutput(Path(out) / fam) as stage:
+                    for n in stale:
+                        stage.remove(n)
+            err(f"{fam}: no family summary: {len(missing)} member(s) failed ({missing[0]}, ...)"
+                + ("; the previous summary was removed" if stale else ""))
             ok = False
             continue
         members = [(i.name.split("/", 1)[1], i.values, *charts[i.name]) for i in inps]
         long_df, table = family_summary(members)
         fig = family_figure(fam, table, members)
         with StagedOutput(Path(out) / fam) as stage:
-            stage.write_csv("family_chart.csv", long_df, float_format="%.6g")
-            stage.write_csv("family_rated_t.csv", table, float_format="%.4g")
-            stage.save_figure("family_comparison.png", fig)
+            stage.write_csv(SUMMARY_NAMES[0], long_df, float_format="%.6g")
+            stage.write_csv(SUMMARY_NAMES[1], table, float_format="%.4g")
+            stage.save_figure(SUMMARY_NAMES[2], fig)
     return ok

@@ -80,7 +80,8 @@ def roll_back_file_set(out_dir: Path, staging: Path) -> list[str]:
     info = read_journal(staging / JOURNAL, "file-set")
     entries = file_set_entries(info) if info is not None else None
     if entries is None:
-        return [f"{staging / JOURNAL}: not a journal crane-chart wrote; nothing was rolled back"]
+        return [f"{staging / JOURNAL}: not a journal crane-chart wrote (or it names entries "
+                f"outside the directory); left alone, nothing rolled back"]
     dev = os.lstat(out_dir).st_dev
     left = []
     for e in reversed(entries):
@@ -102,11 +103,13 @@ def roll_back_file_set(out_dir: Path, staging: Path) -> list[str]:
                 elif cur is None and bak_ok:
                     os.replace(backup, target)
                 elif cur is not None and not ours:
-                    left.append(f"{target}: not the file the interrupted run published; left alone")
+                    left.append(f"{target}: not the file the interrupted run published (journal "
+                                f"{staging / JOURNAL}); left alone")
             elif cur is None and bak_ok:  # a removal that happened: put the file back
                 os.replace(backup, target)
         except OSError as exc:
-            left.append(f"{target}: could not be rolled back ({exc.strerror or exc}); left alone")
+            left.append(f"{target}: could not be rolled back ({exc.strerror or exc}; journal "
+                        f"{staging / JOURNAL}); left alone")
     return left
 
 
@@ -236,18 +239,25 @@ def recover_leftovers(directory: str | os.PathLike[str]) -> list[str]:
         return done
     left: list[str] = []
     mounts = Mounts()
+    guarded: list[str] = []  # the folders of a journal left alone stay as they are
     for e in entries:
         if e.name.startswith(SWAP_PREFIX) and e.name.endswith(".json"):
             did, kept = finish_swap(d, d / e.name)
             done += did
             left += kept
+            if (d / e.name).exists():
+                target = e.name[len(SWAP_PREFIX):-len(".json")]
+                guarded += [f"{NEW_PREFIX}{target}-", f"{OLD_PREFIX}{target}-"]
     for e in sorted(os.scandir(d), key=lambda e: e.name):
         path, st = d / e.name, _lstat(d / e.name)
         if st is None:
             continue
         if e.name.startswith(STAGING_PREFIX):
             if not is_our_staging(path, dev, mounts):
-                continue  # not ours (no marker, other contents): not even reported
+                if stat.S_ISDIR(st.st_mode):
+                    left.append(f"{path}: named like a crane-chart staging directory, but without "
+                                f"its marker or with other contents; left alone")
+                continue
             if _lstat(path / JOURNAL) is not None:
                 kept = roll_back_file_set(d, path)
                 if kept:
@@ -256,6 +266,8 @@ def recover_leftovers(directory: str | os.PathLike[str]) -> list[str]:
                 done.append(f"rolled back an interrupted update in '{d}'")
             left += remove_tree(path, dev, mounts)
             done.append(f"removed {e.name}")
+        elif e.name.startswith(tuple(guarded)):
+            continue
         elif e.name.startswith((NEW_PREFIX, OLD_PREFIX)) and stat.S_ISDIR(st.st_mode):
             kept = clear_chart_folder(path)
             if kept:

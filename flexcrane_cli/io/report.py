@@ -1,7 +1,8 @@
 """One self-contained HTML report per crane (docs/report.md).
 
 Reads the artifacts of a chart folder (``load_chart*.csv``, ``manifest*.json``, the PNG
-figures, ``safe_luffing_time.csv``, ``lmi_table.csv``) and the crane description, runs a few
+figures, ``safe_luffing_time.csv``, ``lmi_table.csv``) and the crane description, each verified
+against the manifest (:mod:`.verify`; a mismatch is refused, naming the file), runs a few
 quick self-checks on the crane's own model, and writes ``report.html``: inputs and
 assumptions, the rated chart table, the figures embedded as base64 PNG, the validity flags in
 words, the verification status and the provenance. No external resource: it opens offline.
@@ -13,13 +14,17 @@ import hashlib
 import html
 import json
 import math
+import os
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from .._version import __version__
+from .atomic import read_regular_file
+from .verify import FolderError, verify_chart_folder
 
 REPORT_NAME = "report.html"
 
@@ -49,8 +54,8 @@ ASSUMPTIONS = [
 ]
 
 
-class ReportError(RuntimeError):
-    """The chart folder lacks what a report needs."""
+#: A chart folder (or its description) that does not verify: :class:`~.verify.FolderError`.
+ReportError = FolderError
 
 
 def _esc(x) -> str:
@@ -97,10 +102,10 @@ def rated_chart_table(chart: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(out)
 
 
-def _figure_html(path: Path) -> str:
-    data = base64.b64encode(path.read_bytes()).decode("ascii")
-    return (f'<figure><img alt="{_esc(path.name)}" src="data:image/png;base64,{data}">'
-            f"<figcaption>{_esc(path.name)}</figcaption></figure>")
+def _figure_html(name: str, png: bytes) -> str:
+    data = base64.b64encode(png).decode("ascii")
+    return (f'<figure><img alt="{_esc(name)}" src="data:image/png;base64,{data}">'
+            f"<figcaption>{_esc(name)}</figcaption></figure>")
 
 
 def _validity_words(chart: pd.DataFrame) -> str:
@@ -119,20 +124,16 @@ def _validity_words(chart: pd.DataFrame) -> str:
     return f"<dl>{legend}</dl>\n<h3>Flagged chart points</h3>\n{listing}"
 
 
-def self_checks(cfg, chart: pd.DataFrame, manifest: dict, config_sha: str | None) -> list[tuple]:
-    """Quick checks of this crane's model and artifacts: (name, passed, detail)."""
+def self_checks(cfg, chart: pd.DataFrame, manifest: dict, n_verified: int) -> list[tuple]:
+    """Quick checks of this crane's model and artifacts: (name, passed, detail). The first is
+    bookkeeping: a report is only built once every file and the description verified."""
     from ..model.crane import build_model
     from ..dynamics.simulate import settings_from_config, simulate
     from ..charts.tipping import rigid_tipping_loads_kN, static_tipping_load_N
 
-    checks = []
-    if config_sha is None:
-        checks.append(("config matches the chart's config_sha256", False,
-                       "the config file was not found; the chart could not be tied to it"))
-    else:
-        same = config_sha == manifest.get("config_sha256")
-        checks.append(("config matches the chart's config_sha256", same,
-                       f"sha256 {config_sha[:16]}… vs manifest {str(manifest.get('config_sha256'))[:16]}…"))
+    checks = [("config and every chart file match the manifest (SHA-256)", True,
+               f"config {str(manifest.get('config_sha256'))[:16]}…, {n_verified} files of "
+               f"files_sha256 (verified before the report was built; it refuses otherwise)")]
     dyn = chart[chart.curve == "dynamic"]
     tol = float(manifest.get("settings", {}).get("tolerance_kN", np.nan))
     widest = float(dyn.bracket_kN.astype(float).max()) if len(dyn) else 0.0
@@ -158,54 +159,92 @@ def self_checks(cfg, chart: pd.DataFrame, manifest: dict, config_sha: str | None
     return checks
 
 
-def _config_text_and_hash(manifest: dict, config_path) -> tuple[str | None, str | None, object]:
-    """The crane description the chart was made from: explicit path, the manifest's, or built-in."""
-    from importlib import resources
+@dataclass(frozen=True)
+class ConfigSource:
+    """The crane description a chart was made from: ``label`` (the manifest's ``config``), the
+    bytes that were hashed into ``config_sha256`` and the parsed description (a family member:
+    the expanded member) before any command-line override. ``sweep --report`` hands over the
+    ones it read once; ``report`` reads them (:func:`resolve_config`)."""
 
-    from ..config.reading import BUILTIN_NAME
+    label: str
+    data: bytes
+    cfg: object
 
-    src = manifest.get("config", "")
+
+def resolve_config(manifest: dict, config_path=None) -> ConfigSource | None:
+    """The description of a chart, verified against its manifest: ``--config`` or the file the
+    manifest names (the built-in one for ``<built-in ...>``). Its bytes must have the
+    manifest's ``config_sha256``; a family member is expanded from the family file and must
+    have the manifest's ``crane_sha256`` (that covers the base file). :class:`FolderError` on a
+    mismatch; None if the manifest's file is gone (the report then says so)."""
+    import yaml
+
+    from ..config.messages import ConfigError
+    from ..config.reading import BUILTIN_NAME, load_config, read_config_bytes
+    from .chart_files import crane_description_sha256
+
+    label = str(manifest.get("config", ""))
+    key = "--config" if config_path is not None else "config"
     if config_path is not None:
-        p = Path(config_path)
-    elif src.startswith("<built-in"):
-        p = None
+        path = Path(config_path)
+    elif label.startswith("<built-in"):
+        path = None
     else:
-        p = Path(src)
-    if p is None:
-        data = resources.files("flexcrane_cli.data").joinpath(f"{BUILTIN_NAME}.yaml").read_bytes()
-        return data.decode("utf-8"), hashlib.sha256(data).hexdigest(), None
-    if not p.is_file():
-        return None, None, p
-    data = p.read_bytes()
-    return data.decode("utf-8", "replace"), hashlib.sha256(data).hexdigest(), p
+        path = Path(label)
+        if not path.exists():
+            return None
+    try:
+        data = read_config_bytes(path)
+    except ConfigError as exc:
+        raise FolderError(key, path, exc.problems[0]) from None
+    shown = path if path is not None else f"<built-in {BUILTIN_NAME}>"
+    sha, want = hashlib.sha256(data).hexdigest(), str(manifest.get("config_sha256"))
+    if sha != want:
+        raise FolderError(key, shown, f"SHA-256 {sha[:12]}… is not the chart's config_sha256 "
+                          f"{want[:12]}… (manifest.json): not the crane description this chart was "
+                          f"made from; give that one with --config, or re-run crane-chart sweep")
+    family = manifest.get("family")
+    try:
+        if isinstance(family, dict):
+            from ..config.family import expand_family
+
+            source = str(shown)
+            _, members = expand_family(yaml.safe_load(data.decode("utf-8")), source, path.parent)
+            cfg = next((m.cfg for m in members if m.label == family.get("member")), None)
+            if cfg is None:
+                raise FolderError(key, shown, f"the family has no member "
+                                  f"{family.get('member')!r} any more: re-run crane-chart sweep")
+        else:
+            cfg = load_config(path, data)
+    except ConfigError as exc:
+        raise FolderError(key, shown, f"does not load: {exc.problems[0]}") from None
+    want = manifest.get("crane_sha256")
+    if want is not None and crane_description_sha256(cfg) != want:
+        raise FolderError(key, shown, f"describes another crane than the chart's crane_sha256 "
+                          f"{str(want)[:12]}… (a family's base file changed, or another package "
+                          f"version): re-run crane-chart sweep")
+    return ConfigSource(label, data, cfg)
 
 
-def chart_sets(folder: Path) -> list[tuple[str, pd.DataFrame, dict]]:
-    """(motion definition, chart, manifest) of every chart in the folder, the paper's first."""
-    from ..dynamics.motion import MOTION_KINDS
-
-    out = []
-    for m in MOTION_KINDS:
-        sfx = "" if m == "full" else f"_{m}"
-        c, j = folder / f"load_chart{sfx}.csv", folder / f"manifest{sfx}.json"
-        if c.is_file() and j.is_file():
-            out.append((m, pd.read_csv(c, keep_default_na=False, na_values=[""]),
-                        json.loads(j.read_text())))
-    return out
-
-
-def build_report(folder: Path, config_path=None, run_checks: bool = True) -> str:
-    """The report's HTML text for one crane's chart folder."""
-    from ..config.reading import load_config
-
+def build_report(folder: Path, config_path=None, run_checks: bool = True,
+                 source: ConfigSource | None = None) -> str:
+    """The report's HTML text for one crane's chart folder, from the folder's verified files
+    (:func:`~.verify.verify_chart_folder`) and its verified description (``source``, else
+    :func:`resolve_config`). :class:`FolderError` if anything does not verify."""
     folder = Path(folder)
-    charts = chart_sets(folder)
-    if not charts:
-        raise ReportError(f"'{folder}': no load_chart.csv and manifest.json (run crane-chart sweep "
-                          f"--out {folder.parent} first)")
+    verified = verify_chart_folder(folder)
+    charts = verified.charts()
     _, chart, manifest = charts[0]
-    text, sha, p = _config_text_and_hash(manifest, config_path)
-    cfg = load_config(p) if text is not None else None
+    for _, _, other in charts[1:]:
+        if other.get("config_sha256") != manifest.get("config_sha256"):
+            raise FolderError("FOLDER", folder, "holds charts of two crane descriptions (their "
+                              "manifests' config_sha256 differ): re-run crane-chart sweep")
+    if source is None:
+        source = resolve_config(manifest, config_path)
+    elif hashlib.sha256(source.data).hexdigest() != manifest.get("config_sha256"):
+        raise FolderError("config", source.label, "is not the description the chart was made from")
+    text = source.data.decode("utf-8", "replace") if source is not None else None
+    cfg = source.cfg if source is not None else None
     name = manifest.get("crane", folder.name)
     parts = [f"<h1>{_esc(name)}: load chart report</h1>"]
     s = manifest.get("settings", {})
@@ -214,7 +253,7 @@ def build_report(folder: Path, config_path=None, run_checks: bool = True) -> str
         ("package version (report)", __version__),
         ("config", manifest.get("config", "")),
         ("config sha256", manifest.get("config_sha256", "")),
-        ("chart created (UTC)", _run_log(folder).get("created_utc", "not recorded")),
+        ("chart created (UTC)", verified.created_utc),
         ("report written (UTC)", time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())),
         ("motion definitions", ", ".join(m for m, _, _ in charts)),
         ("boom", "rigid" if s.get("rigid") else "flexible"),
@@ -222,6 +261,7 @@ def build_report(folder: Path, config_path=None, run_checks: bool = True) -> str
         ("directions", ", ".join(s.get("directions", []))),
         ("tolerance (kN)", s.get("tolerance_kN", "")),
         ("simulations", manifest.get("n_simulations", "")),
+        ("files verified (SHA-256 of the manifest)", len(verified.files)),
     ], columns=["item", "value"])
     parts.append("<h2>Provenance</h2>" + table_html(prov, "provenance"))
     for motion, ch, _ in charts:
@@ -229,25 +269,24 @@ def build_report(folder: Path, config_path=None, run_checks: bool = True) -> str
         parts.append(f"<h2>Rated load chart{_esc(what)}</h2>" + table_html(
             rated_chart_table(ch), "rated-chart" if motion == "full" else f"rated-chart-{motion}",
             "tipping loads per curve, envelope, rated load (kN) and the governing curve"))
-    figs = sorted(folder.glob("*.png"), key=lambda q: (q.name != "load_chart.png", q.name))
-    parts.append("<h2>Figures</h2>" + "\n".join(_figure_html(f) for f in figs))
+    parts.append("<h2>Figures</h2>" + "\n".join(_figure_html(n, data) for n, data in verified.pngs()))
     parts.append("<h2>Validity flags</h2>" + _validity_words(
         pd.concat([c.assign(direction=c.direction.astype(str) + ("" if m == "full" else f" ({m})"))
                    for m, c, _ in charts])))
     for stem, title in (("safe_luffing_time", "Safe luffing time"), ("lmi_table", "LMI table")):
-        f = folder / f"{stem}.csv"
-        if f.is_file():
-            parts.append(f"<h2>{title}</h2>" + table_html(
-                pd.read_csv(f, keep_default_na=False, na_values=[""]), stem.replace("_", "-")))
+        table = verified.table(f"{stem}.csv")
+        if table is not None:
+            parts.append(f"<h2>{title}</h2>" + table_html(table, stem.replace("_", "-")))
     parts.append("<h2>Verification</h2>")
     if run_checks and cfg is not None:
         rows = [(n, "passed" if ok else "FAILED", d) for n, ok, d in self_checks(
-            cfg, pd.concat([c for _, c, _ in charts]), manifest, sha)]
+            cfg, pd.concat([c for _, c, _ in charts]), manifest, len(verified.files))]
         parts.append("<p>Checks run now on this crane's model and artifacts:</p>"
                      + table_html(pd.DataFrame(rows, columns=["check", "status", "detail"]), "checks"))
     else:
         why = "--no-checks" if not run_checks else "the crane description was not found"
-        parts.append(f"<p>No checks were run for this report ({why}).</p>")
+        parts.append(f"<p>No checks were run for this report ({why}); every chart file was "
+                     f"verified against the manifest's SHA-256.</p>")
     parts.append("<p>Checked by the project's test suite (not re-run here): F_A eq. (21) vs "
                  "d'Alembert; energy balance; augmented-multiplier formulation vs the reduced "
                  "solver; beam frequencies vs closed forms; slow motion vs the static balance; "
@@ -264,10 +303,13 @@ def build_report(folder: Path, config_path=None, run_checks: bool = True) -> str
             parts.append(f"<p>Operator motions: LMI stop ramp {op.lmi_stop_ramp_s:g} s, dwell after a "
                          f"stop {op.dwell_s:g} s. Safe luffing: margin {sl.margin_kN:g} kN, ramps "
                          f"{sl.ramp_s:g} s, T from {sl.shortest_time_s:g} to {sl.longest_time_s:g} s.</p>")
-        parts.append(f"<h3>Crane description ({_esc(manifest.get('config', ''))})</h3>"
+        family = manifest.get("family")
+        member = (f", family member {family.get('member')}" if isinstance(family, dict) else "")
+        parts.append(f"<h3>Crane description ({_esc(manifest.get('config', ''))}{_esc(member)})</h3>"
                      f"<pre>{_esc(text)}</pre>")
     else:
-        parts.append(f"<p>The crane description {_esc(p)} was not found.</p>")
+        parts.append(f"<p>The crane description {_esc(manifest.get('config', ''))} was not "
+                     f"found.</p>")
     style = ("body{font-family:sans-serif;max-width:75em;margin:1em auto;padding:0 1em}"
              "table{border-collapse:collapse;margin:0.5em 0;font-size:0.85em}"
              "td,th{border:1px solid #bbb;padding:2px 6px;text-align:right;white-space:nowrap}"
@@ -279,19 +321,61 @@ def build_report(folder: Path, config_path=None, run_checks: bool = True) -> str
             + "\n".join(parts) + "\n</body></html>\n")
 
 
-def _run_log(folder: Path) -> dict:
-    """The untracked run log of the chart folder (timings, creation time), or {}."""
+def report_lock_dirs(folder: Path) -> list[Path]:
+    """The directories whose lock a sweep writing ``folder`` holds: the folder's parent (where
+    its chart swap happens) and, for a family member, the sweep's ``--out`` above it."""
+    folder = Path(folder)
+    dirs = [folder.parent]
     try:
-        return json.loads((Path(folder) / "run_log.json").read_text())
+        man = json.loads(read_regular_file(folder / "manifest.json", 1 << 20))
     except (OSError, ValueError):
-        return {}
+        man = {}
+    if isinstance(man, dict) and isinstance(man.get("family"), dict):
+        dirs.insert(0, folder.parent.parent)
+    return dirs
 
 
-def write_report(folder: Path, cfg=None, config_path=None, run_checks: bool = True) -> Path:
-    """Write ``report.html`` into the chart folder (all-or-nothing)."""
-    from .commit import StagedOutput
+def chart_folders(folder: Path) -> list[Path]:
+    """The chart folders ``report FOLDER`` covers: FOLDER itself if it holds a manifest, else
+    its subfolders that do, and the members of the family folders among them (never through a
+    symbolic link)."""
+    def is_chart(d: Path) -> bool:
+        return any(p.name.startswith("manifest") and p.name.endswith(".json") for p in d.iterdir())
 
-    text = build_report(folder, config_path, run_checks)
-    with StagedOutput(folder) as stage:
-        stage.write_text(REPORT_NAME, text)
-    return Path(folder) / REPORT_NAME
+    folder = Path(folder)
+    if is_chart(folder):
+        return [folder]
+    out = []
+    for sub in sorted(p for p in folder.iterdir() if p.is_dir() and not p.is_symlink()):
+        if is_chart(sub):
+            out.append(sub)
+        else:
+            out += sorted(m for m in sub.iterdir() if m.is_dir() and not m.is_symlink() and is_chart(m))
+    return out
+
+
+def write_reports(folders: list[Path], config_path=None, run_checks: bool = True) -> list[Path]:
+    """Write ``report.html`` into each chart folder, holding the locks a sweep writing them
+    holds (:func:`report_lock_dirs`) from the first read to the last write: no sweep replaces a
+    folder while its report is built, and a report goes into the very folder it read. Every
+    report is built (and verified) before the first is written: one that fails writes none."""
+    from contextlib import ExitStack
+
+    from .commit import OutputLock, StagedOutput
+
+    folders = [Path(f) for f in folders]
+    with ExitStack() as locks:
+        for d in dict.fromkeys(d for f in folders for d in report_lock_dirs(f)):
+            locks.enter_context(OutputLock(d))
+        built = [(f, os.lstat(f).st_ino, build_report(f, config_path, run_checks)) for f in folders]
+        for f, inode, text in built:
+            with StagedOutput(f) as stage:
+                if os.lstat(f).st_ino != inode:  # pragma: no cover - the locks exclude it
+                    raise FolderError("FOLDER", f, "was replaced while the report was built")
+                stage.write_text(REPORT_NAME, text)
+    return [f / REPORT_NAME for f in folders]
+
+
+def write_report(folder: Path, config_path=None, run_checks: bool = True) -> Path:
+    """Write ``report.html`` into one chart folder (:func:`write_reports`)."""
+    return write_reports([folder], config_path, run_checks)[0]

@@ -17,6 +17,7 @@ import signal
 import threading
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from typing import Callable, Iterable, Iterator, Protocol
 
 #: Seconds between a worker's checks that its parent is still alive.
@@ -35,8 +36,32 @@ class SerialExecutor:
             yield i, fn(task)
 
 
-def _worker_init(parent_pid: int) -> None:
+class WorkerDied(RuntimeError):
+    """A worker process died while it ran task ``index`` (killed by a signal, e.g. SIGKILL from
+    the system's out-of-memory killer, or exited): the pool cannot go on."""
+
+    def __init__(self, index: int, exitcode: int | None) -> None:
+        if exitcode is not None and exitcode < 0:
+            try:
+                how = f"killed by signal {-exitcode} ({signal.Signals(-exitcode).name})"
+            except ValueError:
+                how = f"killed by signal {-exitcode}"
+        else:
+            how = f"exited with status {exitcode}" if exitcode is not None else "vanished"
+        hint = (": the system's out-of-memory killer sends SIGKILL when memory runs out"
+                if exitcode == -signal.SIGKILL else "")
+        super().__init__(f"the worker process computing it died ({how}{hint}); nothing was "
+                         f"written: try --jobs 1 (one curve in memory at a time) or free memory")
+        self.index, self.exitcode = index, exitcode
+
+
+_STARTED = None  # in a worker: the shared array of the pids that started each task
+
+
+def _worker_init(parent_pid: int, started=None) -> None:
     """In each worker: leave SIGINT to the parent, default SIGTERM, exit if orphaned."""
+    global _STARTED
+    _STARTED = started
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
@@ -59,22 +84,54 @@ class ProcessExecutor:
         if self.jobs == 1 or len(tasks) <= 1:
             yield from SerialExecutor().run(fn, tasks)
             return
+        import multiprocessing
+
+        started = multiprocessing.get_context().Array("l", len(tasks), lock=False)
         pool = ProcessPoolExecutor(max_workers=min(self.jobs, len(tasks)), initializer=_worker_init,
-                                   initargs=(os.getpid(),))
+                                   initargs=(os.getpid(), started))
         finished = False
         try:
-            pending = {pool.submit(fn, t): i for i, t in enumerate(tasks)}
+            pending = {pool.submit(_tracked, fn, i, t): i for i, t in enumerate(tasks)}
             while pending:
                 done, _ = wait(pending, return_when=FIRST_COMPLETED)
                 for fut in done:
                     i = pending.pop(fut)
-                    yield i, fut.result()
+                    try:
+                        result = fut.result()
+                    except BrokenProcessPool:
+                        raise _which_died(pool, started) from None
+                    yield i, result
             finished = True
         finally:
             if finished:
                 pool.shutdown(wait=True)
             else:
                 _terminate(pool)
+
+
+def _tracked(fn, index: int, task):
+    """Run ``fn(task)`` in a worker, its pid noted for task ``index`` while it runs."""
+    if _STARTED is not None:
+        _STARTED[index] = os.getpid()
+    result = fn(task)
+    if _STARTED is not None:
+        _STARTED[index] = 0
+    return result
+
+
+def _which_died(pool: ProcessPoolExecutor, started) -> WorkerDied:
+    """The task whose worker died first: the dead worker is the one not ended by the pool's own
+    SIGTERM (it terminates the others once one is gone)."""
+    procs = dict(getattr(pool, "_processes", None) or {})
+    for p in procs.values():
+        p.join(timeout=5)
+    codes = {pid: p.exitcode for pid, p in procs.items()}
+    dead = [pid for pid, code in codes.items() if code not in (None, -signal.SIGTERM)]
+    for i, pid in enumerate(started):
+        if pid and pid in dead:
+            return WorkerDied(i, codes[pid])
+    running = [i for i, pid in enumerate(started) if pid]
+    return WorkerDied(running[0] if running else 0, codes.get(started[running[0]]) if running else None)
 
 
 def _terminate(pool: ProcessPoolExecutor) -> None:

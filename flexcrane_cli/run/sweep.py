@@ -34,9 +34,10 @@ from ..charts.curves import plan_curves, run_curve_safely
 from ..charts.plan import BuiltCrane
 from ..config.messages import ConfigError
 from ..config.reading import BUILTIN_NAME, check_output_name, load_config, read_config_bytes
-from .executor import ProcessExecutor, make_executor
+from .executor import ProcessExecutor, WorkerDied, make_executor
 from ..io.chart_files import RUN_LOG_NAME, chart_file_name, load_chart_plot, rated_chart_files
-from ..io.commit import ChartDirectoryUpdate, OutputError, OutputLock
+from ..io.chart_files import crane_description_sha256
+from ..io.commit import ChartDirectoryUpdate, OutputError, OutputLock, check_chart_folder
 from ..dynamics.simulate import SimulationError
 
 DEFAULT_OUT = Path("charts")
@@ -177,21 +178,28 @@ def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None,
     extras = dict(motion=motion, lmi=lmi, safe_luffing=safe_luffing, loads_kN=loads_kN,
                   report=report)  # docs/operator_motions.md, lmi.md, safe_luffing.md, report.md
     with lock:
-        return _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_dir,
-                           check, quiet, echo, err, chart_scale, extras, slew, scheduler)
+        try:
+            return _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_dir,
+                               check, quiet, echo, err, chart_scale, extras, slew, scheduler)
+        except _SweepStopped:
+            return 1
 
 
 def _prepare(inp, name, times, directions, radii, tolerance_kN, rigid, slew=None, motion="full"):
     """Read (once), validate, build (once) and preflight one config (or family member,
-    :mod:`~flexcrane_cli.config.family`), and plan its curves: (crane, tasks, sha256 of its bytes)."""
+    :mod:`~flexcrane_cli.config.family`), and plan its curves: (crane, tasks, source: the bytes
+    read once and the description before overrides, :class:`~flexcrane_cli.io.report.ConfigSource`)."""
+    from ..io.report import ConfigSource
     from ..charts.preflight import preflight
 
     path = inp.path
     for part in name.split("/"):  # a family member: <family>/<member>
         check_output_name(part, path)
     data = read_config_bytes(path)
-    cfg = load_config(path, data) if inp.family is None else inp.load()
-    cfg = with_overrides(cfg, times, directions, radii, tolerance_kN)
+    described = load_config(path, data) if inp.family is None else inp.load()
+    source = ConfigSource(str(path) if path is not None else f"<built-in {BUILTIN_NAME}>", data,
+                          described)
+    cfg = with_overrides(described, times, directions, radii, tolerance_kN)
     crane = BuiltCrane.build(cfg, rigid)
     try:
         preflight(cfg, crane.run_model)
@@ -200,7 +208,7 @@ def _prepare(inp, name, times, directions, radii, tolerance_kN, rigid, slew=None
             raise
         raise ConfigError([f"--times (overrides {p})" if p.startswith("motion.times_s") else p
                            for p in exc.problems]) from None
-    return crane, plan_curves(crane, motion, slew), hashlib.sha256(data).hexdigest()
+    return crane, plan_curves(crane, motion, slew), source
 
 
 def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_dir, check,
@@ -222,15 +230,14 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
             names.add(name)
             if inp.error is not None:  # a family file that cannot be expanded
                 raise inp.error
-            built, tasks, sha = _prepare(inp, name, times, directions, radii, tolerance_kN, rigid, slew,
-                                       extras["motion"])
+            built, tasks, source = _prepare(inp, name, times, directions, radii, tolerance_kN,
+                                            rigid, slew, extras["motion"])
             if out_dir is not None and check is not None and (
                     _same_or_inside(out_dir / name, Path(check) / name)
                     or _same_or_inside(Path(check) / name, out_dir / name)):
                 raise ConfigError([_NOT_INTO_REFERENCE.format(out=str(out_dir), check=str(check))])
-            if out_dir is not None and (out_dir / name).exists() and not (out_dir / name).is_dir():
-                raise OutputError(f"output directory '{out_dir / name}' is not writable: it exists "
-                                  f"and is not a directory")
+            if out_dir is not None:  # replaceable as a whole: nothing foreign in it (before any work)
+                check_chart_folder(out_dir / name, "--out")
         except (ConfigError, OutputError) as exc:
             _report(err, name, exc)
             ok = False
@@ -239,7 +246,7 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
             err(f"{name}: internal error: {type(exc).__name__}: {exc}")
             ok = False
             continue
-        crane.append((name, path, built, tasks, sha))
+        crane.append((name, path, built, tasks, source))
     if not crane:
         return 2
     flat = [(ci, t) for ci, c in enumerate(crane) for t in c[3]]
@@ -262,7 +269,7 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
     try:
         todo = [replace(flat[i][1], tag=crane[flat[i][0]][0], progress_queue=q) for i in order]
         with contextlib.closing(executor.run(run_curve_safely, todo)) as it:
-            for k, res in it:
+            for k, res in _worker_deaths_named(it, todo, err):
                 i = order[k]
                 results[i] = res
                 name = crane[flat[i][0]][0]
@@ -281,7 +288,7 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
         close_channel()
         progress.close()
     charts = {}
-    for ci, (name, path, built, tasks, sha) in enumerate(crane):
+    for ci, (name, path, built, tasks, source) in enumerate(crane):
         mine = [results[i] for i, (c, _) in enumerate(flat) if c == ci]
         mine, sectors = sector_chart.split(mine)
         failed = [r for r in mine if "error" in r]
@@ -293,7 +300,7 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
         try:
             stasks = [t for t in tasks if t.is_sector]
             tasks = [t for t in tasks if not t.is_sector]
-            done, chart = _finish(name, path, built, tasks, sha, mine, out_dir, check, quiet,
+            done, chart = _finish(name, path, built, tasks, source, mine, out_dir, check, quiet,
                                   echo, err, t_start, chart_scale, (stasks, sectors),
                                   extras, jobs)
             ok &= done
@@ -313,16 +320,31 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
     return 0 if ok else 1
 
 
+class _SweepStopped(Exception):
+    """The sweep cannot go on (a worker died); the message is already out."""
+
+
+def _worker_deaths_named(results, todo, err):
+    """The executor's results; a dead worker ends the sweep with one line naming its curve."""
+    try:
+        yield from results
+    except WorkerDied as exc:
+        task = todo[exc.index]
+        err(f"{task.tag}: {task.label}: {exc}")
+        raise _SweepStopped() from None
+
+
 def _report(err, name, exc) -> None:
     for line in str(exc).splitlines():
         err(f"{name}: {line}")
 
 
-def _finish(name, path, crane, tasks, sha, mine, out_dir, check, quiet, echo, err,
+def _finish(name, path, crane, tasks, source, mine, out_dir, check, quiet, echo, err,
             t_start, chart_scale="auto", sectors=((), ()), extras=None,
             jobs=None) -> tuple[bool, pd.DataFrame]:
     """Assemble, verify, compare and write one config's chart; (False if it failed or differs,
     the chart). ``crane``: the :class:`~charts.plan.BuiltCrane` the tasks were planned for;
+    ``source``: the description as read once (hashed into the manifest, embedded in a report);
     ``sectors``: (sector tasks, their results) for the slewing-sector chart."""
     from ..charts.sectors import writer
 
@@ -336,7 +358,9 @@ def _finish(name, path, crane, tasks, sha, mine, out_dir, check, quiet, echo, er
     brackets = chart.loc[chart.curve == "dynamic", "bracket_kN"].astype(float)
     manifest = dict(
         config=str(path) if path is not None else f"<built-in {BUILTIN_NAME}>",
-        config_sha256=sha, crane=cfg.name, package_version=__version__,
+        config_sha256=hashlib.sha256(source.data).hexdigest(),
+        crane_sha256=crane_description_sha256(source.cfg), crane=cfg.name,
+        package_version=__version__,
         settings=dict(motion_times_s=sorted({t.motion_time_s for t in tasks}, reverse=True),
                       directions=sorted({t.direction for t in tasks}, reverse=True),
                       radii_m=list(tasks[0].radii_m), tolerance_kN=tasks[0].tolerance_kN,
@@ -349,6 +373,8 @@ def _finish(name, path, crane, tasks, sha, mine, out_dir, check, quiet, echo, er
         n_simulations=n_sims,
         largest_bracket_kN=float(brackets.max()) if len(brackets) else 0.0,
         tasks=[{k: r[k] for k in ("label", "n_simulations", "n_batches")} for r in mine])
+    if "/" in name:  # a family member <family>/<member>: the report expands it from the family
+        manifest["family"] = dict(zip(("name", "member"), name.split("/", 1)))
     # wall times change on every run: kept out of the tracked manifest (README, "Load charts")
     run_log = dict(crane=cfg.name, created_utc=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
                    wall_time_s=round(time.perf_counter() - t_start, 2),
@@ -369,21 +395,17 @@ def _finish(name, path, crane, tasks, sha, mine, out_dir, check, quiet, echo, er
                                         extras["safe_luffing"], extras["loads_kN"], jobs)
             except ExtrasError as exc:
                 raise SimulationError(str(exc)) from None
+        report = source if extras.get("report") else None
         _write(target, chart, manifest, cfg, run_log, chart_scale, motion, tables,
-               writer(crane, *sectors, manifest))
+               writer(crane, *sectors, manifest), report)
         files = [chart_file_name(motion, "csv"), chart_file_name(motion, "png"),
                  chart_file_name(motion, "csv", "rated_chart"),
                  chart_file_name(motion, "png", "rated_chart"),
                  chart_file_name(motion, "json", "manifest")]
         files += [f"{k}.{ext}" for k in tables for ext in ("csv", "png")]
+        files += ["report.html"] if report else []
         _print_chart(echo, name, chart, manifest, f"wrote {target}/{', '.join(files)} "
                      f"({RUN_LOG_NAME}: timings, untracked)", quiet, run_log)
-        if extras.get("report"):
-            from ..io.report import write_report
-
-            written = write_report(target, config_path=path)
-            if not quiet:
-                echo(f"  wrote {written}")
     else:
         _print_chart(echo, name, chart, manifest, "compared only (no --out: nothing written)", quiet,
                      run_log)
@@ -439,7 +461,9 @@ def _check_against(name, chart, stored_path, tolerance_kN, echo, err, rel_tol=0.
 
 def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg, run_log: dict,
            chart_scale: str = "auto", motion: str = "full", tables: dict | None = None,
-           extra=None) -> None:
+           extra=None, report=None) -> None:
+    """Publish one chart folder as a whole; with ``report`` (the config source) the report is
+    built from the staged, complete set and published with it (docs/report.md)."""
     rated_text, rated_fig = rated_chart_files(cfg, chart, motion)
     fig = load_chart_plot(cfg, chart, motion, chart_scale)
     with ChartDirectoryUpdate(target) as stage:
@@ -457,6 +481,10 @@ def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg, run_log: dict
                          manifest | {"files_sha256": stage.staged_sha256()})
         # after the manifest: its timings are not among the hashed, tracked files
         stage.write_json(RUN_LOG_NAME, run_log)
+        if report is not None:  # from the staged files and the bytes read once: it verifies
+            from ..io.report import REPORT_NAME, build_report
+
+            stage.write_text(REPORT_NAME, build_report(stage.staging_dir, source=report))
 
 
 def _print_chart(echo, name, chart, manifest, wrote, quiet, run_log):
