@@ -175,7 +175,8 @@ def simulate(
       tip_response.png    tip deflection, its spectrum and spectrogram (dynamic part) with the
                           loaded-crane frequencies of 'modes'
       tipping.png         F_A [kN] vs boom angle with the tipping region
-    (--no-plots: history.csv only.) A summary (peak piston force, minimum F_A, tipping angle,
+    (--no-plots: history.csv only; the figures of an earlier run in the folder are removed.)
+    A summary (peak piston force, minimum F_A, tipping angle,
     plotted boom points) is printed.
 
     \b
@@ -208,6 +209,11 @@ def simulate(
             if not no_plots:
                 for name, fig in sim.plot().items():
                     stage.save_figure(name, fig)
+            else:  # an earlier run's figures would sit beside this run's history as current
+                from .io.figures import HISTORY_FIGURE_NAMES
+
+                for name in HISTORY_FIGURE_NAMES:
+                    stage.remove(name)
     _print_summary(res, out, cfg, plots=not no_plots, points=points)
 
 
@@ -466,7 +472,20 @@ def report(
     config: Optional[Path] = typer.Option(None, "--config", help="Crane YAML (default: the one named in the manifest)."),
     no_checks: bool = typer.Option(False, "--no-checks", help="Do not run the quick self-checks."),
 ):
-    """Write report.html per crane: inputs, rated chart, figures, validity, verification, provenance."""
+    """Write report.html per crane: inputs, rated chart, figures, validity, verification, provenance.
+
+    Every file the report uses is read as a regular file (no link, FIFO or device) and checked
+    against the manifest's files_sha256; the crane description against config_sha256 (a family
+    member also against crane_sha256). A mismatch, a file no manifest lists, or an entry
+    crane-chart did not write: exit 2 naming it, no report written (docs/robustness.md). Takes
+    the lock a sweep writing the folder takes (a running sweep: exit 1).
+
+    \b
+    Exit codes: 0 written, 1 the folder is in use by a sweep, 2 bad input or a file that does
+    not verify.
+    Example:
+      crane-chart report charts/coles930
+    """
     from .io.report import ReportError, chart_folders, write_reports
 
     if not folder.is_dir():

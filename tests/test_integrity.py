@@ -155,6 +155,21 @@ def test_2_foreign_entry_refused_before_any_work(out, tmp_path, no_work, plant):
     assert tree(tmp_path) == before
 
 
+def test_2_simulate_no_plots_removes_the_earlier_figures(tmp_path):
+    """`simulate --no-plots` into a folder holding an earlier run's figures: they go (they would
+    sit beside the new history.csv as current); the user's own file stays."""
+    from flexcrane_cli.io.figures import HISTORY_FIGURE_NAMES
+
+    dst = tmp_path / "sim"
+    dst.mkdir()
+    for name in HISTORY_FIGURE_NAMES:
+        (dst / name).write_bytes(b"\x89PNG\r\n\x1a\nold")
+    (dst / "notes.txt").write_text("mine\n")
+    res = cli("simulate", "--time", "10", "--rigid", "--no-plots", "--out", dst)
+    assert res.exit_code == 0, res.output
+    assert sorted(os.listdir(dst)) == ["history.csv", "notes.txt"]
+
+
 # ---------------------------------------------------------------------------------------------
 # item 3: the report verifies every file against the manifest and the config against its hash
 # ---------------------------------------------------------------------------------------------
@@ -402,6 +417,22 @@ def test_7_mount_point_in_a_chart_folder_is_never_emptied(out, tmp_path, monkeyp
     finally:
         if mounted:
             subprocess.run(["umount", str(point)], check=True)
+
+
+def test_7_family_folder_that_is_a_link_is_refused(family_out, tmp_path, no_work):
+    """A family folder in --out that is a symbolic link (to a folder outside): refused before
+    any work, every member's line names it; the folder it points to is unchanged."""
+    work = tmp_path / "copy"
+    shutil.copytree(family_out[0], work, symlinks=True)
+    elsewhere = tmp_path / "elsewhere"
+    shutil.move(work / "out" / "cw", elsewhere)
+    (work / "out" / "cw").symlink_to(elsewhere)
+    before = tree(tmp_path)
+    res = cli("sweep", work / "fam.yaml", *FAST, "--out", work / "out")
+    assert res.exit_code == 2, res.output
+    lines = error_lines(res)
+    assert len(lines) == 2 and all("cw'" in ln and "symbolic link" in ln for ln in lines), res.output
+    assert tree(tmp_path) == before
 
 
 def test_7_remove_tree_never_crosses_a_mount(tmp_path, monkeypatch):

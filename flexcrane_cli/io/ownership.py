@@ -252,13 +252,29 @@ def clear_chart_folder(folder: Path) -> list[str]:
     return kept
 
 
-def check_chart_folder(target: Path, key: str) -> None:
+def check_chart_folder(target: Path, key: str, within: Path | None = None) -> None:
     """Refuse (:class:`~.atomic.OutputError`, exit 2) a chart folder that a new run could not
     replace as a whole: a link, not a directory, a mount point, or one holding a foreign entry
-    (named in the message)."""
+    (named in the message). With ``within`` (the ``--out`` above it), every folder between
+    the two must be a real directory too (a family folder that is a link would lead the
+    writes out of ``--out``)."""
     from .atomic import OutputError
 
     target = Path(target)
+    if within is not None:
+        step = Path(within)
+        for part in target.relative_to(within).parts[:-1]:
+            step = step / part
+            try:
+                st = os.lstat(step)
+            except FileNotFoundError:
+                break
+            mount = stat.S_ISDIR(st.st_mode) and Mounts().crosses(step, st, os.lstat(step.parent).st_dev)
+            if mount or not stat.S_ISDIR(st.st_mode):
+                what = "a mount point" if mount else file_kind(st.st_mode)
+                raise OutputError(f"{key}: {str(step)!r}: is {what}, not a folder of "
+                                  f"crane-chart's own (a link or a mount would lead the writes "
+                                  f"elsewhere): remove it or choose another {key}")
     try:
         st = os.lstat(target)
     except FileNotFoundError:

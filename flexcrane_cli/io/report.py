@@ -171,12 +171,14 @@ class ConfigSource:
     cfg: object
 
 
-def resolve_config(manifest: dict, config_path=None) -> ConfigSource | None:
+def resolve_config(manifest: dict, config_path=None, member: str | None = None) -> ConfigSource | None:
     """The description of a chart, verified against its manifest: ``--config`` or the file the
     manifest names (the built-in one for ``<built-in ...>``). Its bytes must have the
     manifest's ``config_sha256``; a family member is expanded from the family file and must
     have the manifest's ``crane_sha256`` (that covers the base file). :class:`FolderError` on a
-    mismatch; None if the manifest's file is gone (the report then says so)."""
+    mismatch; None if the manifest's file is gone (the report then says so). ``member``: the
+    family member to take when the manifest does not name it (charts of an older version: the
+    folder's name)."""
     import yaml
 
     from ..config.messages import ConfigError
@@ -205,15 +207,19 @@ def resolve_config(manifest: dict, config_path=None) -> ConfigSource | None:
                           f"made from; give that one with --config, or re-run crane-chart sweep")
     family = manifest.get("family")
     try:
-        if isinstance(family, dict):
+        raw = yaml.safe_load(data.decode("utf-8", "replace")) if path is not None else None
+    except yaml.YAMLError:
+        raw = None  # load_config below says what is wrong
+    try:
+        if isinstance(family, dict) or (isinstance(raw, dict) and "family" in raw):
             from ..config.family import expand_family
 
-            source = str(shown)
-            _, members = expand_family(yaml.safe_load(data.decode("utf-8")), source, path.parent)
-            cfg = next((m.cfg for m in members if m.label == family.get("member")), None)
+            label = family.get("member") if isinstance(family, dict) else member
+            _, members = expand_family(raw, str(shown), path.parent)
+            cfg = next((m.cfg for m in members if m.label == label), None)
             if cfg is None:
-                raise FolderError(key, shown, f"the family has no member "
-                                  f"{family.get('member')!r} any more: re-run crane-chart sweep")
+                raise FolderError(key, shown, f"the family has no member {label!r} (any more): "
+                                  f"re-run crane-chart sweep")
         else:
             cfg = load_config(path, data)
     except ConfigError as exc:
@@ -240,7 +246,7 @@ def build_report(folder: Path, config_path=None, run_checks: bool = True,
             raise FolderError("FOLDER", folder, "holds charts of two crane descriptions (their "
                               "manifests' config_sha256 differ): re-run crane-chart sweep")
     if source is None:
-        source = resolve_config(manifest, config_path)
+        source = resolve_config(manifest, config_path, member=folder.name)
     elif hashlib.sha256(source.data).hexdigest() != manifest.get("config_sha256"):
         raise FolderError("config", source.label, "is not the description the chart was made from")
     text = source.data.decode("utf-8", "replace") if source is not None else None

@@ -237,7 +237,7 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
                     or _same_or_inside(Path(check) / name, out_dir / name)):
                 raise ConfigError([_NOT_INTO_REFERENCE.format(out=str(out_dir), check=str(check))])
             if out_dir is not None:  # replaceable as a whole: nothing foreign in it (before any work)
-                check_chart_folder(out_dir / name, "--out")
+                check_chart_folder(out_dir / name, "--out", within=out_dir)
         except (ConfigError, OutputError) as exc:
             _report(err, name, exc)
             ok = False
@@ -430,10 +430,19 @@ def verify_capacities(chart: pd.DataFrame) -> None:
 
 def read_reference(path: Path) -> pd.DataFrame:
     """A stored load chart for --check; OutputError (one line) if it is not one."""
-    try:
-        df = pd.read_csv(path, keep_default_na=False, na_values=[""])
+    from io import BytesIO
+
+    from ..io.atomic import UnsafeFileError, read_regular_file
+    from ..io.verify import MAX_CHART_FILE_BYTES
+
+    try:  # a regular file of bounded size: a FIFO or a link to anywhere never hangs or leaks
+        df = pd.read_csv(BytesIO(read_regular_file(path, MAX_CHART_FILE_BYTES)),
+                         keep_default_na=False, na_values=[""])
     except FileNotFoundError:
         raise OutputError(f"--check: no stored chart at {path}", exit_code=1) from None
+    except UnsafeFileError as exc:
+        raise OutputError(f"--check: {path}: is {exc.why}; a stored chart is a regular file",
+                          exit_code=1) from None
     except (OSError, UnicodeDecodeError, ValueError, pd.errors.ParserError,
             pd.errors.EmptyDataError) as exc:
         reason = " ".join(str(exc).split())[:100] or type(exc).__name__
