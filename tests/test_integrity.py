@@ -394,15 +394,18 @@ def _bind_mount(src: Path, dst: Path) -> bool:
     return subprocess.run(["mount", "--bind", str(src), str(dst)], capture_output=True).returncode == 0
 
 
-def test_7_mount_point_in_a_chart_folder_is_never_emptied(out, tmp_path, monkeypatch, no_work):
-    """A mount point inside a chart folder: the sweep refuses (exit 2 naming it) and the
-    mounted files stay. With root: a real bind mount of a folder of the same file system
-    (os.path.ismount does not see it); else the mount table is stood in for."""
+@pytest.mark.parametrize("where", ["inside", "the-folder"])
+def test_7_mount_point_in_a_chart_folder_is_never_emptied(out, tmp_path, monkeypatch, no_work,
+                                                          where):
+    """A mount point inside a chart folder, or the chart folder itself a mount point: the
+    sweep refuses (exit 2 naming it) and the mounted files stay. With root: a real bind mount
+    of a folder of the same file system (os.path.ismount does not see it); else the mount
+    table is stood in for."""
     data = tmp_path / "elsewhere"
     data.mkdir()
     (data / "measurements.csv").write_text("1,2,3\n")
-    point = out / "coles930" / "data"
-    point.mkdir()
+    point = out / "coles930" / "data" if where == "inside" else out / "coles930"
+    point.mkdir(exist_ok=True)
     mounted = _bind_mount(data, point)
     try:
         if not mounted:
@@ -411,7 +414,7 @@ def test_7_mount_point_in_a_chart_folder_is_never_emptied(out, tmp_path, monkeyp
             monkeypatch.setattr(ownership, "mount_points", lambda: {os.path.realpath(point)})
         assert not os.path.ismount(point)  # the check os.path alone would make
         res = cli("sweep", CONFIG, *FAST, "--out", out)
-        assert_one_line(res, 2, "--out", "data", "mount point")
+        assert_one_line(res, 2, "--out", str(point.relative_to(out)), "mount point")
         assert (point / "measurements.csv").read_text() == "1,2,3\n" or not mounted
         assert (data / "measurements.csv").read_text() == "1,2,3\n"
     finally:
@@ -492,6 +495,15 @@ def test_7_fifo_as_config_does_not_hang_validate(tmp_path):
                        capture_output=True, text=True, timeout=60)
     lines = [ln for ln in r.stderr.splitlines() if ln.startswith("error:")]
     assert r.returncode == 2 and len(lines) == 1 and "crane.yaml" in lines[0] and "FIFO" in lines[0]
+
+
+def test_7_documented_size_limit():
+    """docs/robustness.md and docs/report.md state the report's file-size limit: the code's."""
+    from flexcrane_cli.io.verify import MAX_CHART_FILE_BYTES
+
+    assert MAX_CHART_FILE_BYTES == 64 << 20
+    for doc in ("robustness.md", "report.md"):
+        assert "64 MiB" in (REPO / "docs" / doc).read_text()
 
 
 def test_7_read_regular_file_limits(tmp_path):
