@@ -372,6 +372,9 @@ def sweep(
       rated_chart.png     the same as a printed table
       manifest.json       config hash, settings, rating basis, simulation counts
       run_log.json        wall times (ignored by git: the tracked files stay reproducible)
+    The folder is replaced as a whole and holds this run's files only: an earlier run's
+    extras and report go; an entry crane-chart did not write (a file of yours, a link, a
+    mount) is refused before any work (exit 2; docs/robustness.md).
 
     \b
     Defaults: CONFIG = the built-in COLES 930; times, directions, radii and tolerance from the

@@ -143,9 +143,10 @@ def test_2_foreign_entry_refused_before_any_work(out, tmp_path, no_work, plant):
         (folder / "data").mkdir()
         (folder / "data" / "raw.csv").write_text("1,2\n")
         name = "data"
-    elif plant == "symlink":
-        (folder / "extra.png").symlink_to(victim)
-        name = "extra.png"
+    elif plant == "symlink":  # a product's name, but a link: still not the product's
+        (folder / "lmi_table.png").unlink()
+        (folder / "lmi_table.png").symlink_to(victim)
+        name = "lmi_table.png"
     else:
         os.mkfifo(folder / "pipe")
         name = "pipe"
@@ -460,7 +461,8 @@ def test_7_remove_tree_never_crosses_a_mount(tmp_path, monkeypatch):
 @pytest.mark.parametrize("plant", ["png-symlink", "png-fifo", "not-a-png"])
 def test_7_report_reads_only_regular_files(out, tmp_path, plant):
     """`report` on a folder with `load_chart.png` replaced by a link to any file, by a FIFO
-    (it must not block), or by a file without the PNG signature: exit 2 naming it, in seconds."""
+    (it must not block), or by a file without the PNG signature (even with a manifest edited to
+    match): exit 2 naming it, in seconds."""
     folder = out / "coles930"
     (tmp_path / "secret.txt").write_text("not for the report\n")
     png = folder / "load_chart.png"
@@ -469,8 +471,11 @@ def test_7_report_reads_only_regular_files(out, tmp_path, plant):
         png.symlink_to(tmp_path / "secret.txt")
     elif plant == "png-fifo":
         os.mkfifo(png)
-    else:
+    else:  # the manifest made to agree: only the PNG signature check is left to refuse it
         png.write_bytes(b"GIF89a" + b"\0" * 100)
+        man = json.loads((folder / "manifest.json").read_text())
+        man["files_sha256"]["load_chart.png"] = hashlib.sha256(png.read_bytes()).hexdigest()
+        (folder / "manifest.json").write_text(json.dumps(man))
     before = tree(tmp_path)
     if plant == "png-fifo":  # in a process of its own: a report that blocks fails, never hangs
         t0 = time.monotonic()
