@@ -109,24 +109,17 @@ def no_work(monkeypatch):
 # item 2: a chart folder holds the files of exactly one run
 # ---------------------------------------------------------------------------------------------
 def test_2_resweep_leaves_nothing_of_the_earlier_run(out):
-    """A re-sweep without --lmi/--report: the earlier run's LMI table and report are gone, the
-    folder holds exactly this run's files, each with the SHA-256 its manifest records."""
-    res = cli("sweep", CONFIG, *FAST, "--out", out)
-    assert res.exit_code == 0, res.output
-    assert verify_folder(out / "coles930") == ONE_RUN
-    assert sorted(os.listdir(out)) == ["coles930"]  # and nothing parked beside it
-
-
-def test_2_stale_product_files_of_older_versions_are_removed(out):
-    """Files crane-chart writes into chart folders, left by an older version or another
-    motion definition (safe_luffing_time.*, sector_chart.*, load_chart_to_radius.csv), are
-    never carried into the new chart."""
+    """A re-sweep without --lmi/--report: the earlier run's LMI table and report are gone, and
+    so are the files an older version or another motion definition left (safe_luffing_time.*,
+    sector_chart.*, load_chart_to_radius.csv): the folder holds exactly this run's files, each
+    with the SHA-256 its manifest records."""
     for name in ("safe_luffing_time.csv", "sector_chart.png", "load_chart_to_radius.csv",
                  "manifest_to_radius.json"):
         (out / "coles930" / name).write_text("old\n")
     res = cli("sweep", CONFIG, *FAST, "--out", out)
     assert res.exit_code == 0, res.output
     assert verify_folder(out / "coles930") == ONE_RUN
+    assert sorted(os.listdir(out)) == ["coles930"]  # and nothing parked beside it
 
 
 @pytest.mark.parametrize("plant", ["file", "dir", "symlink", "fifo"])
@@ -349,20 +342,21 @@ def _plant_staging(out: Path, journal: dict, marker: bool = True) -> Path:
 ], ids=["old-format", "outside", "not-our-inode"])
 def test_6_planted_staging_journal_deletes_nothing(out, tmp_path, journal):
     """A planted staging journal naming `../victim.txt` (outside --out) or the user's file in
-    --out: the next run deletes neither, leaves the journal and says so (warning line)."""
+    --out: the next sweep deletes neither, leaves the journal and says so (warning line)."""
     (tmp_path / "victim.txt").write_text("outside\n")
     (out / "notes.txt").write_text("the user's\n")
     _plant_staging(out, journal, marker="names" not in journal)
     outside = {k: v for k, v in tree(tmp_path).items() if not k.startswith("charts/coles930")}
     res = cli("sweep", CONFIG, *FAST, "--out", out)
     assert res.exit_code == 0, res.output
-    assert "warning:" in res.output and ".staging-evil" in res.output and "left alone" in res.output
     assert {k: v for k, v in tree(tmp_path).items() if not k.startswith("charts/coles930")} == outside
+    assert "warning:" in res.output and ".staging-evil" in res.output and "left alone" in res.output
 
 
 @pytest.mark.parametrize("how", ["old-format", "incomplete-new", "user-target"])
 def test_6_planted_swap_journal_moves_no_user_folder(out, tmp_path, how):
-    """A planted swap journal naming the user's folders: nothing is renamed or deleted."""
+    """A planted swap journal naming the user's folders: the next sweep renames and deletes
+    nothing, keeps the journal and says so."""
     for d in ("mydata", "other"):
         (out / d).mkdir()
         (out / d / "keep.txt").write_text(f"{d}\n")
@@ -381,8 +375,8 @@ def test_6_planted_swap_journal_moves_no_user_folder(out, tmp_path, how):
     keep = {k: v for k, v in tree(out).items() if k.startswith(("mydata", "other"))}
     res = cli("sweep", CONFIG, *FAST, "--out", out)
     assert res.exit_code == 0, res.output
-    assert "left alone" in res.output and ".crane-chart-swap-mydata.json" in res.output
     assert {k: v for k, v in tree(out).items() if k.startswith(("mydata", "other"))} == keep
+    assert "left alone" in res.output and ".crane-chart-swap-mydata.json" in res.output
     assert (out / ".crane-chart-swap-mydata.json").exists()
 
 

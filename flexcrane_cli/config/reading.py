@@ -175,8 +175,8 @@ def read_config_bytes(path: Path | str | None) -> bytes:
             if not stat.S_ISREG(st.st_mode):
                 kind = ("a directory" if stat.S_ISDIR(st.st_mode) else "a FIFO (named pipe)"
                         if stat.S_ISFIFO(st.st_mode) else "a device or special file")
-                raise ConfigError([f"is {kind}: a crane description must be a regular file"],
-                                  str(path))
+                raise ConfigError([f"cannot read the config file: it is {kind}; a crane "
+                                   f"description must be a regular file"], str(path))
             if st.st_size > MAX_CONFIG_BYTES:
                 raise ConfigError([f"the file has {st.st_size} bytes: at most {MAX_CONFIG_BYTES} "
                                    f"bytes are allowed for a crane description"], str(path))
