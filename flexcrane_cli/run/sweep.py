@@ -7,9 +7,10 @@ an unreadable ``--check`` reference, a full disk) is reported by name; the other
 finish. Exit code 0 only if every chart was made (and, with --check, matches); 2 if no config
 could be started; 1 otherwise.
 
-Output (README, "Output: nothing wrong said, nothing lost"): the whole ``--out`` directory is
-locked against a second run before any work; each chart directory ``--out/<name>/`` is replaced
-as a whole (:class:`~flexcrane_cli.io.commit.ChartDirectoryUpdate`). The manifest holds the SHA-256 of the config
+Output (docs/robustness.md): the whole ``--out`` directory is locked against a second run
+before any work; each chart directory ``--out/<name>/`` is replaced as a whole by one holding
+this run's files only (:class:`~flexcrane_cli.io.commit.ChartDirectoryUpdate`; a foreign entry
+in it is refused before any work). The manifest holds the SHA-256 of the config
 bytes that were parsed (read once) and of every file of the set. ``--check DIR`` never writes
 into DIR: without ``--out`` it only compares; an ``--out`` that is DIR is refused.
 """
