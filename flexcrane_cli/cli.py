@@ -179,7 +179,8 @@ def simulate(
       tip_response.png    tip deflection, its spectrum and spectrogram (dynamic part) with the
                           loaded-crane frequencies of 'modes'
       tipping.png         F_A [kN] vs boom angle with the tipping region
-    (--no-plots: history.csv only.) A summary (peak piston force, minimum F_A, tipping angle,
+    (--no-plots: history.csv only; the figures of an earlier run in the folder are removed.)
+    A summary (peak piston force, minimum F_A, tipping angle,
     plotted boom points) is printed.
 
     \b
@@ -241,6 +242,11 @@ def simulate(
             if not no_plots:
                 for name, fig in sim.plot().items():
                     stage.save_figure(name, fig)
+            else:  # an earlier run's figures would sit beside this run's history as current
+                from .io.figures import HISTORY_FIGURE_NAMES
+
+                for name in HISTORY_FIGURE_NAMES:
+                    stage.remove(name)
     _print_summary(res, out, cfg, plots=not no_plots, points=points)
 
 
@@ -275,6 +281,8 @@ def _simulate_slew(config, time, load, rigid, ramp, out, no_plots, radius, slew_
             if not no_plots:
                 for name, fig in sim.plot().items():
                     stage.save_figure(name, fig)
+            else:  # an earlier run's figure would sit beside this run's history as current
+                stage.remove("slew.png")
     res = sim.result
     echo = typer.echo
     echo(f"{crane.name}: {st.label()}, then {st.dwell_s:g} s at rest"
@@ -324,6 +332,9 @@ def _simulate_lift_off(crane, config, radius, load, out, no_plots) -> None:
             if not no_plots:
                 for name, fig in run.plot(chart, phi).items():
                     stage.save_figure(name, fig)
+            else:  # an earlier run's figures would sit beside this run's tables as current
+                for name in ("lift_off.png", "lift_off_chart.png"):
+                    stage.remove(name)
     r = run.result
     echo = typer.echo
     echo(f"{cfg.name}: lifting {load:g} kN off the ground at R = {radius:g} m, hook speed "
@@ -523,6 +534,9 @@ def sweep(
       rated_chart.png     the same as a printed table
       manifest.json       config hash, settings, rating basis, simulation counts
       run_log.json        wall times (ignored by git: the tracked files stay reproducible)
+    The folder is replaced as a whole and holds this run's files only: an earlier run's
+    extras and report go; an entry crane-chart did not write (a file of yours, a link, a
+    mount) is refused before any work (exit 2; docs/robustness.md).
 
     \b
     Defaults: CONFIG = the built-in COLES 930; times, directions, radii and tolerance from the
@@ -681,10 +695,16 @@ def report(
     """Write report.html per crane folder: a self-contained page to hand on.
 
     FOLDER is one crane's chart folder (charts/coles930, with manifest.json) or a folder of
-    them (charts/: one report per crane). The report reads the folder's load_chart*.csv,
-    rated_chart*.csv, manifest*.json, the PNG figures and the extras' tables, and the crane
-    description named in the manifest (or --config), and runs quick self-checks on the crane's
-    model (docs/report.md).
+    them (charts/: one report per crane; a family folder: one per member). The report reads the
+    folder's load_chart*.csv, rated_chart*.csv, manifest*.json, the PNG figures and the extras'
+    tables, and the crane description named in the manifest (or --config), and runs quick
+    self-checks on the crane's model (docs/report.md).
+
+    Nothing is trusted: every file the report uses is read as a regular file (no link, FIFO or
+    device) and checked against the manifest's files_sha256; the crane description against
+    config_sha256 (a family member also against crane_sha256). A mismatch, a file no manifest
+    lists, or an entry crane-chart did not write: exit 2 naming it, no report written
+    (docs/robustness.md). It takes the lock a sweep writing the folder takes.
 
     \b
     Writes into each crane folder:
@@ -695,26 +715,27 @@ def report(
 
     \b
     Defaults: the crane description of the manifest; checks on (--no-checks: none, faster).
-    Exit codes: 0 done, 1 a numerical failure in a check, 2 not a chart folder or bad option.
+    Exit codes: 0 written, 1 the folder is in use by a sweep or a check failed numerically,
+    2 not a chart folder, a bad option, or a file that does not verify.
 
     \b
     Example:
       crane-chart sweep configs/coles930.yaml --lmi --safe-luffing
       crane-chart report charts/coles930
     """
-    from .io.report import ReportError, write_report
+    from .io.report import ReportError, chart_folders, write_reports
 
     if not folder.is_dir():
         _bad("FOLDER", str(folder), "must be an existing chart folder")
-    folders = [folder] if (folder / "manifest.json").is_file() else sorted(
-        p.parent for p in folder.glob("*/manifest.json"))
+    folders = chart_folders(folder)
     if not folders:
         _bad("FOLDER", str(folder), "holds no manifest.json (run crane-chart sweep first)")
-    for f in folders:
-        try:
-            path = write_report(f, config_path=config, run_checks=not no_checks)
-        except ReportError as exc:
-            _bad("FOLDER", str(f), str(exc))
+    try:  # every file verified against its manifest; one that does not: no report at all
+        paths = write_reports(folders, config_path=config, run_checks=not no_checks)
+    except ReportError as exc:
+        _err(str(exc))
+        raise typer.Exit(EXIT_BAD_INPUT)
+    for path in paths:
         typer.echo(f"wrote {path}")
 
 

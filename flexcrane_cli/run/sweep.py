@@ -7,9 +7,10 @@ an unreadable ``--check`` reference, a full disk) is reported by name; the other
 finish. Exit code 0 only if every chart was made (and, with --check, matches); 2 if no config
 could be started; 1 otherwise.
 
-Output (docs/robustness.md): the whole ``--out`` directory is
-locked against a second run before any work; each chart directory ``--out/<name>/`` is replaced
-as a whole (:class:`~flexcrane_cli.io.commit.ChartDirectoryUpdate`). The manifest holds the SHA-256 of the config
+Output (docs/robustness.md): the whole ``--out`` directory is locked against a second run
+before any work; each chart directory ``--out/<name>/`` is replaced as a whole by one holding
+this run's files only (:class:`~flexcrane_cli.io.commit.ChartDirectoryUpdate`; a foreign entry
+in it is refused before any work). The manifest holds the SHA-256 of the config
 bytes that were parsed (read once) and of every file of the set. ``--check DIR`` never writes
 into DIR: without ``--out`` it only compares; an ``--out`` that is DIR is refused.
 """
@@ -34,9 +35,10 @@ from ..charts.curves import plan_curves, run_curve_safely
 from ..charts.plan import BuiltCrane
 from ..config.messages import ConfigError
 from ..config.reading import BUILTIN_NAME, check_output_name, load_config, read_config_bytes
-from .executor import ProcessExecutor, make_executor
+from .executor import ProcessExecutor, WorkerDied, make_executor
 from ..io.chart_files import RUN_LOG_NAME, chart_file_name, load_chart_plot, rated_chart_files
-from ..io.commit import ChartDirectoryUpdate, OutputError, OutputLock
+from ..io.chart_files import crane_description_sha256
+from ..io.commit import ChartDirectoryUpdate, OutputError, OutputLock, check_chart_folder
 from ..dynamics.simulate import SimulationError
 
 DEFAULT_OUT = Path("charts")
@@ -179,22 +181,29 @@ def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None,
                   slew_motion=slew_motion,  # docs/slewing_motion.md
                   wind=wind)  # docs/load_cases.md
     with lock:
-        return _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_dir,
-                           check, quiet, echo, err, chart_scale, extras, slew, scheduler)
+        try:
+            return _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_dir,
+                               check, quiet, echo, err, chart_scale, extras, slew, scheduler)
+        except _SweepStopped:
+            return 1
 
 
 def _prepare(inp, name, times, directions, radii, tolerance_kN, rigid, slew=None, motion="full",
              slew_motion=False):
     """Read (once), validate, build (once) and preflight one config (or family member,
-    :mod:`~flexcrane_cli.config.family`), and plan its curves: (crane, tasks, sha256 of its bytes)."""
+    :mod:`~flexcrane_cli.config.family`), and plan its curves: (crane, tasks, source: the bytes
+    read once and the description before overrides, :class:`~flexcrane_cli.io.report.ConfigSource`)."""
     from ..charts.preflight import preflight
+    from ..io.report import ConfigSource
 
     path = inp.path
     for part in name.split("/"):  # a family member: <family>/<member>
         check_output_name(part, path)
     data = read_config_bytes(path)
-    cfg = load_config(path, data) if inp.family is None else inp.load()
-    cfg = with_overrides(cfg, times, directions, radii, tolerance_kN)
+    described = load_config(path, data) if inp.family is None else inp.load()
+    source = ConfigSource(str(path) if path is not None else f"<built-in {BUILTIN_NAME}>", data,
+                          described)
+    cfg = with_overrides(described, times, directions, radii, tolerance_kN)
     crane = BuiltCrane.build(cfg, rigid)
     try:
         preflight(cfg, crane.run_model)
@@ -206,7 +215,7 @@ def _prepare(inp, name, times, directions, radii, tolerance_kN, rigid, slew=None
             opt = next((o for k, (o, v) in given.items() if v is not None and p.startswith(k)), None)
             lines.append(f"{opt} (overrides {p})" if opt else p)
         raise ConfigError(lines) from None
-    return crane, plan_curves(crane, motion, slew, slew_motion), hashlib.sha256(data).hexdigest()
+    return crane, plan_curves(crane, motion, slew, slew_motion), source
 
 
 def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_dir, check,
@@ -231,15 +240,14 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
             names.add(name)
             if inp.error is not None:  # a family file that cannot be expanded
                 raise inp.error
-            built, tasks, sha = _prepare(inp, name, times, directions, radii, tolerance_kN, rigid, slew,
+            built, tasks, source = _prepare(inp, name, times, directions, radii, tolerance_kN, rigid, slew,
                                        extras["motion"], extras.get("slew_motion", False))
             if out_dir is not None and check is not None and (
                     _same_or_inside(out_dir / name, Path(check) / name)
                     or _same_or_inside(Path(check) / name, out_dir / name)):
                 raise ConfigError([_NOT_INTO_REFERENCE.format(out=str(out_dir), check=str(check))])
-            if out_dir is not None and (out_dir / name).exists() and not (out_dir / name).is_dir():
-                raise OutputError(f"output directory '{out_dir / name}' is not writable: it exists "
-                                  f"and is not a directory")
+            if out_dir is not None:  # replaceable as a whole: nothing foreign in it (before any work)
+                check_chart_folder(out_dir / name, "--out", within=out_dir)
         except (ConfigError, OutputError) as exc:
             _report(err, name, exc)
             ok = False
@@ -248,7 +256,7 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
             err(f"{name}: internal error: {type(exc).__name__}: {exc}")
             ok = False
             continue
-        crane.append((name, path, built, tasks, sha))
+        crane.append((name, path, built, tasks, source))
     if not crane:
         return 2
     flat = [(ci, t) for ci, c in enumerate(crane) for t in c[3]]
@@ -273,7 +281,7 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
     try:
         todo = [replace(flat[i][1], tag=crane[flat[i][0]][0], progress_queue=q) for i in order]
         with contextlib.closing(executor.run(run_curve_safely, todo)) as it:
-            for k, res in it:
+            for k, res in _worker_deaths_named(it, todo, err):
                 i = order[k]
                 results[i] = res
                 name = crane[flat[i][0]][0]
@@ -294,7 +302,7 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
     from ..io.layout import provenance
 
     charts, stamps = {}, {}
-    for ci, (name, path, built, tasks, sha) in enumerate(crane):
+    for ci, (name, path, built, tasks, source) in enumerate(crane):
         mine = [results[i] for i, (c, _) in enumerate(flat) if c == ci]
         mine, sectors = sector_chart.split(mine)
         mine, slews = slew_chart.split(mine)
@@ -308,12 +316,13 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
             stasks = [t for t in tasks if t.is_sector]
             mtasks = [t for t in tasks if t.is_slew]
             tasks = [t for t in tasks if not (t.is_sector or t.is_slew)]
-            done, chart = _finish(name, path, built, tasks, sha, mine, out_dir, check, quiet,
+            done, chart = _finish(name, path, built, tasks, source, mine, out_dir, check, quiet,
                                   echo, err, t_start, chart_scale, (stasks, sectors),
                                   extras, jobs, (mtasks, slews))
             ok &= done
             charts[name] = (chart, built.cfg)
-            stamps[name] = provenance(path, sha, built.run_model.rigid, built.cfg.boom.theory)
+            stamps[name] = provenance(path, hashlib.sha256(source.data).hexdigest(),
+                                      built.run_model.rigid, built.cfg.boom.theory)
         except (ConfigError, OutputError, SimulationError) as exc:
             _report(err, name, exc)
             ok = False
@@ -327,6 +336,20 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
 
         ok = write_family_summaries(out_dir, inputs, charts, err, stamps) and ok
     return 0 if ok else 1
+
+
+class _SweepStopped(Exception):
+    """The sweep cannot go on (a worker died); the message is already out."""
+
+
+def _worker_deaths_named(results, todo, err):
+    """The executor's results; a dead worker ends the sweep with one line naming its curve."""
+    try:
+        yield from results
+    except WorkerDied as exc:
+        task = todo[exc.index]
+        err(f"{task.tag}: {task.label}: {exc}")
+        raise _SweepStopped() from None
 
 
 def _warm_up(built: BuiltCrane, echo) -> None:
@@ -343,11 +366,12 @@ def _report(err, name, exc) -> None:
         err(f"{name}: {line}")
 
 
-def _finish(name, path, crane, tasks, sha, mine, out_dir, check, quiet, echo, err,
+def _finish(name, path, crane, tasks, source, mine, out_dir, check, quiet, echo, err,
             t_start, chart_scale="auto", sectors=((), ()), extras=None,
             jobs=None, slews=((), ())) -> tuple[bool, pd.DataFrame]:
     """Assemble, verify, compare and write one config's chart; (False if it failed or differs,
     the chart). ``crane``: the :class:`~charts.plan.BuiltCrane` the tasks were planned for;
+    ``source``: the description as read once (hashed into the manifest, embedded in a report);
     ``sectors``: (sector tasks, their results) for the slewing-sector chart; ``slews``: (slew
     tasks, their results) for the slewing-motion chart, whose rows join the envelope."""
     from ..charts import slew_chart
@@ -356,6 +380,7 @@ def _finish(name, path, crane, tasks, sha, mine, out_dir, check, quiet, echo, er
     from ..io.slew_figures import slew_chart_figure
 
     cfg, rigid = crane.cfg, crane.rigid
+    sha = hashlib.sha256(source.data).hexdigest()
     stamp = provenance(path, sha, crane.run_model.rigid, cfg.boom.theory)  # on every figure
     extras = extras or dict(motion="full")
     motion = extras["motion"]
@@ -367,7 +392,8 @@ def _finish(name, path, crane, tasks, sha, mine, out_dir, check, quiet, echo, er
     brackets = chart.loc[chart.curve == "dynamic", "bracket_kN"].astype(float)
     manifest = dict(
         config=str(path) if path is not None else f"<built-in {BUILTIN_NAME}>",
-        config_sha256=sha, crane=cfg.name, package_version=__version__,
+        config_sha256=sha, crane_sha256=crane_description_sha256(source.cfg), crane=cfg.name,
+        package_version=__version__,
         settings=dict(motion_times_s=sorted({t.motion_time_s for t in tasks}, reverse=True),
                       directions=sorted({t.direction for t in tasks}, reverse=True),
                       radii_m=list(tasks[0].radii_m), tolerance_kN=tasks[0].tolerance_kN,
@@ -383,6 +409,8 @@ def _finish(name, path, crane, tasks, sha, mine, out_dir, check, quiet, echo, er
         largest_bracket_kN=float(brackets.max()) if len(brackets) else 0.0,
         self_check=_self_check_summary(mine),
         tasks=[{k: r[k] for k in ("label", "n_simulations", "n_batches")} for r in mine])
+    if "/" in name:  # a family member <family>/<member>: the report expands it from the family
+        manifest["family"] = dict(zip(("name", "member"), name.split("/", 1)))
     # wall times change on every run: kept out of the tracked manifest (docs/reading_charts.md)
     run_log = dict(crane=cfg.name, created_utc=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
                    wall_time_s=round(time.perf_counter() - t_start, 2),
@@ -406,22 +434,18 @@ def _finish(name, path, crane, tasks, sha, mine, out_dir, check, quiet, echo, er
             except ExtrasError as exc:
                 raise SimulationError(str(exc)) from None
         slew_write = slew_chart.writer(crane, *slews, slew_df, manifest, slew_chart_figure)
+        report = source if extras.get("report") else None
         _write(target, chart, manifest, cfg, run_log, chart_scale, motion, tables,
-               writer(crane, *sectors, manifest, stamp), slew_write, stamp)
+               writer(crane, *sectors, manifest, stamp), slew_write, stamp, report)
         files = [chart_file_name(motion, "csv"), chart_file_name(motion, "png"),
                  chart_file_name(motion, "csv", "rated_chart"),
                  chart_file_name(motion, "png", "rated_chart"),
                  chart_file_name(motion, "json", "manifest")]
         files += [f"{k}.{ext}" for k in tables for ext in ("csv", "png")]
         files += ["slew_chart.csv", "slew_chart.png"] if slew_write is not None else []
+        files += ["report.html"] if report else []
         _print_chart(echo, name, chart, manifest, f"wrote {target}/{', '.join(files)} "
                      f"({RUN_LOG_NAME}: timings, untracked)", quiet, run_log)
-        if extras.get("report"):
-            from ..io.report import write_report
-
-            written = write_report(target, config_path=path)
-            if not quiet:
-                echo(f"  wrote {written}")
     else:
         _print_chart(echo, name, chart, manifest, "compared only (no --out: nothing written)", quiet,
                      run_log)
@@ -464,10 +488,19 @@ def verify_capacities(chart: pd.DataFrame) -> None:
 
 def read_reference(path: Path) -> pd.DataFrame:
     """A stored load chart for --check; OutputError (one line) if it is not one."""
-    try:
-        df = pd.read_csv(path, keep_default_na=False, na_values=[""])
+    from io import BytesIO
+
+    from ..io.atomic import UnsafeFileError, read_regular_file
+    from ..io.verify import MAX_CHART_FILE_BYTES
+
+    try:  # a regular file of bounded size: a FIFO or a link to anywhere never hangs or leaks
+        df = pd.read_csv(BytesIO(read_regular_file(path, MAX_CHART_FILE_BYTES)),
+                         keep_default_na=False, na_values=[""])
     except FileNotFoundError:
         raise OutputError(f"--check: no stored chart at {path}", exit_code=1) from None
+    except UnsafeFileError as exc:
+        raise OutputError(f"--check: {path}: is {exc.why}; a stored chart is a regular file",
+                          exit_code=1) from None
     except (OSError, UnicodeDecodeError, ValueError, pd.errors.ParserError,
             pd.errors.EmptyDataError) as exc:
         reason = " ".join(str(exc).split())[:100] or type(exc).__name__
@@ -495,7 +528,9 @@ def _check_against(name, chart, stored_path, tolerance_kN, echo, err, rel_tol=0.
 
 def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg, run_log: dict,
            chart_scale: str = "auto", motion: str = "full", tables: dict | None = None,
-           extra=None, slew_extra=None, stamp: dict | None = None) -> None:
+           extra=None, slew_extra=None, stamp: dict | None = None, report=None) -> None:
+    """Publish one chart folder as a whole; with ``report`` (the config source) the report is
+    built from the staged, complete set and published with it (docs/report.md)."""
     rated_text, rated_fig = rated_chart_files(cfg, chart, motion, stamp)
     fig = load_chart_plot(cfg, chart, motion, chart_scale, stamp)
     with ChartDirectoryUpdate(target) as stage:
@@ -515,6 +550,10 @@ def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg, run_log: dict
                          manifest | {"files_sha256": stage.staged_sha256()})
         # after the manifest: its timings are not among the hashed, tracked files
         stage.write_json(RUN_LOG_NAME, run_log)
+        if report is not None:  # from the staged files and the bytes read once: it verifies
+            from ..io.report import REPORT_NAME, build_report
+
+            stage.write_text(REPORT_NAME, build_report(stage.staging_dir, source=report))
 
 
 def _print_chart(echo, name, chart, manifest, wrote, quiet, run_log):
