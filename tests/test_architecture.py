@@ -19,7 +19,8 @@ PACKAGE = Path(__file__).resolve().parents[1] / "flexcrane_cli"
 LAYERS = ("base", "geometry", "config", "model", "dynamics", "charts", "io", "run",
           "front")
 #: Modules of the top level that are not a subpackage: their layer.
-TOP_LEVEL = {"_version": "base", "data": "base", "api": "front", "cli": "front", "__init__": "front"}
+TOP_LEVEL = {"_version": "base", "data": "base", "api": "front", "cli": "front",
+             "cli_simulate": "front", "__init__": "front"}
 
 
 def module_name(path: Path, package: Path = PACKAGE) -> str:
