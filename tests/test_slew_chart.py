@@ -137,20 +137,21 @@ def test_rigid_chart_value_tips_a_fresh_slew(cfg, rigid_sweep):
 
 
 def test_flexible_chart_value_brackets_the_tipping_load(cfg):
-    """A flexible chart point (a short slew, tolerance 0.25 kN): a fresh run at the bracket's low
-    end stands, one at its high end tips; the flexible boom's value lies within 5 % of the
-    rigid one (measured: +0.4 % here; −1.8 % for the 10 s slew at 11.96 m)."""
+    """A flexible chart point (a short slew, tolerance 0.25 kN): the published value is the
+    bracket's safe end; a fresh run there stands, one at its high end tips; the flexible boom's
+    value lies within 5 % of the rigid one (measured: +0.4 % here; −1.8 % for the 10 s slew at
+    11.96 m)."""
     crane = BuiltCrane.build(cfg)
     slew = (0.0, math.pi / 2)
     p = slew_point(crane, 14.0, 6.0, slew, 0.25, settings_overrides=dict(dwell_s=0.0))
     rigid = slew_point(BuiltCrane.build(cfg, rigid=True), 14.0, 6.0, slew, 0.25,
                        settings_overrides=dict(dwell_s=0.0))
-    W, half = p["tipping_load_kN"], 0.5 * p["bracket_kN"]
+    W = p["tipping_load_kN"]
     assert 0 < p["bracket_kN"] <= 0.25
     cr = build_slew_crane(crane.run_model, footprint_from_config(cfg), 14.0, cfg,
                           cfg.slewing.lateral_modes)
     st = slew_settings_from_config(cfg, 14.0, 6.0, dwell_s=p["dwell_s"])
-    lo, hi = simulate_slew_batch(cr, st, [W - half, W + half])
+    lo, hi = simulate_slew_batch(cr, st, [W, W + p["bracket_kN"]])
     assert lo.margins_Nm.min() > 0 > hi.margins_Nm.min()
     assert W != rigid["tipping_load_kN"] and abs(W / rigid["tipping_load_kN"] - 1) < 0.05
 
