@@ -178,17 +178,19 @@ class Crane:
         return Modes(boom_frequency_table(model), loaded_frequency_table(model, load_kN, angles))
 
     def chart(self, *, times_s=None, directions=None, radii_m=None, tolerance_kN=None,
-              motion: str = "full", jobs: int | None = 1) -> "Chart":
+              motion: str | None = None, jobs: int | None = 1) -> "Chart":
         """The load chart (as ``crane-chart sweep`` computes it, nothing written): the static,
         dynamic and envelope tipping loads and rated loads per radius, and the rated chart in
-        the manufacturers' form. Defaults from the config's motion and chart sections;
+        the manufacturers' form. Defaults from the config's motion and chart sections (every
+        definition of ``chart.covered_motions``; ``motion``: one alone);
         ``jobs``: worker processes (1: in this process)."""
         from .charts.chart import assemble_chart, with_overrides
         from .charts.curves import plan_curves, run_curve_safely
         from .run.executor import make_executor, run_all
         from .run.sweep import verify_capacities
 
-        check_motion_kind(motion)
+        if motion is not None:
+            check_motion_kind(motion)
         cfg = with_overrides(self.cfg, times_s, directions, radii_m, tolerance_kN)
         built = BuiltCrane(cfg, self.built.model, self.built.rigid)
         results = run_all(make_executor(jobs), run_curve_safely, plan_curves(built, motion))
@@ -273,7 +275,7 @@ class Chart:
 
     crane: BuiltCrane
     table: object
-    motion: str = "full"
+    motion: str | None = None
     n_simulations: int = 0
     _cache: dict = field(default_factory=dict, compare=False, repr=False)
 
@@ -291,8 +293,11 @@ class Chart:
 
         if "rated" not in self._cache:
             cfg = self.crane.cfg
+            from .charts.coverage import definition_labels
+
             self._cache["rated"] = rated_chart(self.table, cfg.gravity_m_s2,
-                                               cfg.chart.structural_limit_kN)
+                                               cfg.chart.structural_limit_kN,
+                                               definition_labels(cfg))
         return self._cache["rated"]
 
     def plot(self, scale: str = "auto"):

@@ -340,7 +340,7 @@ def sweep(
                                          "without --out nothing is written, --out DIR is refused."),
     quiet: bool = typer.Option(False, "--quiet", help="No progress or summary output (errors only)."),
     chart_scale: str = typer.Option("auto", "--chart-scale", help="Capacity axis of load_chart.png: auto, linear or log."),
-    motion: str = typer.Option("full", "--motion", help="Motion definition: full, from_radius, to_radius, lmi_stop (docs/operator_motions.md)."),
+    motion: Optional[str] = typer.Option(None, "--motion", help="One motion definition alone (load_chart_<motion>.csv): full, from_radius, to_radius, lmi_stop (default: every definition of chart.covered_motions; docs/operator_motions.md)."),
     lmi: bool = typer.Option(False, "--lmi", help="Also write lmi_table.csv/png (cylinder pressures)."),
     safe_luffing: bool = typer.Option(False, "--safe-luffing", help="Also write safe_luffing_time.csv/png."),
     loads: Optional[str] = typer.Option(None, "--loads", help="Extra hook loads in kN for --safe-luffing, e.g. 40,60."),
@@ -348,18 +348,22 @@ def sweep(
     slew: Optional[str] = typer.Option(None, "--slew", help="Slewing sectors: front,rear,left,right,360, angles (90) or ranges (30:60) in deg; needs a footprint section."),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", envvar="FLEXCRANE_SCHEDULER", help="Dask scheduler address, e.g. tcp://HOST:8786 (default: local process pool)."),
 ):
-    """Tipping-load charts: static, dynamic (per motion time and direction), envelope, rated.
+    """Tipping-load charts: static, dynamic (per motion definition, time and direction), envelope, rated.
 
-    For every config, every motion time and direction of the config (or of --times and
-    --directions) and every chart radius: the smallest hook load that tips the crane, to
-    within --tolerance-kN; the envelope is the lowest of all; rated loads follow the config's
-    rating basis (chart.safety_factor or chart.stability_percent, capped at
-    chart.structural_limit_kN). Progress is printed per batch of simulations (--quiet: none).
+    For every config, every motion definition of chart.covered_motions (the paper's full-range
+    luffing, start at R, stop at R, LMI stop at R; --motion: one alone), every motion time and
+    direction of the config (or of --times and --directions) and every chart radius: the
+    smallest hook load that tips the crane, to within --tolerance-kN; the envelope is the
+    lowest of all, and every luffing column of the rated chart the lowest of its definitions
+    at that speed (never above static); rated loads follow the config's rating basis
+    (chart.safety_factor or chart.stability_percent, capped at chart.structural_limit_kN).
+    Progress is printed per batch of simulations (--quiet: none).
 
     \b
     Writes into --out DIR/<config file name>/ (all files or none, per config):
-      load_chart.csv      one row per curve and radius: tipping_load_kN, rated_load_kN,
-                          governing curve, bracket, fragility, validity flags, rating basis
+      load_chart.csv      one row per curve and radius: motion definition, tipping_load_kN,
+                          rated_load_kN, governing curve, bracket, fragility, validity flags,
+                          rating basis (with what the envelope covers)
       load_chart.png      capacity [kN, t] vs radius [m], flagged points marked
       rated_chart.csv     manufacturers' form: radius rows x configurations, t and kN,
                           step rule; '#' header lines give the basis (read with comment='#')
@@ -382,7 +386,8 @@ def sweep(
     from .run.executor_dask import ExecutorError
     from .run.sweep import run_sweep
 
-    _check_motion(motion)
+    if motion is not None:
+        _check_motion(motion)
     if tolerance_kN is not None and not (math.isfinite(tolerance_kN) and tolerance_kN > 0):
         _bad("--tolerance-kN", tolerance_kN, "must be a positive number of kN")
     if jobs is not None and jobs < 1:

@@ -13,10 +13,13 @@ import numpy as np
 import pandas as pd
 
 from ..dynamics.simulate import settings_from_config, simulate_batch
+from ..dynamics.motion import MOTION_KINDS
+from .coverage import (DEFINITION_LABEL, coverage_text, definition_labels, definitions_text,
+                       lowest_per_radius, motion_of)
 from .tipping import (SearchLog, dynamic_tipping_loads, first_guess_kN, rated_load_kN,
                       rigid_tipping_loads_kN, static_tipping_load_N)
 
-COLUMNS = ["curve", "direction", "motion_time_s", "radius_m", "theta_deg", "tipping_load_kN",
+COLUMNS = ["curve", "motion", "direction", "motion_time_s", "radius_m", "theta_deg", "tipping_load_kN",
            "rated_load_kN", "governing_curve", "bracket_kN", "fragile_plus_kN",
            "fragile_minus_kN", "validity", "manufacturer_kN", "ratio_to_manufacturer",
            "rating_basis"]
@@ -84,7 +87,8 @@ def run_task(task, progress=None) -> dict:
         loads, brackets = guess, np.zeros_like(guess)
         fr_p = fr_m = np.full_like(guess, np.nan)
     else:
-        guess = first_guess_kN(model, guess, model.geometry.theta_at_radius(radii))
+        guess = first_guess_kN(model, guess, model.geometry.theta_at_radius(radii),
+                               task.crane.sag_ratio(radii))
         points = dynamic_tipping_loads(model, st, radii, task.tolerance_kN, guess,
                                        scan_factors=tuple(cfg.chart.scan_factors_of_rigid),
                                        fragility_fraction=cfg.chart.fragility_fraction_of_load,
@@ -98,7 +102,8 @@ def run_task(task, progress=None) -> dict:
     log.n_simulations += int(np.isfinite(loads).sum())
     rows = []
     for i, r in enumerate(radii):
-        rows.append(dict(curve="dynamic", direction=task.direction, motion_time_s=task.motion_time_s,
+        rows.append(dict(curve="dynamic", motion="full", direction=task.direction,
+                         motion_time_s=task.motion_time_s,
                          radius_m=r, theta_deg=math.degrees(model.geometry.theta_at_radius(r)),
                          tipping_load_kN=loads[i], bracket_kN=brackets[i],
                          fragile_plus_kN=fr_p[i], fragile_minus_kN=fr_m[i],
@@ -119,7 +124,7 @@ def _validity_at(model, settings, loads_kN, theta_R) -> list[str]:
             theta_of.setdefault(float(w), []).append(thr)
     fired = {}  # (load, θ_R) -> flags; each batch's full results are dropped after use
     for chunk in np.array_split(finite, -(-len(finite) // VALIDITY_BATCH_LOADS)):
-        for r in simulate_batch(model, settings, [float(w) for w in chunk]):
+        for r in simulate_batch(model, settings, [float(w) for w in chunk], validity_only=True):
             w = r.settings.load_kN
             for thr in theta_of[w]:
                 part = r.theta >= thr
@@ -144,24 +149,26 @@ def assemble_chart(crane, dynamic_rows: list[dict]) -> pd.DataFrame:
     radii = np.array(radii, float)
     theta = model.geometry.theta_at_radius(radii)
     static = static_tipping_load_N(model, theta) / 1000.0
-    rows = [dict(curve="static", direction="", motion_time_s=np.nan, radius_m=r,
+    rows = [dict(curve="static", motion="", direction="", motion_time_s=np.nan, radius_m=r,
                  theta_deg=math.degrees(t), tipping_load_kN=w, validity="ok")
             for r, t, w in zip(radii, theta, static)]
     rows += dynamic_rows
     df = pd.DataFrame(rows)
+    df["motion"] = motion_of(df)
+    labels = definition_labels(cfg)
     env = []
     for r, t in zip(radii, theta):
+        # the envelope: the lowest of the static curve and every dynamic curve at R
         at = df[np.isclose(df.radius_m, r)]
         k = at.tipping_load_kN.astype(float).idxmin()
         g = at.loc[k]
-        gov = "static" if g.curve == "static" else f"dynamic {g.motion_time_s:g} s {g.direction}"
-        env.append(dict(curve="envelope", direction="", motion_time_s=np.nan, radius_m=r,
-                        theta_deg=math.degrees(t), tipping_load_kN=g.tipping_load_kN,
-                        governing_curve=gov, validity=g.validity))
+        env.append(dict(curve="envelope", motion="", direction="", motion_time_s=np.nan,
+                        radius_m=r, theta_deg=math.degrees(t), tipping_load_kN=g.tipping_load_kN,
+                        governing_curve=curve_name(g, labels), validity=g.validity))
     df = pd.concat([df, pd.DataFrame(env)], ignore_index=True)
     df["rated_load_kN"] = rated_load_kN(df.tipping_load_kN, ch.safety_factor, ch.stability_percent,
                                         ch.structural_limit_kN)
-    df["rating_basis"] = rating_basis(ch)["text"]
+    df["rating_basis"] = rating_basis(ch, coverage_text(df, labels))["text"]
     if ch.manufacturer_kN:
         man_r = np.array(sorted(ch.manufacturer_kN), float)
         man_w = np.array([ch.manufacturer_kN[k] for k in sorted(ch.manufacturer_kN)], float)
@@ -174,17 +181,29 @@ def assemble_chart(crane, dynamic_rows: list[dict]) -> pd.DataFrame:
         df = pd.concat([df, man], ignore_index=True)
     for c in COLUMNS:
         if c not in df:
-            df[c] = np.nan if c not in ("governing_curve", "validity", "rating_basis") else ""
+            df[c] = np.nan if c not in ("governing_curve", "validity", "rating_basis", "motion") else ""
+    df["motion"] = df["motion"].fillna("")
     order = {"static": 0, "dynamic": 1, "envelope": 2, "manufacturer": 3}
     df["_o"] = df.curve.map(order)
-    df = df.sort_values(["_o", "motion_time_s", "direction", "radius_m"],
-                        ascending=[True, False, False, True], na_position="first")
+    df["_m"] = df.motion.map({m: i for i, m in enumerate(MOTION_KINDS)}).fillna(-1)
+    df = df.sort_values(["_o", "_m", "motion_time_s", "direction", "radius_m"],
+                        ascending=[True, True, False, False, True], na_position="first")
     return df[COLUMNS].reset_index(drop=True)
 
 
-def rating_basis(chart_cfg) -> dict:
+def curve_name(row, labels=None) -> str:
+    """'static', or 'dynamic 10 s down, stop at R' (time, direction, motion definition)."""
+    if row.curve != "dynamic":
+        return str(row.curve)
+    m = str(row.get("motion", "") or "full")
+    m = "full" if m == "nan" else m
+    return f"dynamic {float(row.motion_time_s):g} s {row.direction}, {(labels or DEFINITION_LABEL).get(m, m)}"
+
+
+def rating_basis(chart_cfg, coverage: str | None = None) -> dict:
     """The config's single rating basis (README, "Rated chart"): the rule, its value, the
-    structural cap and one line of text for plots, CSV and manifest."""
+    structural cap and one line of text for plots, CSV and manifest; with ``coverage``
+    (:func:`coverage.coverage_text`) the text says what the envelope is the lowest of."""
     ch = chart_cfg
     if ch.stability_percent is not None:
         rule, value = "stability_percent", float(ch.stability_percent)
@@ -198,7 +217,10 @@ def rating_basis(chart_cfg) -> dict:
     if cap is not None:
         text += f", at most {cap:g} kN (structural limit)"
         label += f", ≤ {cap:g} kN"
-    return dict(rule=rule, value=value, structural_limit_kN=cap, text=text, envelope_label=label)
+    out = dict(rule=rule, value=value, structural_limit_kN=cap, text=text, envelope_label=label)
+    if coverage is not None:
+        out.update(covers=coverage, text=f"{text}; envelope = lowest of {coverage}")
+    return out
 
 
 #: How to read the rated chart (printed on rated_chart.csv/.png; README, "Rated chart").
@@ -214,57 +236,87 @@ def _floor(x, step):
     return np.floor(x / step + 1e-9) * step
 
 
-def rated_configurations(chart: pd.DataFrame) -> list[tuple[str, str, pd.DataFrame]]:
-    """(column stem, description, chart rows) per configuration of the rated chart: static,
-    each motion (up before down, longer motion time first) and all motions (the envelope)."""
+def rated_configurations(chart: pd.DataFrame, labels=None) -> list[tuple[str, str, pd.DataFrame]]:
+    """(column stem, description, one chart row per radius) per configuration of the rated
+    chart: static; each luffing speed and direction (up before down, longer motion time
+    first), the row of its lowest tipping load over every motion definition of that time and
+    direction (full range, start at R, stop at R, LMI stop: all the operator does at that
+    lever position); the envelope (the lowest of all, static included)."""
     out = []
     static = chart[chart.curve == "static"]
     if len(static):
         out.append(("static", "static (crane at rest)", static))
     dyn = chart[chart.curve == "dynamic"]
+    dyn = dyn.assign(motion=motion_of(dyn))
     keys = sorted({(d, float(T)) for d, T in zip(dyn.direction, dyn.motion_time_s)},
                   key=lambda k: (k[0] != "up", -k[1]))
     for d, T in keys:
         rows = dyn[(dyn.direction == d) & np.isclose(dyn.motion_time_s.astype(float), T)]
-        out.append((f"{d}_{T:g}s", f"luffing {d} in {T:g} s", rows))
+        curves = sorted({(m, d, T) for m in rows.motion},
+                        key=lambda k: MOTION_KINDS.index(k[0]) if k[0] in MOTION_KINDS else 99)
+        out.append((f"{d}_{T:g}s", f"luffing {d} in {T:g} s ({definitions_text(curves, labels, False)})",
+                    lowest_per_radius(rows)))
     env = chart[chart.curve == "envelope"]
     if len(env):
-        out.append(("all_motions", "all motions (envelope)", env))
+        out.append(("envelope", "envelope (the lowest of all)", env))
     return out
 
 
+#: Marker of a rated-chart value capped at the static one (rated_chart.png; README "Rated chart").
+CAPPED_MARK = "†"
+CAPPED_NOTE = (f"{CAPPED_MARK} capped at static: the motion's own tipping load at R is above the "
+               "static one (a full-range motion passes R with the load lagging behind); that is "
+               "not a capacity, since the load must also be held at rest at R: the static value "
+               "is shown")
+
+
 def rated_chart(chart: pd.DataFrame, gravity_m_s2: float,
-                structural_limit_kN: float | None = None) -> pd.DataFrame:
+                structural_limit_kN: float | None = None, labels=None) -> pd.DataFrame:
     """The rated loads in the manufacturers' form: one row per chart radius, per configuration
-    the rated load in t (mass, g = ``gravity_m_s2``) and in kN, with the step rule applied.
+    (:func:`rated_configurations`) the rated load in t (mass, g = ``gravity_m_s2``) and in kN,
+    with the step rule applied.
+
+    A luffing column never rates more than the static column: where its lowest tipping load at
+    R lies above the static one, the static value is used and the column is listed in
+    ``capped_at_static`` (:data:`CAPPED_NOTE`).
 
     Step rule (:data:`STEP_RULE`): the printed value at radius R_i is the lowest rated load at
     the chart radii up to R_i (a running minimum, so values never rise with the radius), rounded
     down to 0.01 t / 0.1 kN; it holds on (R_{i-1}, R_i]. Between two rows the row of the larger
     radius applies, which is below the computed rating at both ends of the interval.
-    ``all_motions_limit`` says what limits the envelope's value; ``validity_flags`` lists the
+    ``envelope_limit`` says what limits the envelope's value; ``validity_flags`` lists the
     model-validity flags of the chart points behind the values."""
-    confs = rated_configurations(chart)
+    confs = rated_configurations(chart, labels)
     radii = np.array(sorted({round(float(r), 9) for r in chart.loc[chart.curve != "manufacturer", "radius_m"]}))
     table = pd.DataFrame({"radius_m": radii,
                           "from_radius_m": np.r_[np.nan, radii[:-1]] if len(radii) else radii})
     flags = [[] for _ in radii]
+    capped = [[] for _ in radii]
+    static_rated = None
     for stem, _, rows in confs:
         at = rows.assign(_r=rows.radius_m.astype(float).round(9)).set_index("_r")
         rated = at["rated_load_kN"].astype(float).reindex(radii).to_numpy()
         rated = np.where(np.isfinite(rated), rated, np.nan)
+        if stem == "static":
+            static_rated = rated
+        elif stem != "envelope" and static_rated is not None:
+            above = rated > static_rated + 1e-9
+            for i in np.flatnonzero(above):
+                capped[i].append(stem)
+            rated = np.where(above, static_rated, rated)
         stepped = np.fmin.accumulate(np.where(np.isnan(rated), np.inf, rated))
         stepped = np.where(np.isfinite(stepped) & ~np.isnan(rated), stepped, np.nan)
         kN = _floor(stepped, 0.1)
         table[f"{stem}_t"] = _floor(stepped / gravity_m_s2, 0.01)
         table[f"{stem}_kN"] = kN
-        if stem == "all_motions":
-            table["all_motions_limit"] = _limits(at, radii, rated, stepped, structural_limit_kN)
+        if stem == "envelope":
+            table["envelope_limit"] = _limits(at, radii, rated, stepped, structural_limit_kN)
         if "validity" in at:
             for i, r in enumerate(radii):
                 v = str(at["validity"].get(r, "ok"))
-                if v not in ("ok", "", "nan"):
+                if v not in ("ok", "", "nan") and stem not in capped[i]:
                     flags[i].append(f"{stem}: {v}")
+    table["capped_at_static"] = ["; ".join(c) for c in capped]
     table["validity_flags"] = ["; ".join(f) for f in flags]
     t_cols = [c for c in table.columns if c.endswith("_t")]
     kn_cols = [c for c in table.columns if c.endswith("_kN")]
@@ -291,7 +343,7 @@ def _limits(rows: pd.DataFrame, radii, rated, stepped, structural_limit_kN) -> l
     return out
 
 
-def rated_load_at(table: pd.DataFrame, radius_m: float, column: str = "all_motions_t") -> float:
+def rated_load_at(table: pd.DataFrame, radius_m: float, column: str = "envelope_t") -> float:
     """Read the rated chart at any radius by its step rule: the row of the smallest table radius
     ≥ ``radius_m``; NaN outside the table's radii (never interpolated, never extrapolated)."""
     r = table["radius_m"].to_numpy(float)
@@ -304,13 +356,14 @@ def rated_load_at(table: pd.DataFrame, radius_m: float, column: str = "all_motio
 def compare_charts(fresh: pd.DataFrame, stored: pd.DataFrame, tolerance_kN: float,
                    rel_tol: float = 0.005) -> list[str]:
     """Differences beyond max(tolerance, rel_tol · load) between two load charts."""
-    key = ["curve", "direction", "motion_time_s", "radius_m"]
+    key = ["curve", "motion", "direction", "motion_time_s", "radius_m"]
 
     problems = []
 
     def keyed(df, which):
         d = df.copy()
         d["direction"] = d["direction"].fillna("").astype(str)
+        d["motion"] = motion_of(d)
         for c in ("motion_time_s", "radius_m", "tipping_load_kN", "rated_load_kN"):
             d[c] = pd.to_numeric(d[c], errors="coerce")
         d["motion_time_s"] = d["motion_time_s"].fillna(-1.0).round(6)

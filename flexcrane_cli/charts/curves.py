@@ -11,11 +11,13 @@ from .plan import BuiltCrane, CurveTask, curve_tasks
 from .sectors import run_sector_task, sector_tasks
 
 
-def plan_curves(crane: BuiltCrane, motion: str = "full", slew: str | None = None) -> list[CurveTask]:
-    """Every curve of one crane's chart: :func:`curve_tasks`, and with ``slew`` (the paper's
-    motion only) the sector tasks of :func:`sectors.sector_tasks`."""
+def plan_curves(crane: BuiltCrane, motion: str | None = None,
+                slew: str | None = None) -> list[CurveTask]:
+    """Every curve of one crane's chart: :func:`curve_tasks` (``motion`` None: every definition
+    the config covers), and with ``slew`` (when the chart has the paper's full-range motion)
+    the sector tasks of :func:`sectors.sector_tasks`."""
     tasks = curve_tasks(crane, motion)
-    if slew and motion == "full":
+    if slew and any(t.motion == "full" for t in tasks):
         tasks += sector_tasks(crane, slew)
     return tasks
 
@@ -25,7 +27,7 @@ def run_curve(task: CurveTask, progress=None) -> dict:
     if task.sectors:
         return run_sector_task(task)
     if task.motion != "full":
-        return run_operator_task(task)
+        return run_operator_task(task, progress)
     return run_task(task, progress)
 
 

@@ -16,6 +16,7 @@ import pandas as pd
 
 from ..dynamics.motion import MOTION_DIRECTION
 from ..dynamics.simulate import settings_from_config, simulate_batch
+from .coverage import chart_definitions
 
 BAR = 1e5  # Pa
 KN = 1000.0
@@ -53,9 +54,10 @@ def rest_pressure_curve_N(model, cfg, loads_kN, n_angles: int = 31):
     return grid, F
 
 
-def lmi_table(model, cfg, radii_m, rated_kN, tipping_kN, motion: str = "full") -> pd.DataFrame:
+def lmi_table(model, cfg, radii_m, rated_kN, tipping_kN, motion: str | None = "full") -> pd.DataFrame:
     """Long table: at rest (rated and tipping load) and per chart motion (rated load) the
-    piston force and the pressure at each chart radius.
+    piston force and the pressure at each chart radius; ``motion`` None: every definition of
+    ``chart.covered_motions`` (the default chart's).
 
     Dynamic rows: the reading when the boom passes (or stops at) θ_R, and the band an LMI
     sees around its calibration: p_rest(θ_R) + min and max over the deciding part of the
@@ -77,7 +79,8 @@ def lmi_table(model, cfg, radii_m, rated_kN, tipping_kN, motion: str = "full") -
         return pd.DataFrame(rows)
     grid, F_rest = rest_pressure_curve_N(model, cfg, rated)
     rest = {w: (grid, F_rest[i]) for i, w in enumerate(rated)}
-    for T, d in chart_motions(cfg, motion):
+    for motion, T, d in [(m, T, d) for m in chart_definitions(cfg, motion)
+                         for T, d in chart_motions(cfg, m)]:
         label = f"{T:g} s {d if motion == 'full' else motion}, rated load"
         if motion == "full":
             st = settings_from_config(cfg, motion_time_s=T, direction=d)

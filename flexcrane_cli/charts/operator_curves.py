@@ -1,8 +1,13 @@
 """Load-chart curves for the operator motions (docs/operator_motions.md).
 
 With the paper's full-range motion one run serves every chart radius. An operator motion
-starts or stops *at* the chart radius, so every radius has its own motion: the search runs
-one radius at a time, with the loads of each round batched in one integration as before.
+starts or stops *at* the chart radius, so every radius has its own motion and its own search
+(:func:`~flexcrane_cli.charts.tipping.bracket_rounds`, one column each). The searches of all
+radii run in lock-step rounds: every (radius, load) run of a round goes to one
+:func:`~flexcrane_cli.dynamics.simulate.simulate_rows` call. The first guess is the one of the
+full-range search (:func:`~flexcrane_cli.charts.tipping.first_guess_kN`): the exact rigid
+chart point of the same motion, scaled by the static sag ratio at R.
+
 The chart point is the smallest hook load whose run has F_A ≤ 0 anywhere (the whole run is
 at boom angles θ ≥ θ_R, the dwell at rest included).
 """
@@ -10,12 +15,14 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 
 import numpy as np
 
 from ..dynamics.motion import MOTION_DIRECTION
-from ..dynamics.simulate import settings_from_config, simulate_batch
-from .tipping import SearchLog, dynamic_tipping_loads, rigid_tipping_loads_kN
+from ..dynamics.simulate import settings_from_config, simulate_rows
+from .tipping import (ChartPoint, SearchLog, bracket_rounds, first_guess_kN, min_reaction_beyond,
+                      new_loads, rigid_probe_loads_kN, rigid_zero_loads_kN, static_tipping_load_N)
 
 # the chart criterion takes F_A at θ ≥ θ_R; evaluating it at a radius larger by this fraction
 # keeps the samples at rest at θ_R (equal to θ_R up to round-off) inside the deciding part
@@ -32,62 +39,134 @@ def operator_settings(cfg, kind: str, motion_time_s: float, theta_chart_rad: flo
 
 def operator_tipping_loads(model, cfg, kind: str, motion_time_s: float, radii_m, tolerance_kN: float,
                            ramp_s: float | None = None, log: SearchLog | None = None,
-                           **overrides) -> tuple[np.ndarray, list]:
-    """Tipping loads (kN) and chart points of an operator motion, radius by radius.
+                           sag_ratio=None, **overrides) -> tuple[np.ndarray, list]:
+    """Tipping loads (kN) and chart points of an operator motion at every radius.
 
-    Rigid boom: exact from two loads (F_A affine in W). Flexible: the bracketed search of
-    :func:`~flexcrane_cli.charts.tipping.dynamic_tipping_loads` started at the rigid value.
-    """
+    Rigid boom: exact from two loads per radius (F_A affine in W). Flexible: the bracketed
+    search of :func:`~flexcrane_cli.charts.tipping.bracket_rounds` per radius, started at the
+    rigid value × the static sag ratio, all radii in lock-step rounds."""
     log = log or SearchLog()
-    loads, points = [], []
-    for r in np.asarray(radii_m, float):
-        th = float(model.geometry.theta_at_radius(r))
-        st = operator_settings(cfg, kind, motion_time_s, th, ramp_s, **overrides)
-        r_eval = np.array([r * (1 + _RADIUS_INSIDE)])
-        guess = rigid_tipping_loads_kN(model, st, r_eval, log)
-        if model.rigid:
-            loads.append(float(guess[0]))
-            points.append(None)
-            continue
-        sub = SearchLog()
-        p = dynamic_tipping_loads(model, st, r_eval, tolerance_kN, guess, log=sub)[0]
-        log.n_simulations += sub.n_simulations
-        log.n_batches += sub.n_batches
-        loads.append(p.tipping_load_kN)
-        points.append(p)
-    return np.array(loads), points
+    radii = np.asarray(radii_m, float)
+    theta = model.geometry.theta_at_radius(radii)
+    settings = [operator_settings(cfg, kind, motion_time_s, th, ramp_s, **overrides) for th in theta]
+    theta_eval = model.geometry.theta_at_radius(radii * (1 + _RADIUS_INSIDE))
+    rigid = _rigid_loads_kN(model, settings, radii, theta_eval, log)
+    if model.rigid:
+        return rigid, [None] * len(radii)
+    guess = first_guess_kN(model, rigid, theta, sag_ratio)
+    usable = np.isfinite(guess) & (guess > 0)
+    if not usable.all():  # as dynamic_tipping_loads: the static tipping load, else the chassis weight
+        static_kN = static_tipping_load_N(model, theta) / 1e3
+        fallback = np.where(np.isfinite(static_kN) & (static_kN > 0), static_kN,
+                            model.chassis_weight_N / 1e3)
+        guess = np.where(usable, guess, fallback)
+    ch = cfg.chart
+    brackets = _lockstep_search(model, settings, theta_eval, guess, tolerance_kN,
+                                tuple(ch.scan_factors_of_rigid), ch.fragility_fraction_of_load, log)
+    points = [ChartPoint(r, th, *b) for r, th, b in zip(radii, theta, brackets)]
+    return np.array([p.tipping_load_kN for p in points]), points
 
 
-def run_operator_task(task) -> dict:
-    """One chart curve (a :class:`plan.CurveTask` with ``motion`` ≠ "full"): rows + statistics."""
+def _rigid_loads_kN(model, settings, radii, theta_eval, log: SearchLog) -> np.ndarray:
+    """:func:`~flexcrane_cli.charts.tipping.rigid_tipping_loads_kN` of every radius's own
+    motion, the two loads of every radius in one batch."""
+    rigid = model if model.rigid else model.as_rigid()
+    probes = [rigid_probe_loads_kN(rigid, [r]) for r in radii]
+    rows = [replace(st, load_kN=w) for st, p in zip(settings, probes) for w in p]
+    runs = simulate_rows(rigid, rows, jack_only=True)
+    log.batch_done(len(rows))
+    out = np.empty(len(radii))
+    for i, (w1, w2) in enumerate(probes):
+        (_, th, F1), (_, _, F2) = runs[2 * i], runs[2 * i + 1]
+        out[i] = rigid_zero_loads_kN(th, np.array([F1, F2]), w1, w2, [theta_eval[i]])[0]
+    return out
+
+
+def _lockstep_search(model, settings, theta_eval, guess, tolerance_kN, scan_factors,
+                     fragility_fraction, log: SearchLog) -> list[tuple]:
+    """One :func:`bracket_rounds` search per radius (its own motion and samples); per round the
+    new loads of every radius are simulated together. Returns the bracket tuples."""
+    n = len(settings)
+    samples = [dict() for _ in range(n)]
+    searches = [bracket_rounds([guess[i]], tolerance_kN, scan_factors, fragility_fraction,
+                               samples=samples[i]) for i in range(n)]
+    pending, result = {}, [None] * n
+
+    def advance(i):
+        try:
+            pending[i] = next(searches[i])
+        except StopIteration as stop:
+            result[i] = stop.value[0]
+            pending.pop(i, None)
+
+    for i in range(n):
+        advance(i)
+    while pending:
+        where = [(i, w) for i, loads in pending.items() for w in new_loads(loads, samples[i])]
+        if where:
+            runs = simulate_rows(model, [replace(settings[i], load_kN=w) for i, w in where],
+                                 jack_only=True)
+            for (i, w), (_, th, FA) in zip(where, runs):
+                samples[i][w] = min_reaction_beyond(th, FA[None], [theta_eval[i]])[0]
+            log.batch_done(len(where))
+        for i in list(pending):
+            advance(i)
+    return result
+
+
+def run_operator_task(task, progress=None) -> dict:
+    """One chart curve (a :class:`plan.CurveTask` with ``motion`` ≠ "full"): rows + statistics.
+    ``progress``: as for :func:`~flexcrane_cli.charts.chart.run_task` (one 'batch' event per
+    round of the lock-step search)."""
     t0 = time.perf_counter()
+
+    def report(event, log=None):
+        if progress is None:
+            return
+        try:
+            progress(dict(tag=task.tag, label=task.label, event=event,
+                          n_batches=log.n_batches if log else 0,
+                          n_simulations=log.n_simulations if log else 0,
+                          elapsed_s=time.perf_counter() - t0))
+        except Exception:  # progress must never break the computation
+            pass
+
+    report("start")
     cfg, model = task.crane.cfg, task.crane.run_model
-    log = SearchLog()
+    log = SearchLog(on_batch=lambda lg: report("batch", lg))
     radii = np.array(task.radii_m)
     loads, points = operator_tipping_loads(model, cfg, task.motion, task.motion_time_s, radii,
-                                           task.tolerance_kN, task.ramp_s, log)
+                                           task.tolerance_kN, task.ramp_s, log,
+                                           task.crane.sag_ratio(radii))
+    report("validity", log)
+    theta = model.geometry.theta_at_radius(radii)
+    settings = [operator_settings(cfg, task.motion, task.motion_time_s, th, task.ramp_s)
+                for th in theta]
+    validity = _validity(model, settings, loads)
+    log.n_simulations += int(np.sum(np.isfinite(loads) & (loads > 0)))
     rows = []
     for i, r in enumerate(radii):
-        th = float(model.geometry.theta_at_radius(r))
-        st = operator_settings(cfg, task.motion, task.motion_time_s, th, task.ramp_s)
-        validity = _validity(model, st, loads[i])
-        log.n_simulations += int(np.isfinite(loads[i]))
         p = points[i]
-        rows.append(dict(curve="dynamic", direction=task.direction, motion_time_s=task.motion_time_s,
-                         radius_m=r, theta_deg=math.degrees(th), tipping_load_kN=loads[i],
+        rows.append(dict(curve="dynamic", motion=task.motion, direction=task.direction,
+                         motion_time_s=task.motion_time_s, radius_m=r,
+                         theta_deg=math.degrees(theta[i]), tipping_load_kN=loads[i],
                          bracket_kN=p.bracket_kN if p else 0.0,
-                         fragile_plus2kN_kN=p.fragile_plus_kN if p else np.nan,
-                         fragile_minus2kN_kN=p.fragile_minus_kN if p else np.nan,
-                         validity=validity))
+                         fragile_plus_kN=p.fragile_plus_kN if p else np.nan,
+                         fragile_minus_kN=p.fragile_minus_kN if p else np.nan,
+                         validity=validity[i]))
     return dict(kind="chart", rows=rows, n_simulations=log.n_simulations, n_batches=log.n_batches,
                 wall_s=time.perf_counter() - t0, label=task.label)
 
 
-def _validity(model, settings, load_kN: float) -> str:
-    """Model-validity flags of the run at the chart load over the whole run ('ok' or the
-    flags that fired); the operator motion's whole run decides its chart point."""
-    if not (np.isfinite(load_kN) and load_kN > 0):
-        return "no tipping found"
-    flags = simulate_batch(model, settings, [load_kN])[0].flags
-    fired = [k for k, v in flags.items() if v.any()]
-    return "ok" if not fired else "+".join(fired)
+def _validity(model, settings, loads_kN) -> list[str]:
+    """Model-validity flags of the run at each chart load over the whole run ('ok' or the
+    flags that fired); the operator motion's whole run decides its chart point. One
+    :func:`simulate_rows` call for every radius."""
+    ok = [i for i, w in enumerate(loads_kN) if np.isfinite(w) and w > 0]
+    runs = simulate_rows(model, [replace(settings[i], load_kN=float(loads_kN[i])) for i in ok],
+                         validity_only=True) if ok else []
+    out = ["no tipping found"] * len(loads_kN)
+    for i, r in zip(ok, runs):
+        fired = [k for k, v in r.flags.items() if v.any()]
+        out[i] = "ok" if not fired else "+".join(fired)
+    return out

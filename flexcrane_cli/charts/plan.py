@@ -35,6 +35,21 @@ class BuiltCrane:
         """The model every simulation of this crane uses."""
         return self.model.as_rigid() if self.rigid and not self.model.rigid else self.model
 
+    def sag_ratio(self, radii_m):
+        """:func:`tipping.sag_ratio` of the run model at the radii, computed once per crane (the
+        planner computes it before the tasks go to the workers: every curve's first guess)."""
+        import numpy as np
+
+        from .tipping import sag_ratio
+
+        key = tuple(float(r) for r in radii_m)
+        cache = self.__dict__.setdefault("_sag_ratio", {})
+        if key not in cache:
+            m = self.run_model
+            cache[key] = (np.ones(len(key)) if m.rigid or m.boom.n_modes == 0 else
+                          sag_ratio(m, m.geometry.theta_at_radius(np.array(key))))
+        return cache[key]
+
 
 @dataclass(frozen=True)
 class CurveTask:
@@ -71,13 +86,21 @@ class CurveTask:
         return f"{self.motion_time_s:g} s {what}"
 
 
-def curve_tasks(crane: BuiltCrane, motion: str = "full") -> list[CurveTask]:
-    """One task per motion time and direction of the config (an operator motion has one
-    direction of its own: from_radius up, to_radius and lmi_stop down)."""
+def curve_tasks(crane: BuiltCrane, motion: str | None = None) -> list[CurveTask]:
+    """One task per motion definition, motion time and direction: ``motion`` alone, or (None:
+    the default chart) every definition of ``chart.covered_motions``
+    (:func:`coverage.chart_definitions`). The full-range motion runs in every direction of the
+    config; an operator motion has one direction of its own (from_radius up, to_radius and
+    lmi_stop down)."""
     from ..dynamics.motion import MOTION_DIRECTION
+    from .coverage import chart_definitions
 
     cfg = crane.cfg
     radii = tuple(float(r) for r in cfg.chart.radii_m)
-    dirs = cfg.motion.directions if motion == "full" else [MOTION_DIRECTION[motion]]
-    return [CurveTask(crane, float(T), d, radii, float(cfg.chart.tolerance_kN), motion=motion)
-            for T in cfg.motion.times_s for d in dirs]
+    crane.sag_ratio(radii)  # once, here: it travels with the tasks
+    tasks = []
+    for kind in chart_definitions(cfg, motion):
+        dirs = cfg.motion.directions if kind == "full" else [MOTION_DIRECTION[kind]]
+        tasks += [CurveTask(crane, float(T), d, radii, float(cfg.chart.tolerance_kN), motion=kind)
+                  for T in cfg.motion.times_s for d in dirs]
+    return tasks

@@ -105,21 +105,26 @@ def static_tipping_load_sagged_N(model: CraneModel, theta) -> np.ndarray:
     return out
 
 
-def first_guess_kN(model: CraneModel, rigid_dynamic_kN, theta_R) -> np.ndarray:
+def sag_ratio(model: CraneModel, theta_R) -> np.ndarray:
+    """Sagged over rigid static tipping load at each angle (the factor of :func:`first_guess_kN`)."""
+    rigid_N = static_tipping_load_N(model, theta_R)
+    sagged_N = static_tipping_load_sagged_N(model, theta_R)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return sagged_N / rigid_N
+
+
+def first_guess_kN(model: CraneModel, rigid_dynamic_kN, theta_R, ratio=None) -> np.ndarray:
     """The flexible search's first guess: the exact rigid dynamic chart scaled by the ratio of
     the sagged to the rigid static tipping load at each radius (docs/model.md §6.4).
 
     The rigid chart is exact for a rigid boom; the flexible boom's difference is the static sag
     (second-order P-δ: the tip moves outwards under the load) plus the boom's dynamics, which
     this leaves out. Rigid boom, or a radius where either static load is not finite: the
-    rigid value unchanged."""
+    rigid value unchanged. ``ratio``: :func:`sag_ratio` at θ_R if already known."""
     guess = np.asarray(rigid_dynamic_kN, float).copy()
     if model.rigid or model.boom.n_modes == 0:
         return guess
-    rigid_N = static_tipping_load_N(model, theta_R)
-    sagged_N = static_tipping_load_sagged_N(model, theta_R)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = sagged_N / rigid_N
+    ratio = sag_ratio(model, theta_R) if ratio is None else np.asarray(ratio, float)
     usable = np.isfinite(ratio) & (ratio > 0)
     return np.where(usable, guess * np.where(usable, ratio, 1.0), guess)
 
@@ -193,21 +198,33 @@ def rigid_tipping_loads_kN(model: CraneModel, settings: RunSettings, radii_m,
     Any two loads give a and b exactly; they are taken on the crane's scale, half and all of
     the static tipping load at the chart's largest radius (docs/model.md §6)."""
     rigid = model if model.rigid else model.as_rigid()
-    radii = np.asarray(radii_m, float)
-    w2 = float(static_tipping_load_N(rigid, rigid.geometry.theta_at_radius(radii.max()))[0]) / 1e3
-    w2 = w2 if np.isfinite(w2) and w2 > 0 else rigid.chassis_weight_N / 1e3
-    w1 = 0.5 * w2
+    w1, w2 = rigid_probe_loads_kN(rigid, radii_m)
     theta, FA = _jack_reactions(rigid, settings, [w1, w2])
     if log is not None:
         log.batch_done(2)
+    return rigid_zero_loads_kN(theta, FA, w1, w2, rigid.geometry.theta_at_radius(
+        np.asarray(radii_m, float)))
+
+
+def rigid_probe_loads_kN(rigid: CraneModel, radii_m) -> tuple[float, float]:
+    """The two loads of :func:`rigid_tipping_loads_kN` (kN)."""
+    radii = np.asarray(radii_m, float)
+    w2 = float(static_tipping_load_N(rigid, rigid.geometry.theta_at_radius(radii.max()))[0]) / 1e3
+    w2 = w2 if np.isfinite(w2) and w2 > 0 else rigid.chassis_weight_N / 1e3
+    return 0.5 * w2, w2
+
+
+def rigid_zero_loads_kN(theta, FA, w1: float, w2: float, theta_R) -> np.ndarray:
+    """The smallest load that tips anywhere at θ ≥ θ_R, from the rigid runs of two loads:
+    ``FA`` (2, nt) of the loads w1, w2 over the steps θ(t)."""
     slope = (FA[1] - FA[0]) / (w2 - w1)  # N per kN
     base = FA[0] - w1 * slope
-    theta_R = rigid.geometry.theta_at_radius(np.asarray(radii_m, float))
     with np.errstate(divide="ignore", invalid="ignore"):
         w_zero = np.where(slope < 0, -base / slope, np.where(base <= 0, 0.0, np.inf))
     w_zero = np.maximum(w_zero, 0.0)
     # the smallest load that tips anywhere at θ ≥ θ_R (min over the steps; the boundary step
     # is included through interpolation of base and slope)
+    theta_R = np.atleast_1d(theta_R)
     out = np.empty(len(theta_R))
     order = np.argsort(theta)
     for i, thr in enumerate(theta_R):
@@ -263,7 +280,41 @@ def bracket_search(g_of_loads, guess_kN, tolerance_kN: float, scan_factors=DEFAU
                    fragility_fraction: float = 0.05, max_load_kN: float | None = None,
                    max_rounds: int = 40, batch_size: int = BATCH_LOADS,
                    log: SearchLog | None = None) -> list[tuple]:
-    """Per column i the bracket [lo, hi] of the smallest sampled load that tips,
+    """:func:`bracket_rounds` with every round's loads evaluated by ``g_of_loads`` (in batches of
+    at most ``batch_size`` loads); samples are kept in ``log.samples``."""
+    log = log or SearchLog()
+    samples = log.samples
+
+    def evaluate(loads):
+        loads = new_loads(loads, samples)
+        for chunk in np.array_split(loads, -(-len(loads) // batch_size)) if loads else []:
+            chunk = [float(w) for w in chunk]
+            for w, gw in zip(chunk, np.asarray(g_of_loads(chunk), float)):
+                samples[w] = gw
+            log.batch_done(len(chunk))
+
+    rounds = bracket_rounds(guess_kN, tolerance_kN, scan_factors, fragility_fraction,
+                            max_load_kN, max_rounds, samples)
+    try:
+        while True:
+            evaluate(next(rounds))
+    except StopIteration as stop:
+        return stop.value
+
+
+def new_loads(loads, samples) -> list[float]:
+    """The loads of a round not sampled yet, as :func:`bracket_rounds` keys them (rounded)."""
+    return sorted({round(float(w), 9) for w in loads if w > 0} - set(samples))
+
+
+def bracket_rounds(guess_kN, tolerance_kN: float, scan_factors=DEFAULT_SCAN_FACTORS,
+                   fragility_fraction: float = 0.05, max_load_kN: float | None = None,
+                   max_rounds: int = 40, samples: dict | None = None):
+    """The search as a generator: it yields the loads to sample next; before resuming it,
+    the caller stores g(W) (n_columns,) of each new load (:func:`new_loads`) in ``samples``
+    (W → g). Its return value (``StopIteration.value``) is the result of :func:`bracket_search`.
+
+    Per column i the bracket [lo, hi] of the smallest sampled load that tips,
     g_i(lo) > 0 ≥ g_i(hi), hi − lo ≤ ``tolerance_kN`` (docs/model.md §6.4); pure search logic:
     ``g_of_loads(loads) -> (n_loads, n_columns)`` is the only physics, every sample is shared
     by all columns.
@@ -284,23 +335,14 @@ def bracket_search(g_of_loads, guess_kN, tolerance_kN: float, scan_factors=DEFAU
     Returns (lo, hi, fragile_plus, fragile_minus) per column; hi = inf when nothing tips up to
     ``max_load_kN`` (default 20 × the largest guess), lo = 0 when the smallest load tips.
     """
-    log = log or SearchLog()
     guess = np.asarray(guess_kN, float)
     factors = np.asarray(scan_factors, float)
     cap = max_load_kN if max_load_kN is not None else 20.0 * guess.max()
     floor = 1e-3 * max(tolerance_kN, 1e-3)
-    samples = log.samples
+    samples = {} if samples is None else samples
     n_col = len(guess)
 
-    def evaluate(loads):
-        loads = sorted({round(float(w), 9) for w in loads if w > 0} - set(samples))
-        for chunk in np.array_split(loads, -(-len(loads) // batch_size)) if loads else []:
-            chunk = [float(w) for w in chunk]
-            for w, gw in zip(chunk, np.asarray(g_of_loads(chunk), float)):
-                samples[w] = gw
-            log.batch_done(len(chunk))
-
-    evaluate([min(gi * f, cap) for gi in guess for f in factors])
+    yield [min(gi * f, cap) for gi in guess for f in factors]
     done: list[tuple | None] = [None] * n_col
     last_width = np.full(n_col, np.inf)
     probed = np.zeros(n_col, int)  # rounds of fragility probes (at most 2 per column)
@@ -343,7 +385,7 @@ def bracket_search(g_of_loads, guess_kN, tolerance_kN: float, scan_factors=DEFAU
             last_width[i] = width
         if not proposals:
             break
-        evaluate(proposals)
+        yield proposals
     W = np.array(sorted(samples))
     for i in range(n_col):
         if done[i] is None:  # not converged in max_rounds: report the bracket as it stands

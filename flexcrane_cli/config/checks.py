@@ -340,6 +340,17 @@ def _check_rating_basis(ch) -> list[str]:
     return []
 
 
+def _check_covered_motions(ch) -> list[str]:
+    """chart.covered_motions: each definition once."""
+    seen, out = set(), []
+    for i, m in enumerate(ch.covered_motions):
+        if m in seen:
+            out.append(f"chart.covered_motions[{i}]: {m!r}: listed twice; give each motion "
+                       f"definition once")
+        seen.add(m)
+    return out
+
+
 def _check_plots(cfg) -> list[str]:
     """plots.stations: known names, distances on the boom."""
     out: list[str] = []

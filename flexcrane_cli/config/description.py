@@ -12,11 +12,16 @@ from typing import Annotated, Optional
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from ..geometry.stations import DEFAULT_STATIONS, named_stations_m
-from .checks import (_check_boom, _check_crane, _check_cylinder, _check_motion, _check_piston,
-                     _check_plots, _check_points, _check_rating_basis, _check_safe_luffing,
-                     _raise_problems)
+from .checks import (_check_boom, _check_covered_motions, _check_crane, _check_cylinder,
+                     _check_motion, _check_piston, _check_plots, _check_points,
+                     _check_rating_basis, _check_safe_luffing, _raise_problems)
 from .values import (Count, Flag, NonNegative, Number, PlotStation, Point, Positive,
                      PositiveCount, Text, _choice, _Kind)
+
+#: The chart's motion definitions (dynamics.motion.MOTION_KINDS; the config layer lies below
+#: dynamics, tests/test_covered_motions.py keeps the two equal).
+MOTION_DEFINITIONS = ("full", "from_radius", "to_radius", "lmi_stop")
+
 
 class _Model(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, defer_build=True)
@@ -244,10 +249,17 @@ class Chart(_Model):
     manufacturer_kN: Optional[dict[Positive, Positive]] = Field(
         None, description="manufacturer's chart: radius (m) -> allowable load (kN), drawn beside "
                           "the results and compared in load_chart.csv")
+    covered_motions: list[_choice(*MOTION_DEFINITIONS)] = Field(
+        list(MOTION_DEFINITIONS), min_length=1,
+        description="motion definitions the chart covers (docs/operator_motions.md): full (the "
+                    "paper's full-range luffing), from_radius (start from rest at R), to_radius "
+                    "(stop at R), lmi_stop (LMI cut-off at R); every motion time of "
+                    "motion.times_s; the envelope and every rated column hold for all of them")
 
     @model_validator(mode="after")
     def _single_rating_basis(self):
         _raise_problems(_check_rating_basis, self, "chart")
+        _raise_problems(_check_covered_motions, self, "chart")
         return self
 
 

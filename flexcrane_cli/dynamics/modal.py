@@ -110,19 +110,53 @@ def _axial_parts_cached(fe):
     return _AXIAL_CACHE[key][1]
 
 
+def _buckling_parts(model: CraneModel):
+    """(L⁻¹ G_S L⁻ᵀ, L⁻¹ G_m L⁻ᵀ, L⁻¹ G_1 L⁻ᵀ) on the bending DOFs (K = LLᵀ), and the largest
+    and smallest eigenvalue of each (for :func:`buckling_exceeds`); cached per FE model."""
+    fe = model.boom.fe
+    key = ("transformed", id(fe))
+    if key not in _AXIAL_CACHE or _AXIAL_CACHE[key][0] is not fe:
+        free = bending_dofs(fe)
+        Gm, GS, G1 = (G[np.ix_(free, free)] for G in _axial_parts_cached(fe))
+        Linv = np.linalg.inv(np.linalg.cholesky(fe.stiffness[np.ix_(free, free)]))
+        parts = tuple(Linv @ G @ Linv.T for G in (GS, Gm, G1))
+        extremes = tuple((float(e[-1]), float(e[0])) for e in map(np.linalg.eigvalsh, parts))
+        _AXIAL_CACHE[key] = (fe, parts, extremes)
+    return _AXIAL_CACHE[key][1:]
+
+
+def _minus_KG(model: CraneModel, theta, theta_dot, rope_axial_N):
+    """The coefficients c_k(t) of −K_G(t) = Σ c_k G_k: (−θ̇², g sin θ, −F_x)."""
+    th, thd, Fx = (np.atleast_1d(np.asarray(v, float)) for v in (theta, theta_dot, rope_axial_N))
+    return -thd**2, model.gravity * np.sin(th), -Fx
+
+
 def buckling_ratio_history(model: CraneModel, theta, theta_dot, rope_axial_N) -> np.ndarray:
     """1/λ_cr of the current axial force state at each time step (full FE, batched): with
     K = LLᵀ on the bending DOFs, the largest eigenvalue of L⁻¹(−K_G(t))L⁻ᵀ,
     K_G(t) = (θ̇² G_S − g sin θ G_m) + F_x G_1 (:func:`axial_force_parts`)."""
-    fe = model.boom.fe
-    free = bending_dofs(fe)
-    Gm, GS, G1 = (G[np.ix_(free, free)] for G in _axial_parts_cached(fe))
-    Linv = np.linalg.inv(np.linalg.cholesky(fe.stiffness[np.ix_(free, free)]))
-    Gm, GS, G1 = (Linv @ G @ Linv.T for G in (Gm, GS, G1))
-    th, thd, Fx = (np.atleast_1d(np.asarray(v, float)) for v in (theta, theta_dot, rope_axial_N))
-    KG = (thd**2)[:, None, None] * GS - (model.gravity * np.sin(th))[:, None, None] * Gm \
-        + Fx[:, None, None] * G1
-    return np.maximum(np.linalg.eigvalsh(-KG)[:, -1], 0.0)
+    (GS, Gm, G1), _ = _buckling_parts(model)
+    c = _minus_KG(model, theta, theta_dot, rope_axial_N)
+    minus_KG = sum(ck[:, None, None] * G for ck, G in zip(c, (GS, Gm, G1)))
+    return np.maximum(np.linalg.eigvalsh(minus_KG)[:, -1], 0.0)
+
+
+def buckling_exceeds(model: CraneModel, theta, theta_dot, rope_axial_N, limit: float) -> np.ndarray:
+    """Per time step: is the buckling ratio of :func:`buckling_ratio_history` above ``limit``?
+
+    The same answer with few eigenvalue problems: by Weyl's inequality λ_max(Σ c_k G_k) ≤
+    Σ λ_max(c_k G_k), and λ_max(c G) = c λ_max(G) for c ≥ 0, c λ_min(G) for c < 0; only the
+    steps whose bound exceeds the limit are solved exactly."""
+    parts, extremes = _buckling_parts(model)
+    c = _minus_KG(model, theta, theta_dot, rope_axial_N)
+    bound = sum(np.where(ck >= 0, ck * hi, ck * lo) for ck, (hi, lo) in zip(c, extremes))
+    out = np.zeros(len(bound), bool)
+    maybe = np.flatnonzero(bound * (1 + 1e-9) + 1e-12 > limit)
+    if len(maybe):
+        ratio = buckling_ratio_history(model, *(np.atleast_1d(np.asarray(v, float))[maybe]
+                                               for v in (theta, theta_dot, rope_axial_N)))
+        out[maybe] = ratio > limit
+    return out
 
 
 def loaded_frequency_table(model: CraneModel, load_kN: float, angles_deg) -> pd.DataFrame:

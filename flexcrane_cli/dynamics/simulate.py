@@ -173,14 +173,32 @@ class SimulationResult:
         return np.degrees(self.theta)
 
     def validity_flags(self, boom_length_m: float) -> dict[str, np.ndarray]:
-        s = self.settings
-        return dict(
-            slack_rope=self.rope_tension_N <= 0.0,
-            large_swing=np.abs(np.degrees(self.swing_rad)) > s.max_swing_deg,
-            large_deflection=np.abs(self.node_deflection_m[:, -1])
-            > s.max_tip_deflection_fraction * boom_length_m,
-            buckling=(self.buckling_ratio if self.buckling_ratio is not None
-                      else np.zeros_like(self.t)) > s.max_buckling_ratio)
+        buckling = (self.buckling_ratio if self.buckling_ratio is not None
+                    else np.zeros_like(self.t)) > self.settings.max_buckling_ratio
+        return validity_flags(self.settings, boom_length_m, self.rope_tension_N, self.swing_rad,
+                              self.node_deflection_m[:, -1], buckling)
+
+
+def validity_flags(settings: RunSettings, boom_length_m: float, rope_tension_N, swing_rad,
+                   tip_deflection_m, buckling) -> dict[str, np.ndarray]:
+    """The model-validity flags per output step (docs/model.md §7): slack rope, swing, tip
+    deflection and ``buckling`` (the steps above ``settings.max_buckling_ratio``)."""
+    s = settings
+    return dict(slack_rope=np.asarray(rope_tension_N) <= 0.0,
+                large_swing=np.abs(np.degrees(swing_rad)) > s.max_swing_deg,
+                large_deflection=np.abs(tip_deflection_m) > s.max_tip_deflection_fraction * boom_length_m,
+                buckling=np.asarray(buckling, bool))
+
+
+@dataclass
+class RunValidity:
+    """The validity flags of one run without the rest of its history (``simulate_batch(...,
+    validity_only=True)``): the output steps, θ(t) and the flags of :func:`validity_flags`."""
+
+    settings: RunSettings
+    t: np.ndarray
+    theta: np.ndarray
+    flags: dict
 
     def to_dataframe(self, node_stations_m=None):
         """The history table; deflection columns are named by node and station
@@ -223,12 +241,14 @@ def simulate(model: CraneModel, settings: RunSettings) -> SimulationResult:
 
 
 def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only: bool = False,
-                   chassis_moments_about=None):
+                   chassis_moments_about=None, validity_only: bool = False):
     """The same motion for several hook loads, integrated together as one system.
 
     The loads share the prescribed drive; their equations are independent, so the batched
     Jacobian is block diagonal. One result per load (``settings.load_kN`` is replaced); with
-    ``jack_only`` just (t, θ(t), F_A (n_loads, nt)) from the invariant mass integrals.
+    ``jack_only`` just (t, θ(t), F_A (n_loads, nt)) from the invariant mass integrals; with
+    ``validity_only`` one :class:`RunValidity` per load (the flags of the full result, the
+    constraint-drift check included, without its forces and energies).
     """
     from dataclasses import replace
 
@@ -241,7 +261,7 @@ def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only
     per_batch = max(1, MAX_BATCH_STATE_VALUES // (len(t_out) * k))
     if len(loads_kN) > per_batch:  # bounded memory: split the batch
         parts = [simulate_batch(model, settings, loads_kN[i:i + per_batch], jack_only,
-                                chassis_moments_about)
+                                chassis_moments_about, validity_only)
                  for i in range(0, len(loads_kN), per_batch)]
         if jack_only or chassis_moments_about is not None:
             return parts[0][0], parts[0][1], np.concatenate([p[2] for p in parts])
@@ -281,6 +301,9 @@ def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only
                                              chassis_moments_about, kin) for j in range(len(m_load))])
         _check_finite(model, t_out, th, M.reshape(-1, len(t_out)), what)  # F_A follows from M
         return t_out, th, M
+    if validity_only:
+        return [run_validity(model, replace(settings, load_kN=w), eom, t_out, xs[:, j], m_load[j], kin)
+                for j, w in enumerate(loads_kN)]
     if jack_only:
         FA = np.array([jack_reaction_history(model, eom, t_out, xs[:, j], m_load[j], kin)
                        for j in range(len(m_load))])
@@ -303,7 +326,7 @@ def _resultant_moments(model: CraneModel, eom: EquationsOfMotion, t, xs, load_ma
     b = model.boom
     n = b.n_modes
     op = eom.polynomial_operator()
-    ptr, col, val, ia, ib, ic = sparse_operator(op)
+    ptr, col, val, ia, ib, ic = _sparse(model, op, sparse_operator)
     ng = len(b.fe.cloud_m)
     fs = b.fs_cloud if b.fs_cloud is not None else np.zeros((ng, n, n))
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
@@ -320,6 +343,35 @@ def _resultant_moments(model: CraneModel, eom: EquationsOfMotion, t, xs, load_ma
     F, H_O = R[..., :2], R[..., 2]  # (nt, loads, 2), (nt, loads)
     H = H_O[None] - (P[:, 0, None, None] * F[None, ..., 1] - P[:, 1, None, None] * F[None, ..., 0])
     return np.transpose(H, (2, 0, 1))  # (loads, points, nt)
+
+
+def _sparse(model: CraneModel, op, sparse_operator):
+    """The compiled engine's CSR form of the boom's operator, built once per operator."""
+    cache = model.boom.__dict__.setdefault("_operator_cache", {})
+    key = ("sparse", id(op))
+    if key not in cache or cache[key][0] is not op:
+        cache[key] = (op, sparse_operator(op))
+    return cache[key][1]
+
+
+def simulate_rows(model: CraneModel, rows, jack_only: bool = False, validity_only: bool = False):
+    """Runs of different settings, one hook load each (``settings.load_kN``), in the order of
+    ``rows``: the rows that share a motion are integrated together (:func:`simulate_batch`;
+    the compiled engine integrates every row on its own steps, so a row's result does not
+    depend on the others). Per row: a :class:`SimulationResult`, with ``jack_only`` the
+    tuple (t, θ(t), F_A(t)), with ``validity_only`` a :class:`RunValidity`."""
+    from dataclasses import replace
+
+    groups: dict = {}
+    for i, st in enumerate(rows):
+        groups.setdefault(replace(st, load_kN=1.0), []).append(i)
+    out = [None] * len(rows)
+    for st, idx in groups.items():
+        res = simulate_batch(model, st, [rows[i].load_kN for i in idx], jack_only=jack_only,
+                             validity_only=validity_only)
+        for k, i in enumerate(idx):
+            out[i] = (res[0], res[1], res[2][k]) if jack_only else res[k]
+    return out
 
 
 def _check_finite(model: CraneModel, t, theta, F_A, what: str) -> None:
@@ -360,7 +412,7 @@ def _integrate_compiled(eom: EquationsOfMotion, x0, breakpoints, t_out, settings
     model = eom.model
     n = model.boom.n_modes
     op = eom.polynomial_operator()
-    ptr, col, val, ia, ib, ic = sparse_operator(op)
+    ptr, col, val, ia, ib, ic = _sparse(model, op, sparse_operator)
     rows = len(eom.load_mass)
     X0 = np.ascontiguousarray(np.reshape(x0, (rows, 2 * (n + 1))), float)
     bp = np.array(sorted(set(float(b) for b in breakpoints)), float)
@@ -482,6 +534,41 @@ def chassis_moment_history(model: CraneModel, eom: EquationsOfMotion, t, xs, loa
             about, p["theta"], p["theta_dot"], p["theta_ddot"], k["q"][:, :n], k["qd"][:, :n],
             k["qdd"][:, :n], k["load_r"], k["load_a"], float(load_mass)))
     return np.array(out)
+
+
+def run_validity(model: CraneModel, settings: RunSettings, eom: EquationsOfMotion, t, xs,
+                 load_mass: float, kin=None) -> RunValidity:
+    """The validity flags of :func:`postprocess` and its constraint-drift check, from the
+    states alone: swing φ, tip deflection Φ_C,y η, rope tension −m_L (p̈ + g ŷ)·e and the
+    buckling ratio of the rope's axial force (:func:`modal.buckling_exceeds`)."""
+    from .modal import buckling_exceeds
+
+    n = model.boom.n_modes
+    k = _solved_kinematics(model, eom, t, xs, load_mass, kin)
+    th, thd = k["parts"]["theta"], k["parts"]["theta_dot"]
+    F_rope = -float(load_mass) * (k["load_a"] + np.array([0.0, model.gravity]))
+    tension = (F_rope * k["e"]).sum(-1)
+    if not np.all(np.isfinite(tension)):
+        _check_finite(model, t, th, tension[None], settings.label())
+    _check_drift(model, settings, eom, t, th)
+    buckling = np.zeros(len(t), bool)
+    if not model.rigid:
+        axial = (F_rope * np.stack([np.cos(th), np.sin(th)], -1)).sum(-1)
+        buckling = buckling_exceeds(model, th, thd, axial, settings.max_buckling_ratio)
+    flags = validity_flags(settings, model.geometry.tip_station, tension, k["q"][:, n],
+                           k["q"][:, :n] @ model.boom.phi_nodes_y[-1], buckling)
+    return RunValidity(settings, t, th, flags)
+
+
+def _check_drift(model: CraneModel, settings: RunSettings, eom: EquationsOfMotion, t, th):
+    """Constraint drift: the linkage's stroke s(θ(t)) against the prescribed s(t) (eq. 19)."""
+    drift_t = np.abs(model.geometry.stroke_m(th) - eom.drive.motion(t)[0])
+    drift = float(drift_t.max())
+    if drift > settings.max_drift_m:
+        i = int(np.argmax(drift_t))
+        raise SimulationError(f"constraint drift {drift:.2e} m above solver.max_drift_m = "
+                              f"{settings.max_drift_m:g} m ({settings.label()}) at t = {t[i]:.3f} s, "
+                              f"theta = {np.degrees(th[i]):.2f} deg; try a smaller solver.rtol")
 
 
 def postprocess(model: CraneModel, settings: RunSettings, eom: EquationsOfMotion, t, xs,

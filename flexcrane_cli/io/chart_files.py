@@ -10,9 +10,10 @@ import pandas as pd
 RUN_LOG_NAME = "run_log.json"
 
 
-def chart_file_name(motion: str, ext: str, stem: str = "load_chart") -> str:
-    """load_chart.csv for the paper's motion, load_chart_<motion>.csv for the others."""
-    return f"{stem}.{ext}" if motion == "full" else f"{stem}_{motion}.{ext}"
+def chart_file_name(motion: str | None, ext: str, stem: str = "load_chart") -> str:
+    """load_chart.csv for the default chart (every definition the config covers),
+    load_chart_<motion>.csv for one definition alone (``--motion``)."""
+    return f"{stem}.{ext}" if motion is None else f"{stem}_{motion}.{ext}"
 
 
 def flag_notes(cfg) -> dict[str, str]:
@@ -23,41 +24,84 @@ def flag_notes(cfg) -> dict[str, str]:
             "slack_rope": "rope tension ≤ 0"}
 
 
-def _crane_title(cfg, motion: str) -> str:
-    return cfg.name if motion == "full" else f"{cfg.name} (motion: {motion})"
+def _crane_title(cfg, motion: str | None) -> str:
+    return cfg.name if motion is None else f"{cfg.name} (motion: {motion} only)"
 
 
-def load_chart_plot(cfg, chart: pd.DataFrame, motion: str = "full", scale: str = "auto"):
+def coverage_lines(cfg, chart: pd.DataFrame, motion: str | None = None) -> list[str]:
+    """What the envelope covers, and what the chart leaves out (README, "Rated chart"):
+    lines for the CSV header, the figures and the report."""
+    from ..charts.coverage import coverage_text, definition_labels, left_out_text
+
+    lines = [f"envelope = lowest of: {coverage_text(chart, definition_labels(cfg))}"]
+    if motion is not None:
+        lines.append(f"this chart is the {motion} motion definition alone (crane-chart sweep "
+                     f"--motion {motion}); the default chart is load_chart.csv")
+    elif left_out_text(cfg):
+        lines.append(f"not covered (chart.covered_motions leaves out): {left_out_text(cfg)}")
+    return lines
+
+
+def column_note(heads: dict) -> str:
+    """'luffing up columns: full range, start at R; luffing down columns: ...' (the
+    definitions behind each luffing column of the rated chart, per direction)."""
+    per = {}
+    for stem, text in heads.items():
+        if stem in ("static", "envelope") or " (" not in text:
+            continue
+        per.setdefault(text.split(" in ", 1)[0], text.split(" (", 1)[1].rstrip(")"))
+    if not per:
+        return ""
+    return ("each luffing column is the lowest of its definitions at that speed: "
+            + "; ".join(f"{k}: {v}" for k, v in per.items()))
+
+
+def load_chart_plot(cfg, chart: pd.DataFrame, motion: str | None = None, scale: str = "auto"):
     """``load_chart.png``: capacity over the radius, every curve, flagged points marked."""
     from ..charts.chart import rating_basis
     from .figures import load_chart_figure
 
+    import textwrap
+
     basis = rating_basis(cfg.chart)
     plotted = chart.replace([np.inf, -np.inf], np.nan)
+    from ..charts.coverage import ABOVE_STATIC_NOTE, above_static
+
+    lines = [basis["text"], *coverage_lines(cfg, chart, motion)]
+    lines += [ABOVE_STATIC_NOTE] if above_static(plotted) else []
+    note = "\n".join(textwrap.fill(x, 100) for x in lines)
     return load_chart_figure(plotted, dict(crane_name=_crane_title(cfg, motion),
-                                           rating_note=basis["text"],
+                                           rating_note=note,
                                            rated_label=basis["envelope_label"],
                                            gravity_m_s2=cfg.gravity_m_s2,
                                            flag_notes=flag_notes(cfg)), scale=scale)
 
 
-def rated_chart_files(cfg, chart: pd.DataFrame, motion: str = "full") -> tuple[str, object]:
+def rated_chart_files(cfg, chart: pd.DataFrame, motion: str | None = None) -> tuple[str, object]:
     """``rated_chart.csv`` (text: '#' header lines, then the table) and ``rated_chart.png``."""
-    from ..charts.chart import STEP_RULE, rated_chart, rated_configurations, rating_basis
+    from ..charts.chart import (CAPPED_NOTE, STEP_RULE, rated_chart, rated_configurations,
+                                rating_basis)
+    from ..charts.coverage import definition_labels
     from .figures import rated_chart_figure
 
     basis = rating_basis(cfg.chart)
     notes = flag_notes(cfg)
+    labels = definition_labels(cfg)
     plotted = chart.replace([np.inf, -np.inf], np.nan)
-    table = rated_chart(plotted, cfg.gravity_m_s2, cfg.chart.structural_limit_kN)
-    heads = {stem: text for stem, text, _ in rated_configurations(plotted)}
+    table = rated_chart(plotted, cfg.gravity_m_s2, cfg.chart.structural_limit_kN, labels)
+    heads = {stem: text for stem, text, _ in rated_configurations(plotted, labels)}
+    covers = coverage_lines(cfg, chart, motion)
+    capped = [CAPPED_NOTE] if any(table["capped_at_static"].astype(str).str.len() > 0) else []
     fig = rated_chart_figure(table, dict(crane_name=_crane_title(cfg, motion),
                                          rating_note=basis["text"], step_rule=STEP_RULE,
-                                         configurations=heads, flag_notes=notes))
+                                         configurations=heads, flag_notes=notes,
+                                         coverage=covers, column_note=column_note(heads),
+                                         capped_note=capped[0] if capped else ""))
     header = [f"{cfg.name}: rated loads per radius (m) and configuration, in t (the mass whose "
               f"weight is the rated load, g = {cfg.gravity_m_s2:g} m/s^2) and kN",
-              f"rating basis: {basis['text']}", STEP_RULE,
+              f"rating basis: {basis['text']}", *covers, STEP_RULE,
               "configurations: " + "; ".join(f"{k} = {v}" for k, v in heads.items()),
+              *capped,
               "flags: model-validity flags of the chart points behind the values: "
               + "; ".join(f"{k} = {v}" for k, v in notes.items())]
     text = "".join(f"# {line}\n" for line in header)

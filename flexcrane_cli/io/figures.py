@@ -448,6 +448,13 @@ def history_figures(history: pd.DataFrame, meta: Mapping[str, Any], nodes: Seque
 # ---------------------------------------------------------------------------
 
 
+#: Line style, marker and legend name of each motion definition on the load chart (the full
+#: range: solid up, dash-dot down).
+_DEFINITION_STYLE = {"full": ("-", "o", "full range"), "from_radius": (":", "^", "start at R"),
+                     "to_radius": ((0, (4, 2)), "v", "stop at R"),
+                     "lmi_stop": ((0, (1, 1)), "x", "LMI stop")}
+
+
 def _dynamic_label(direction: str, motion_time_s: float) -> str:
     """Legend label of a dynamic curve, e.g. 'dynamic 10 s up'."""
     return f"dynamic {motion_time_s:g} s {direction}".rstrip()
@@ -488,11 +495,21 @@ def _curve_style(chart: pd.DataFrame):
     dynamic = chart[chart["curve"] == "dynamic"]
     times_s = sorted(dynamic["motion_time_s"].dropna().unique())
     cmap = matplotlib.colormaps["viridis"]
-    for (direction, time_s), group in dynamic.groupby(["direction", "motion_time_s"], sort=True):
+    motion = (dynamic["motion"].fillna("").astype(str).replace({"": "full", "nan": "full"})
+              if "motion" in dynamic else pd.Series("full", index=dynamic.index))
+    order = {m: i for i, m in enumerate(_DEFINITION_STYLE)}
+    groups = dynamic.assign(_m=motion.map(order).fillna(0)).groupby(["_m", "direction", "motion_time_s"], sort=True)
+    for (m_index, direction, time_s), group in groups:
+        kind = list(_DEFINITION_STYLE)[int(m_index)]
         shade = times_s.index(time_s) / max(len(times_s) - 1, 1)
-        out.append((group, dict(color=cmap(0.85 * shade), ls="-" if direction != "down" else "-.", lw=1.5,
-                                marker="o", ms=4, label=_dynamic_label(str(direction), float(time_s)),
-                                zorder=3)))
+        ls, marker, name = _DEFINITION_STYLE[kind]
+        if kind == "full":
+            ls = "-" if direction != "down" else "-."
+        label = _dynamic_label(str(direction), float(time_s))
+        if kind != "full" or motion.nunique() > 1:
+            label += f", {name}"
+        out.append((group, dict(color=cmap(0.85 * shade), ls=ls, lw=1.5, marker=marker, ms=4,
+                                label=label, zorder=3)))
     envelope = chart[chart["curve"] == "envelope"]
     if not envelope.empty:
         out.append((envelope, dict(color="darkred", ls="--", lw=2.0, marker="D", ms=4, label="envelope", zorder=4)))
@@ -526,9 +543,12 @@ def load_chart_figure(chart: pd.DataFrame, meta: Mapping[str, Any], scale: str =
         raise ValueError(f"chart has unknown curve(s): {', '.join(map(str, unknown))}")
 
     chart = chart.sort_values("radius_m", kind="stable")
-    fig, (ax,) = _new_figure(figsize_in=(9.0, 6.5))
+    styles = _curve_style(chart)
+    # many curves (the operator motions): the legend goes below the axes, the figure grows
+    below = len(styles) > 8
+    fig, (ax,) = _new_figure(figsize_in=(9.0, 9.0 if below else 6.5))
 
-    for rows, style in _curve_style(chart):
+    for rows, style in styles:
         ax.plot(rows["radius_m"], rows["tipping_load_kN"], **style)
 
     envelope = chart[chart["curve"] == "envelope"]
@@ -575,12 +595,22 @@ def load_chart_figure(chart: pd.DataFrame, meta: Mapping[str, Any], scale: str =
         if use_log:
             lo, hi = ax.get_ylim()
             _log_ticks(sec.yaxis, lo / g, hi / g)
-    if len(ax.lines) > 1:
+    if below:
+        fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncol=2, fontsize=8)
+    elif len(ax.lines) > 1:
         ax.legend(loc="upper right", fontsize=8)
     title = f"{meta['crane_name']}: tipping-load chart" if meta.get("crane_name") else "Tipping-load chart"
     note = meta.get("rating_note")
     fig.suptitle(f"{title}\n{note}" if note else title, fontsize=12)
     return fig
+
+
+def _heading(description: str) -> str:
+    """Column heading of a rated-chart configuration: "luffing up" / "in 30 s" on two lines; a
+    short parenthesis stays ("static" / "(crane at rest)"), a long one is in the notes."""
+    head, _, rest = description.partition(" (")
+    head = head.replace(" in ", "\nin ")
+    return f"{head}\n({rest}" if rest and len(rest) <= 20 else head
 
 
 def rated_chart_figure(table: pd.DataFrame, meta: Mapping[str, Any]) -> Figure:
@@ -589,7 +619,9 @@ def rated_chart_figure(table: pd.DataFrame, meta: Mapping[str, Any]) -> Figure:
     shaded and marked '*' (explained in the note).
 
     ``table``: :func:`~flexcrane_cli.charts.chart.rated_chart`; ``meta``: ``crane_name``, ``rating_note``,
-    ``step_rule``, ``configurations`` (column stem -> heading), ``flag_notes``.
+    ``step_rule``, ``configurations`` (column stem -> description), ``flag_notes``; optional
+    ``coverage`` (lines: what the envelope covers), ``column_note``, ``capped_note`` (cells
+    capped at the static value are marked '†' and shaded grey).
     """
     _require_columns(table, ("radius_m", "validity_flags"), "rated chart")
     stems = [c[:-2] for c in table.columns if c.endswith("_t")]
@@ -597,17 +629,21 @@ def rated_chart_figure(table: pd.DataFrame, meta: Mapping[str, Any]) -> Figure:
     cells, colours = [], []
     for _, row in table.iterrows():
         flagged = {f.split(":")[0] for f in str(row["validity_flags"]).split("; ") if f and f != "nan"}
+        capped = set(str(row.get("capped_at_static", "")).split("; "))
         line, shade = [], []
         for stem in stems:
             t, kN = row[f"{stem}_t"], row[f"{stem}_kN"]
-            mark = " *" if stem in flagged else ""
+            mark = " *" if stem in flagged else (" †" if stem in capped else "")
             line.append("–" if not np.isfinite(t) else f"{t:.2f} t{mark}\n{kN:.1f} kN")
-            shade.append("#f6d3d3" if mark else "white")
+            shade.append({" *": "#f6d3d3", " †": "#e4e4e4"}.get(mark, "white"))
         cells.append(line)
         colours.append(shade)
     n_rows = len(cells)
     notes = meta.get("flag_notes") or {}
-    lines = [meta.get("rating_note") or "", meta.get("step_rule") or ""]
+    # what the columns hold, the envelope's coverage first (README, "Rated chart")
+    lines = [*(meta.get("coverage") or []), meta.get("column_note") or "",
+             meta.get("rating_note") or "", meta.get("step_rule") or "", meta.get("capped_note") or ""]
+    lines = [re.sub(r"(\d) s\b", "\\1\u00a0s", x) for x in lines]  # never wrap "0.3 s"
     if any(str(f) not in ("", "nan") for f in table["validity_flags"]):
         lines.append("* shaded: the chart point behind the value is outside the model's validity: "
                      + "; ".join(f"{k} = {v}" for k, v in notes.items()))
@@ -623,14 +659,14 @@ def rated_chart_figure(table: pd.DataFrame, meta: Mapping[str, Any]) -> Figure:
     ax.set_axis_off()
     tab = ax.table(cellText=cells, cellColours=colours,
                    rowLabels=[f"{r:g} m" for r in table["radius_m"]],
-                   colLabels=[heads.get(s, s).replace(" (", "\n(").replace(" in ", "\nin ") for s in stems],
+                   colLabels=[_heading(heads.get(s, s)) for s in stems],
                    bbox=(0.0, 0.0, 1.0, 1.0), cellLoc="center")
     tab.auto_set_font_size(False)
     tab.set_fontsize(8)
     for (r, c), cell in tab.get_celld().items():
         if r == 0:
             cell.set_text_props(weight="bold")
-        if c >= 0 and r > 0 and stems[c] == "all_motions":
+        if c >= 0 and r > 0 and stems[c] == "envelope":
             cell.set_text_props(weight="bold")
     tab.set_gid("rated_table")
     fig.text(0.1 / width_in, 0.08 / height_in, text, fontsize=7.5, va="bottom", ha="left", gid="rated_notes")

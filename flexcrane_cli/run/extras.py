@@ -11,23 +11,40 @@ import pandas as pd
 from ..dynamics.motion import MOTION_DIRECTION
 from ..dynamics.simulate import SimulationError
 
-RATED_CASE = "rated load (static chart)"
+RATED_CASE = "rated load (rated chart)"
 
 
 class ExtrasError(RuntimeError):
     """A numerical failure in an extra output, with what to try."""
 
 
-def safe_luffing_loads(chart: pd.DataFrame, loads_kN=None) -> tuple[list[float], list[list[float]],
-                                                                     list[list[str]]]:
-    """Radii, the loads per radius (the static chart's rated load, then ``loads_kN``) and
-    their case names."""
-    static = chart[chart.curve == "static"].sort_values("radius_m")
-    radii = [float(r) for r in static.radius_m]
+def published_rated_kN(cfg, chart: pd.DataFrame) -> tuple[list[float], list[float]]:
+    """Radii and the rated load of the published rated chart at each (``rated_chart.csv``,
+    column envelope_kN: stepped and rounded down): the one rated load every output quotes."""
+    from ..charts.chart import rated_chart
+    from ..charts.coverage import definition_labels
+
+    table = rated_chart(chart.replace([float("inf"), -float("inf")], float("nan")),
+                        cfg.gravity_m_s2, cfg.chart.structural_limit_kN, definition_labels(cfg))
+    return ([float(r) for r in table.radius_m], [float(w) for w in table.envelope_kN])
+
+
+def rated_case(chart: pd.DataFrame) -> str:
+    """The load case name of the rated load: of the rated chart, or of a static-only chart
+    (``crane-chart luffing-time`` computes no dynamic curve)."""
+    return RATED_CASE if (chart.curve == "dynamic").any() else "rated load (static chart)"
+
+
+def safe_luffing_loads(cfg, chart: pd.DataFrame, loads_kN=None) -> tuple[list[float], list[list[float]],
+                                                                          list[list[str]]]:
+    """Radii, the loads per radius (the published rated load, then ``loads_kN``) and their
+    case names."""
+    radii, rated = published_rated_kN(cfg, chart)
+    case = rated_case(chart)
     loads, cases = [], []
-    for w in static.rated_load_kN.astype(float):
+    for w in rated:
         loads.append([w] + [float(x) for x in (loads_kN or [])])
-        cases.append([RATED_CASE] + [f"{float(x):g} kN" for x in (loads_kN or [])])
+        cases.append([case] + [f"{float(x):g} kN" for x in (loads_kN or [])])
     return radii, loads, cases
 
 
@@ -44,15 +61,17 @@ def _safe_luffing_task(task) -> list[dict]:
     return rows
 
 
-def safe_luffing_table(crane, chart, motion="full", loads_kN=None, jobs=None) -> pd.DataFrame:
+def safe_luffing_table(crane, chart, motion=None, loads_kN=None, jobs=None) -> pd.DataFrame:
     """``safe_luffing_time.csv``: one row per motion direction, radius and load (``crane``: a
     :class:`~charts.plan.BuiltCrane`, sent to the workers as it is)."""
     from .executor import make_executor, run_all
 
-    radii, loads, cases = safe_luffing_loads(chart, loads_kN)
+    from ..charts.coverage import chart_definitions
+
     cfg = crane.cfg
-    dirs = cfg.motion.directions if motion == "full" else [MOTION_DIRECTION[motion]]
-    tasks = [(crane, radii, loads, cases, d, motion) for d in dirs]
+    radii, loads, cases = safe_luffing_loads(cfg, chart, loads_kN)
+    tasks = [(crane, radii, loads, cases, d, kind) for kind in chart_definitions(cfg, motion)
+             for d in (cfg.motion.directions if kind == "full" else [MOTION_DIRECTION[kind]])]
     try:
         parts = run_all(make_executor(jobs), _safe_luffing_task, tasks)
     except SimulationError as exc:
@@ -60,21 +79,23 @@ def safe_luffing_table(crane, chart, motion="full", loads_kN=None, jobs=None) ->
     return pd.DataFrame([row for p in parts for row in p])
 
 
-def lmi_outputs(crane, chart, motion="full") -> pd.DataFrame:
-    """``lmi_table.csv`` for the chart's radii: rated load of the envelope, static tipping load."""
+def lmi_outputs(crane, chart, motion=None) -> pd.DataFrame:
+    """``lmi_table.csv`` for the chart's radii: the published rated load, the static tipping
+    load; the dynamic rows for every motion definition of the chart."""
     from ..charts.lmi import lmi_table
 
     cfg, model = crane.cfg, crane.run_model
-    env = chart[chart.curve == "envelope"].sort_values("radius_m")
-    static = chart[chart.curve == "static"].sort_values("radius_m")
+    radii, rated = published_rated_kN(cfg, chart)
+    static = chart[chart.curve == "static"].assign(_r=lambda d: d.radius_m.astype(float).round(9))
+    tipping = static.set_index("_r").tipping_load_kN.astype(float).reindex(
+        [round(r, 9) for r in radii]).to_numpy()
     try:
-        return lmi_table(model, cfg, env.radius_m.to_numpy(float), env.rated_load_kN.to_numpy(float),
-                         static.tipping_load_kN.to_numpy(float), motion)
+        return lmi_table(model, cfg, radii, rated, tipping, motion)
     except SimulationError as exc:
         raise ExtrasError(f"LMI table: {exc}") from None
 
 
-def compute_extras(crane, chart, motion="full", lmi=False, safe_luffing=False,
+def compute_extras(crane, chart, motion=None, lmi=False, safe_luffing=False,
                    loads_kN=None, jobs=None) -> dict:
     """The extra tables with their figure functions and figure metadata, by file stem.
     Everything that can fail numerically happens here, before anything is written."""

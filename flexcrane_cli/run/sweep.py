@@ -30,6 +30,8 @@ import pandas as pd
 
 from .._version import __version__
 from ..charts.chart import assemble_chart, compare_charts, rating_basis, with_overrides
+from ..charts.coverage import coverage_text
+from ..dynamics.motion import MOTION_KINDS
 from ..charts.curves import plan_curves, run_curve_safely
 from ..charts.plan import BuiltCrane
 from ..config.messages import ConfigError
@@ -170,7 +172,7 @@ _NOT_INTO_REFERENCE = ("--out: {out!r}: is (or is inside) the --check reference 
 
 def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None, jobs=None,
               rigid=False, out=None, check=None, quiet=False, echo=print, err=print,
-              chart_scale="auto", motion="full", lmi=False, safe_luffing=False, loads_kN=None,
+              chart_scale="auto", motion=None, lmi=False, safe_luffing=False, loads_kN=None,
               report=False, slew=None, scheduler=None) -> int:
     out_dir = resolve_out(out, check)
     lock = OutputLock(out_dir) if out_dir is not None else contextlib.nullcontext()
@@ -181,7 +183,7 @@ def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None,
                            check, quiet, echo, err, chart_scale, extras, slew, scheduler)
 
 
-def _prepare(inp, name, times, directions, radii, tolerance_kN, rigid, slew=None, motion="full"):
+def _prepare(inp, name, times, directions, radii, tolerance_kN, rigid, slew=None, motion=None):
     """Read (once), validate, build (once) and preflight one config (or family member,
     :mod:`~flexcrane_cli.config.family`), and plan its curves: (crane, tasks, sha256 of its bytes)."""
     from ..charts.preflight import preflight
@@ -205,7 +207,7 @@ def _prepare(inp, name, times, directions, radii, tolerance_kN, rigid, slew=None
 
 def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_dir, check,
                 quiet, echo, err, chart_scale="auto", extras=None, slew=None, scheduler=None) -> int:
-    extras = extras or dict(motion="full")
+    extras = extras or dict(motion=None)
     from ..charts import sectors as sector_chart
     from ..config import family
 
@@ -327,25 +329,33 @@ def _finish(name, path, crane, tasks, sha, mine, out_dir, check, quiet, echo, er
     from ..charts.sectors import writer
 
     cfg, rigid = crane.cfg, crane.rigid
-    extras = extras or dict(motion="full")
+    extras = extras or dict(motion=None)
     motion = extras["motion"]
     rows = [row for r in mine for row in r["rows"]]
     chart = assemble_chart(crane, rows)
     verify_capacities(chart)
     n_sims = sum(r["n_simulations"] for r in mine)
     brackets = chart.loc[chart.curve == "dynamic", "bracket_kN"].astype(float)
+    from ..charts.coverage import definition_labels, left_out_text
+
+    coverage = coverage_text(chart, definition_labels(cfg))
     manifest = dict(
         config=str(path) if path is not None else f"<built-in {BUILTIN_NAME}>",
         config_sha256=sha, crane=cfg.name, package_version=__version__,
         settings=dict(motion_times_s=sorted({t.motion_time_s for t in tasks}, reverse=True),
                       directions=sorted({t.direction for t in tasks}, reverse=True),
                       radii_m=list(tasks[0].radii_m), tolerance_kN=tasks[0].tolerance_kN,
-                      rigid=rigid, motion_definition=motion,
+                      rigid=rigid, motion_definition=motion or "covered_motions",
+                      motion_definitions=sorted({t.motion for t in tasks},
+                                                key=MOTION_KINDS.index),
+                      envelope_covers=coverage,
+                      not_covered=left_out_text(cfg) if motion is None else "",
                       safety_factor=cfg.chart.safety_factor,
                       stability_percent=cfg.chart.stability_percent,
                       structural_limit_kN=cfg.chart.structural_limit_kN,
                       solver=cfg.solver.model_dump()),
-        rating_basis={k: v for k, v in rating_basis(cfg.chart).items() if k != "envelope_label"},
+        rating_basis={k: v for k, v in rating_basis(cfg.chart, coverage).items()
+                      if k != "envelope_label"},
         n_simulations=n_sims,
         largest_bracket_kN=float(brackets.max()) if len(brackets) else 0.0,
         tasks=[{k: r[k] for k in ("label", "n_simulations", "n_batches")} for r in mine])
@@ -438,7 +448,7 @@ def _check_against(name, chart, stored_path, tolerance_kN, echo, err, rel_tol=0.
 
 
 def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg, run_log: dict,
-           chart_scale: str = "auto", motion: str = "full", tables: dict | None = None,
+           chart_scale: str = "auto", motion: str | None = None, tables: dict | None = None,
            extra=None) -> None:
     rated_text, rated_fig = rated_chart_files(cfg, chart, motion)
     fig = load_chart_plot(cfg, chart, motion, chart_scale)
@@ -463,7 +473,8 @@ def _print_chart(echo, name, chart, manifest, wrote, quiet, run_log):
     if quiet:
         return
     env = chart[chart.curve == "envelope"]
-    echo(f"{name}: {manifest['crane']}: envelope tipping and rated loads")
+    echo(f"{name}: {manifest['crane']}: envelope tipping and rated loads (envelope = lowest of "
+         f"{manifest['settings']['envelope_covers']})")
     echo("  radius_m  tipping_kN  rated_kN  governing")
     for _, r in env.iterrows():
         echo(f"  {r.radius_m:8.2f}  {r.tipping_load_kN:10.2f}  {r.rated_load_kN:8.2f}  {r.governing_curve}")
