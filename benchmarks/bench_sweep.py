@@ -29,7 +29,7 @@ def per_curve(cfg) -> None:
     radii = np.array(cfg.chart.radii_m, float)
     theta = model.geometry.theta_at_radius(radii)
     total = 0
-    for task in curve_tasks(BuiltCrane(cfg, model)):
+    for task in curve_tasks(BuiltCrane(cfg, model), "full"):
         t0 = time.perf_counter()
         res = run_task(task)
         wall = time.perf_counter() - t0
@@ -50,7 +50,7 @@ def per_curve(cfg) -> None:
 
 def one_curve(cfg, radii, label):
     task = curve_tasks(BuiltCrane.build(with_overrides(cfg, times_s=[10.0], directions=["up"],
-                                                      radii_m=radii)))[0]
+                                                      radii_m=radii)), "full")[0]
     t0 = time.perf_counter()
     res = run_task(task)
     print(f"  {label:<28} {time.perf_counter() - t0:7.1f} s  {res['n_simulations']:5d} simulations "

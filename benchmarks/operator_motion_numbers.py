@@ -75,7 +75,7 @@ def _span(values, fmt="{:.0f}") -> str:
 def operator_section(args) -> None:
     radii = ",".join(map(str, OPERATOR_RADII_M))
     charts = {"full": pd.read_csv(sweep(args, "full", "--motion", "full", "--times", "10",
-                                        "--directions", "up", "--radii", radii) / "load_chart.csv")}
+                                        "--directions", "up", "--radii", radii) / "load_chart_full.csv")}
     for m in OPERATOR_MOTIONS:
         d = sweep(args, m, "--motion", m, "--times", "30,10", "--radii", radii)
         charts[m] = pd.read_csv(d / f"load_chart_{m}.csv")

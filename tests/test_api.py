@@ -105,7 +105,7 @@ def test_planned_tasks_need_no_config_file(tmp_path):
     path = tmp_path / "crane.yaml"
     shutil.copy(REPO / "configs" / "coles930.yaml", path)
     cfg = with_overrides(load_config(path), times_s=[10.0], directions=["up"], radii_m=[12.0])
-    (task,) = plan_curves(BuiltCrane.build(cfg, rigid=True))
+    (task,) = plan_curves(BuiltCrane.build(cfg, rigid=True), "full")
     blob = pickle.dumps(task)
     os.remove(path)
     res = run_curve(pickle.loads(blob))

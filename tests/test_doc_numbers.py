@@ -39,14 +39,14 @@ def test_static_column_is_the_closed_form(model):
 
 
 def test_full_motion_point_is_the_shipped_default(tmp_path):
-    """`crane-chart sweep --times 10 --directions up --radii 10` on the shipped config gives the
+    """`crane-chart sweep --times 10 --directions up --radii 10 --motion full` on the shipped config gives the
     table's full 10 s up point at 10 m (within the search tolerance and rounding)."""
     table = _operator_table()
     out = tmp_path / "charts"
     r = subprocess.run(["crane-chart", "sweep", str(ROOT / "configs" / "coles930.yaml"), "--times", "10",
-                        "--directions", "up", "--radii", "10", "--jobs", "1", "--quiet", "--out", str(out)],
-                       capture_output=True, text=True)
+                        "--directions", "up", "--radii", "10", "--motion", "full", "--jobs", "1",
+                        "--quiet", "--out", str(out)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    df = pd.read_csv(out / "coles930" / "load_chart.csv")
+    df = pd.read_csv(out / "coles930" / "load_chart_full.csv")
     got = float(df.query("curve == 'dynamic'").tipping_load_kN.iloc[0])
     assert got == pytest.approx(table.loc[10.0, "full 10 s up"], abs=0.3)

@@ -89,8 +89,9 @@ def test_family_sweep_writes_members_and_summary(tmp_path):
     assert list(table.columns) == [m.label for m in members]
     for m in members:
         chart = pd.read_csv(fam / m.label / "load_chart.csv")
-        env = chart[chart.curve == "envelope"].set_index("radius_m")
-        np.testing.assert_allclose(table[m.label], env.rated_load_kN / 9.81, rtol=1e-3)
+        # the one rated load: the member's published rated chart
+        published = pd.read_csv(fam / m.label / "rated_chart.csv", comment="#").set_index("radius_m")
+        np.testing.assert_allclose(table[m.label], published.envelope_t, rtol=0, atol=1e-9)
         mine = long[long.member == m.label]
         assert len(mine) == len(chart) and set(mine.outriggers) == {m.values["outriggers"]}
     # more counterweight never lowers a tipping load; retracted outriggers never raise one

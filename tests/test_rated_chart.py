@@ -33,17 +33,17 @@ def test_step_rule_reads_the_next_larger_radius_and_never_interpolates():
     rated = [90.0, 60.0, 40.0, 30.0]
     table = rated_chart(_chart(radii, rated), G)
     # at a listed radius: its own value (rounded down to 0.1 kN / 0.01 t)
-    assert [rated_load_at(table, r, "all_motions_kN") for r in radii] == rated
+    assert [rated_load_at(table, r, "envelope_kN") for r in radii] == rated
     # between two rows: the row of the larger radius, below the computed value at both ends
-    assert rated_load_at(table, 6.5, "all_motions_kN") == 40.0
-    assert rated_load_at(table, 7.999, "all_motions_kN") == 40.0
-    assert rated_load_at(table, 4.001, "all_motions_kN") == 60.0
+    assert rated_load_at(table, 6.5, "envelope_kN") == 40.0
+    assert rated_load_at(table, 7.999, "envelope_kN") == 40.0
+    assert rated_load_at(table, 4.001, "envelope_kN") == 60.0
     # outside the table: not rated (no extrapolation)
-    assert np.isnan(rated_load_at(table, 3.9, "all_motions_kN"))
-    assert np.isnan(rated_load_at(table, 10.1, "all_motions_kN"))
+    assert np.isnan(rated_load_at(table, 3.9, "envelope_kN"))
+    assert np.isnan(rated_load_at(table, 10.1, "envelope_kN"))
     # the interval each row covers is printed with it
     assert table.from_radius_m.iloc[1:].tolist() == radii[:-1] and np.isnan(table.from_radius_m.iloc[0])
-    np.testing.assert_allclose(table.all_motions_t, np.floor(np.array(rated) / G * 100) / 100)
+    np.testing.assert_allclose(table.envelope_t, np.floor(np.array(rated) / G * 100) / 100)
 
 
 def test_step_rule_on_a_non_monotone_curve():
@@ -53,26 +53,26 @@ def test_step_rule_on_a_non_monotone_curve():
     radii = np.array([4.0, 5.0, 6.0, 7.0, 8.0])
     rated = np.array([80.0, 70.0, 50.0, 65.0, 45.0])
     table = rated_chart(_chart(radii, rated), G)
-    v = table.all_motions_kN.to_numpy()
+    v = table.envelope_kN.to_numpy()
     assert np.all(np.diff(v) <= 0)
     assert v.tolist() == [80.0, 70.0, 50.0, 50.0, 45.0]
     for lo, hi in zip(radii[:-1], radii[1:]):
         for r in np.linspace(lo + 1e-6, hi, 5):
-            w = rated_load_at(table, r, "all_motions_kN")
+            w = rated_load_at(table, r, "envelope_kN")
             assert w <= rated[radii == lo][0] and w <= rated[radii == hi][0]
-    assert table.all_motions_limit.tolist()[3] == "rating at 6 m (smaller radius)"
+    assert table.envelope_limit.tolist()[3] == "rating at 6 m (smaller radius)"
     # break check: reading the smaller radius's row instead would exceed the rating at 6 m
-    assert table.all_motions_kN.iloc[1] > rated[2]
+    assert table.envelope_kN.iloc[1] > rated[2]
 
 
 def test_rounding_never_exceeds_the_computed_rating():
     rated = np.array([98.1, 61.29, 33.333, 24.44])
     table = rated_chart(_chart([4.0, 9.0, 13.0, 17.0], rated, cap=98.1), G, structural_limit_kN=98.1)
-    assert np.all(table.all_motions_kN <= rated + 1e-12) and np.all(rated - table.all_motions_kN < 0.1)
-    assert np.all(table.all_motions_t * G <= rated + 1e-9)
-    assert table.all_motions_kN.iloc[0] == pytest.approx(98.1)  # not 98.0 by a float floor
-    assert table.all_motions_limit.iloc[0] == "structural limit"
-    assert table.all_motions_limit.iloc[1] == "tipping (dynamic 10 s up)"
+    assert np.all(table.envelope_kN <= rated + 1e-12) and np.all(rated - table.envelope_kN < 0.1)
+    assert np.all(table.envelope_t * G <= rated + 1e-9)
+    assert table.envelope_kN.iloc[0] == pytest.approx(98.1)  # not 98.0 by a float floor
+    assert table.envelope_limit.iloc[0] == "structural limit"
+    assert table.envelope_limit.iloc[1] == "tipping (dynamic 10 s up)"
 
 
 def test_configuration_columns_and_flags():
@@ -83,8 +83,8 @@ def test_configuration_columns_and_flags():
     up["direction"], up["motion_time_s"] = "up", 30.0
     static = _chart([5.0, 10.0], [70.0, 35.0], curve="static")
     table = rated_chart(pd.concat([static, dyn, up, env], ignore_index=True), G)
-    assert [c for c in table.columns if c.endswith("_t")] == ["static_t", "up_30s_t", "down_10s_t", "all_motions_t"]
-    assert table.validity_flags.tolist() == ["", "down_10s: large_swing; all_motions: large_swing"]
+    assert [c for c in table.columns if c.endswith("_t")] == ["static_t", "up_30s_t", "down_10s_t", "envelope_t"]
+    assert table.validity_flags.tolist() == ["", "down_10s: large_swing; envelope: large_swing"]
     fig = rated_chart_figure(table, dict(crane_name="X", rating_note="rated load = tipping load / 1.5",
                                          step_rule=STEP_RULE, flag_notes={"large_swing": "swing > 10°"}))
     cells = {(r, c): cell for (r, c), cell in fig.axes[0].tables[0].get_celld().items()}
@@ -131,14 +131,16 @@ def test_sweep_writes_rated_chart_with_its_basis(tmp_path):
     chart = pd.read_csv(d / "load_chart.csv")
     env = chart[chart.curve == "envelope"].set_index("radius_m")
     np.testing.assert_allclose(env.rated_load_kN, np.minimum(0.75 * env.tipping_load_kN, 98.1), rtol=1e-5)
-    assert set(chart.rating_basis) == {"rated load = 75 % of the tipping load, at most 98.1 kN (structural limit)"}
+    (basis,) = set(chart.rating_basis)
+    assert basis == ("rated load = 75 % of the tipping load, at most 98.1 kN (structural limit); "
+                     "envelope = lowest of static; luffing up in 10 s: full range, start at R")
     stepped = np.minimum.accumulate(env.rated_load_kN.to_numpy())
-    np.testing.assert_allclose(table.all_motions_kN, np.floor(stepped * 10 + 1e-9) / 10)
+    np.testing.assert_allclose(table.envelope_kN, np.floor(stepped * 10 + 1e-9) / 10)
     import json
 
     man = json.loads((d / "manifest.json").read_text())
     assert man["rating_basis"] == {"rule": "stability_percent", "value": 75.0, "structural_limit_kN": 98.1,
-                                   "text": "rated load = 75 % of the tipping load, at most 98.1 kN (structural limit)"}
+                                   "text": basis, "covers": basis.split("lowest of ")[1]}
     assert (d / "rated_chart.png").read_bytes()[:4] == b"\x89PNG"
 
 

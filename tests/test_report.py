@@ -64,6 +64,10 @@ def chart_dir(tmp_path_factory):
     return out / "coles930"
 
 
+def prov_of(p):
+    return dict(tuple(r) for r in p.tables["provenance"][1:])
+
+
 def test_report_content(chart_dir):
     text = (chart_dir / "report.html").read_text()
     p = _Collect()
@@ -74,21 +78,27 @@ def test_report_content(chart_dir):
     rated = p.tables["rated-chart"]
     header, rows = rated[0], rated[1:]
     assert len(rows) == len(env) == 3
+    published = pd.read_csv(chart_dir / "rated_chart.csv", comment="#").set_index("radius_m")
+    names = {"full": "full range", "from_radius": "start at R", "to_radius": "stop at R",
+             "lmi_stop": "LMI stop 0.3 s"}
     for row, (_, e) in zip(rows, env.iterrows()):
         cells = dict(zip(header, row))
         assert float(cells["radius_m"]) == e.radius_m
-        assert float(cells["rated_kN"]) == pytest.approx(e.rated_load_kN, rel=1e-3)
+        # the one rated load: the published rated chart's (step rule, rounded down)
+        assert float(cells["rated_kN"]) == published.envelope_kN[e.radius_m]
         assert float(cells["envelope_kN"]) == pytest.approx(e.tipping_load_kN, rel=1e-3)
         assert cells["governing"] == e.governing_curve
         for _, d in chart[(chart.curve == "dynamic") & (chart.radius_m == e.radius_m)].iterrows():
-            assert float(cells[f"{d.motion_time_s:g} s {d.direction} (kN)"]) == pytest.approx(
-                d.tipping_load_kN, rel=1e-3)
+            name = f"{d.motion_time_s:g} s {d.direction}, {names[d.motion]} (kN)"
+            assert float(cells[name]) == pytest.approx(d.tipping_load_kN, rel=1e-3)
+    assert prov_of(p)["envelope = lowest of"] == (
+        "static; luffing up in 10 s: full range, start at R")
     op = pd.read_csv(chart_dir / "load_chart_to_radius.csv")
     op_header, op_rows = p.tables["rated-chart-to_radius"][0], p.tables["rated-chart-to_radius"][1:]
     op_env = op[op.curve == "envelope"].sort_values("radius_m")
+    op_published = pd.read_csv(chart_dir / "rated_chart_to_radius.csv", comment="#")
     assert [float(r[0]) for r in op_rows] == list(op_env.radius_m)
-    assert [float(r[op_header.index("rated_kN")]) for r in op_rows] == pytest.approx(
-        list(op_env.rated_load_kN), rel=1e-3)
+    assert [float(r[op_header.index("rated_kN")]) for r in op_rows] == list(op_published.envelope_kN)
     # every figure of the folder, embedded and decodable
     pngs = sorted(f.name for f in chart_dir.glob("*.png"))
     assert pngs == ["lmi_table.png", "load_chart.png", "load_chart_to_radius.png",

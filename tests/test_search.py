@@ -198,7 +198,7 @@ def test_batches_are_bounded_whatever_the_number_of_radii(monkeypatch):
 
     runs = []
 
-    def fake_batch(model, settings, loads):
+    def fake_batch(model, settings, loads, **kw):
         runs.append(len(loads))
         theta = np.linspace(0.0, 1.0, 11)
         return [SimpleNamespace(settings=SimpleNamespace(load_kN=w), theta=theta,

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..dynamics.motion import MOTION_KINDS
+from ..dynamics.motion import MOTION_DIRECTION, MOTION_KINDS
 
 #: Short names of the definitions in labels (the LMI stop adds its ramp, :func:`definition_labels`).
 DEFINITION_LABEL = {"full": "full range", "from_radius": "start at R", "to_radius": "stop at R",
@@ -27,11 +27,22 @@ def definition_labels(cfg=None) -> dict[str, str]:
 
 def chart_definitions(cfg, motion: str | None = None) -> list[str]:
     """The definitions a sweep computes: ``motion`` alone, or (None, the default chart) every
-    one of ``chart.covered_motions`` in the order of :data:`MOTION_KINDS`."""
+    one of ``chart.covered_motions`` in the order of :data:`MOTION_KINDS` whose direction the
+    chart luffs in (``motion.directions``)."""
     if motion is not None:
         return [motion]
     covered = set(cfg.chart.covered_motions)
-    return [m for m in MOTION_KINDS if m in covered]
+    return [m for m in MOTION_KINDS if m in covered and definition_directions(cfg, m)]
+
+
+def definition_directions(cfg, kind: str, alone: bool = False) -> list[str]:
+    """The directions a definition runs in on the chart: the full range in every direction of
+    ``motion.directions``; an operator motion in its own direction, if the chart luffs that way
+    (or ``alone``: ``--motion`` asks for that definition by itself)."""
+    if kind == "full":
+        return list(cfg.motion.directions)
+    d = MOTION_DIRECTION[kind]
+    return [d] if alone or d in cfg.motion.directions else []
 
 
 def motion_of(rows: pd.DataFrame) -> pd.Series:
@@ -87,16 +98,20 @@ def coverage_text(chart: pd.DataFrame, labels=None) -> str:
     curves = curves_of(chart)
     if not curves:
         return "static only"
-    dirs = _directions_text({d for _, d, _ in curves})
-    return (f"static; luffing {dirs} in {times_text(T for _, _, T in curves)}: "
-            f"{definitions_text(curves, labels)}")
+    dirs = {d for _, d, _ in curves}
+    return (f"static; luffing {_directions_text(dirs)} in {times_text(T for _, _, T in curves)}: "
+            f"{definitions_text(curves, labels, with_direction=len(dirs) > 1)}")
 
 
 def left_out_text(cfg) -> str:
-    """The definitions ``chart.covered_motions`` leaves out ('' when it covers them all)."""
-    out = [m for m in MOTION_KINDS if m not in set(cfg.chart.covered_motions)]
+    """What the default chart leaves out ('' when nothing): the definitions that
+    ``chart.covered_motions`` does not list, and a direction ``motion.directions`` (or
+    ``--directions``) does not list."""
     labels = definition_labels(cfg)
-    return ", ".join(f"{labels[m]} ({m})" for m in out)
+    parts = [f"{labels[m]} ({m})" for m in MOTION_KINDS if m not in set(cfg.chart.covered_motions)]
+    parts += [f"every luffing {d} motion (motion.directions: {', '.join(cfg.motion.directions)})"
+              for d in ("up", "down") if d not in cfg.motion.directions]
+    return ", ".join(parts)
 
 
 def lowest_per_radius(rows: pd.DataFrame) -> pd.DataFrame:

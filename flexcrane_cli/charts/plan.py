@@ -91,16 +91,16 @@ def curve_tasks(crane: BuiltCrane, motion: str | None = None) -> list[CurveTask]
     the default chart) every definition of ``chart.covered_motions``
     (:func:`coverage.chart_definitions`). The full-range motion runs in every direction of the
     config; an operator motion has one direction of its own (from_radius up, to_radius and
-    lmi_stop down)."""
-    from ..dynamics.motion import MOTION_DIRECTION
-    from .coverage import chart_definitions
+    lmi_stop down), and the default chart has it when the config's (or ``--directions``)
+    directions include it."""
+    from .coverage import chart_definitions, definition_directions
 
     cfg = crane.cfg
     radii = tuple(float(r) for r in cfg.chart.radii_m)
     crane.sag_ratio(radii)  # once, here: it travels with the tasks
     tasks = []
     for kind in chart_definitions(cfg, motion):
-        dirs = cfg.motion.directions if kind == "full" else [MOTION_DIRECTION[kind]]
+        dirs = definition_directions(cfg, kind, alone=motion is not None)
         tasks += [CurveTask(crane, float(T), d, radii, float(cfg.chart.tolerance_kN), motion=kind)
                   for T in cfg.motion.times_s for d in dirs]
     return tasks

@@ -179,27 +179,6 @@ class SimulationResult:
                               self.node_deflection_m[:, -1], buckling)
 
 
-def validity_flags(settings: RunSettings, boom_length_m: float, rope_tension_N, swing_rad,
-                   tip_deflection_m, buckling) -> dict[str, np.ndarray]:
-    """The model-validity flags per output step (docs/model.md §7): slack rope, swing, tip
-    deflection and ``buckling`` (the steps above ``settings.max_buckling_ratio``)."""
-    s = settings
-    return dict(slack_rope=np.asarray(rope_tension_N) <= 0.0,
-                large_swing=np.abs(np.degrees(swing_rad)) > s.max_swing_deg,
-                large_deflection=np.abs(tip_deflection_m) > s.max_tip_deflection_fraction * boom_length_m,
-                buckling=np.asarray(buckling, bool))
-
-
-@dataclass
-class RunValidity:
-    """The validity flags of one run without the rest of its history (``simulate_batch(...,
-    validity_only=True)``): the output steps, θ(t) and the flags of :func:`validity_flags`."""
-
-    settings: RunSettings
-    t: np.ndarray
-    theta: np.ndarray
-    flags: dict
-
     def to_dataframe(self, node_stations_m=None):
         """The history table; deflection columns are named by node and station
         (``defl_node13_s19.50m_m``, :func:`~flexcrane_cli.geometry.stations.deflection_column`), ``node_stations_m``
@@ -234,6 +213,27 @@ class RunValidity:
             cols[f"flag_{name}"] = flag
         return pd.DataFrame(cols)
 
+
+def validity_flags(settings: RunSettings, boom_length_m: float, rope_tension_N, swing_rad,
+                   tip_deflection_m, buckling) -> dict[str, np.ndarray]:
+    """The model-validity flags per output step (docs/model.md §7): slack rope, swing, tip
+    deflection and ``buckling`` (the steps above ``settings.max_buckling_ratio``)."""
+    s = settings
+    return dict(slack_rope=np.asarray(rope_tension_N) <= 0.0,
+                large_swing=np.abs(np.degrees(swing_rad)) > s.max_swing_deg,
+                large_deflection=np.abs(tip_deflection_m) > s.max_tip_deflection_fraction * boom_length_m,
+                buckling=np.asarray(buckling, bool))
+
+
+@dataclass
+class RunValidity:
+    """The validity flags of one run without the rest of its history (``simulate_batch(...,
+    validity_only=True)``): the output steps, θ(t) and the flags of :func:`validity_flags`."""
+
+    settings: RunSettings
+    t: np.ndarray
+    theta: np.ndarray
+    flags: dict
 
 def simulate(model: CraneModel, settings: RunSettings) -> SimulationResult:
     """Simulate one motion (docs/model.md §4, §5) and recover forces and F_A (§6)."""

@@ -12,8 +12,12 @@ from .commit import StagedOutput
 
 
 def family_summary(members: list[tuple[str, dict, pd.DataFrame, object]]):
-    """Long table of every member's chart, and the rated-load table (radius × member, t) of
-    the envelope. members: (label, values, chart, cfg)."""
+    """Long table of every member's chart, and the rated-load table (radius × member, t): each
+    member's published rated load (its rated_chart.csv, column envelope_t). members: (label,
+    values, chart, cfg)."""
+    from ..charts.chart import rated_chart
+    from ..charts.coverage import definition_labels
+
     long = []
     for label, values, chart, _ in members:
         d = chart.copy()
@@ -24,8 +28,9 @@ def family_summary(members: list[tuple[str, dict, pd.DataFrame, object]]):
     long_df = pd.concat(long, ignore_index=True)
     rated = {}
     for label, _, chart, cfg in members:
-        env = chart[chart.curve == "envelope"].set_index("radius_m")
-        rated[label] = env.rated_load_kN.astype(float) / cfg.gravity_m_s2  # kN -> t
+        table = rated_chart(chart.replace([np.inf, -np.inf], np.nan), cfg.gravity_m_s2,
+                            cfg.chart.structural_limit_kN, definition_labels(cfg))
+        rated[label] = table.set_index("radius_m").envelope_t
     table = pd.DataFrame(rated)
     table.index.name = "radius_m"
     return long_df, table.reset_index()
@@ -44,10 +49,11 @@ def family_figure(family: str, table: pd.DataFrame, members):
     styles = {v: ("-", "--", ":", "-.")[k % 4] for k, v in enumerate(dict.fromkeys(last))}
     for (label, _, chart, cfg), ls in zip(members, (styles[v] for v in last)):
         env = chart[chart.curve == "envelope"].replace([np.inf, -np.inf], np.nan)
-        line, = ax1.plot(table.radius_m, table[label], "o", ls=ls, ms=3, label=label)
+        line, = ax1.plot(table.radius_m, table[label], "o", ls=ls, ms=3, label=label,
+                         drawstyle="steps-pre")
         ax2.plot(env.radius_m, env.tipping_load_kN.astype(float) / cfg.gravity_m_s2, "o", ls=ls,
                  ms=3, color=line.get_color())
-    ax1.set_title(f"{family}: rated load (envelope / safety factor, capped)")
+    ax1.set_title(f"{family}: rated load (rated_chart.csv, envelope)")
     ax2.set_title("envelope tipping load")
     for ax in (ax1, ax2):
         ax.set_xlabel("radius R (m)")

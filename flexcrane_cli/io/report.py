@@ -79,8 +79,17 @@ def table_html(df: pd.DataFrame, table_id: str, caption: str = "") -> str:
             f"<tbody>\n{body}\n</tbody></table></div>")
 
 
-def rated_chart_table(chart: pd.DataFrame) -> pd.DataFrame:
-    """One row per radius: static, every dynamic curve, envelope, rated load and governing curve."""
+def rated_chart_table(chart: pd.DataFrame, cfg=None) -> pd.DataFrame:
+    """One row per radius: static, every dynamic curve, envelope, the published rated load
+    (rated_chart.csv's envelope_kN, step rule applied) and the governing curve."""
+    from ..charts.chart import curve_name, rated_chart
+    from ..charts.coverage import definition_labels, motion_of
+
+    labels = definition_labels(cfg)
+    chart = chart.assign(motion=motion_of(chart))
+    g, cap = (cfg.gravity_m_s2, cfg.chart.structural_limit_kN) if cfg is not None else (9.81, None)
+    published = rated_chart(chart.replace([np.inf, -np.inf], np.nan), g, cap, labels)
+    published = dict(zip(published.radius_m.round(9), published.envelope_kN))
     radii = sorted(chart.loc[chart.curve == "envelope", "radius_m"].astype(float))
     out = []
     for r in radii:
@@ -89,9 +98,10 @@ def rated_chart_table(chart: pd.DataFrame) -> pd.DataFrame:
         st = at[at.curve == "static"]
         row["static_kN"] = float(st.tipping_load_kN.iloc[0]) if len(st) else np.nan
         for _, d in at[at.curve == "dynamic"].iterrows():
-            row[f"{d.motion_time_s:g} s {d.direction} (kN)"] = float(d.tipping_load_kN)
+            row[f"{curve_name(d, labels).removeprefix('dynamic ')} (kN)"] = float(d.tipping_load_kN)
         env = at[at.curve == "envelope"].iloc[0]
-        row.update(envelope_kN=float(env.tipping_load_kN), rated_kN=float(env.rated_load_kN),
+        row.update(envelope_kN=float(env.tipping_load_kN),
+                   rated_kN=float(published.get(round(r, 9), np.nan)),
                    governing=env.governing_curve, validity=env.validity)
         out.append(row)
     return pd.DataFrame(out)
@@ -104,6 +114,8 @@ def _figure_html(path: Path) -> str:
 
 
 def _validity_words(chart: pd.DataFrame) -> str:
+    from ..charts.chart import curve_name
+
     items = []
     dyn = chart[chart.curve == "dynamic"]
     for _, r in dyn.iterrows():
@@ -111,7 +123,7 @@ def _validity_words(chart: pd.DataFrame) -> str:
         if v in ("ok", "", "nan"):
             continue
         words = "; ".join(FLAG_WORDS.get(f, f) for f in v.split("+"))
-        items.append(f"<li>R = {r.radius_m:g} m, {r.motion_time_s:g} s {_esc(r.direction)}: "
+        items.append(f"<li>R = {r.radius_m:g} m, {_esc(curve_name(r).removeprefix('dynamic '))}: "
                      f"{_esc(words)}.</li>")
     legend = "".join(f"<dt>{_esc(k)}</dt><dd>{_esc(v)}</dd>" for k, v in FLAG_WORDS.items())
     listing = (f"<ul>{''.join(items)}</ul>" if items
@@ -181,12 +193,13 @@ def _config_text_and_hash(manifest: dict, config_path) -> tuple[str | None, str 
 
 
 def chart_sets(folder: Path) -> list[tuple[str, pd.DataFrame, dict]]:
-    """(motion definition, chart, manifest) of every chart in the folder, the paper's first."""
+    """(motion definition, chart, manifest) of every chart in the folder, the default chart
+    (load_chart.csv: every definition the config covers, motion None) first."""
     from ..dynamics.motion import MOTION_KINDS
 
     out = []
-    for m in MOTION_KINDS:
-        sfx = "" if m == "full" else f"_{m}"
+    for m in (None, *MOTION_KINDS):
+        sfx = "" if m is None else f"_{m}"
         c, j = folder / f"load_chart{sfx}.csv", folder / f"manifest{sfx}.json"
         if c.is_file() and j.is_file():
             out.append((m, pd.read_csv(c, keep_default_na=False, na_values=[""]),
@@ -216,7 +229,10 @@ def build_report(folder: Path, config_path=None, run_checks: bool = True) -> str
         ("config sha256", manifest.get("config_sha256", "")),
         ("chart created (UTC)", _run_log(folder).get("created_utc", "not recorded")),
         ("report written (UTC)", time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())),
-        ("motion definitions", ", ".join(m for m, _, _ in charts)),
+        ("charts in this folder", ", ".join("load_chart.csv (default)" if m is None
+                                             else f"load_chart_{m}.csv" for m, _, _ in charts)),
+        ("envelope = lowest of", s.get("envelope_covers", "static; the full-range motions")),
+        ("not covered", s.get("not_covered", "") or "nothing left out"),
         ("boom", "rigid" if s.get("rigid") else "flexible"),
         ("motion times (s)", ", ".join(f"{t:g}" for t in s.get("motion_times_s", []))),
         ("directions", ", ".join(s.get("directions", []))),
@@ -225,15 +241,14 @@ def build_report(folder: Path, config_path=None, run_checks: bool = True) -> str
     ], columns=["item", "value"])
     parts.append("<h2>Provenance</h2>" + table_html(prov, "provenance"))
     for motion, ch, _ in charts:
-        what = "" if motion == "full" else f" (motion: {motion}, docs/operator_motions.md)"
+        what = "" if motion is None else f" (motion: {motion} only, docs/operator_motions.md)"
         parts.append(f"<h2>Rated load chart{_esc(what)}</h2>" + table_html(
-            rated_chart_table(ch), "rated-chart" if motion == "full" else f"rated-chart-{motion}",
-            "tipping loads per curve, envelope, rated load (kN) and the governing curve"))
+            rated_chart_table(ch, cfg), "rated-chart" if motion is None else f"rated-chart-{motion}",
+            "tipping loads per curve, envelope, published rated load (kN, rated_chart.csv) and "
+            "the governing curve"))
     figs = sorted(folder.glob("*.png"), key=lambda q: (q.name != "load_chart.png", q.name))
     parts.append("<h2>Figures</h2>" + "\n".join(_figure_html(f) for f in figs))
-    parts.append("<h2>Validity flags</h2>" + _validity_words(
-        pd.concat([c.assign(direction=c.direction.astype(str) + ("" if m == "full" else f" ({m})"))
-                   for m, c, _ in charts])))
+    parts.append("<h2>Validity flags</h2>" + _validity_words(pd.concat([c for _, c, _ in charts])))
     for stem, title in (("safe_luffing_time", "Safe luffing time"), ("lmi_table", "LMI table")):
         f = folder / f"{stem}.csv"
         if f.is_file():
