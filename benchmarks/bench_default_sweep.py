@@ -57,6 +57,7 @@ def _copy_tree(src: Path, dst: Path) -> Path:
     """The committed tree of a checkout, copied (nothing is written into ``src``)."""
     archive = subprocess.run(["git", "-C", str(src), "archive", "HEAD"], check=True,
                              capture_output=True).stdout
+    dst.mkdir(parents=True, exist_ok=True)
     subprocess.run(["tar", "-x", "-C", str(dst)], input=archive, check=True)
     return dst
 
@@ -78,7 +79,6 @@ def main() -> None:
         variants = {"full only": (HERE, full_only), "default": (HERE, config)}
         if baseline is not None:
             base = _copy_tree(baseline, (tmp / "baseline").resolve())
-            base.mkdir(exist_ok=True)
             variants = {"baseline": (base, config), **variants}
         for name, (code, cfg) in variants.items():  # warm-up: numba caches, imports
             sweep(code, cfg, Path(tempfile.mkdtemp(dir=tmp)), jobs,

@@ -328,7 +328,7 @@ def _csv_floats(text: Optional[str], key: str) -> Optional[list[float]]:
 def sweep(
     configs: Optional[List[Path]] = typer.Argument(None, help="Crane YAML files (default: built-in COLES 930)."),
     times: Optional[str] = typer.Option(None, "--times", help="Motion times in s, e.g. 30,10 (default: config)."),
-    directions: Optional[str] = typer.Option(None, "--directions", help="up,down (default: config)."),
+    directions: Optional[str] = typer.Option(None, "--directions", help="up,down: the luffing directions of the chart, full range and operator motions (default: config)."),
     radii: Optional[str] = typer.Option(None, "--radii", help="Chart radii in m, e.g. 4,6,8 (default: config)."),
     tolerance_kN: Optional[float] = typer.Option(None, "--tolerance-kN", help="Width in kN of the final bracket of each tipping load (default: chart.tolerance_kN)."),
     jobs: Optional[int] = typer.Option(None, "--jobs", help="Worker processes (default: all cores)."),

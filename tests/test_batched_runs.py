@@ -80,3 +80,9 @@ def test_lockstep_search_equals_one_radius_at_a_time(cfg, model):
     alone = [operator_tipping_loads(model, cfg, "to_radius", 30.0, [r], 0.5)[0][0] for r in radii]
     np.testing.assert_array_equal(together, alone)
     assert all(p.bracket_kN <= 0.5 + 1e-9 for p in pts)
+    # the bracket is a bracket: fresh runs of the motion at R, below and at its ends
+    for p in pts:
+        st = operator_settings(cfg, "to_radius", 30.0, p.theta_rad)
+        (_, th, lo), (_, _, hi) = simulate_rows(model, [replace(st, load_kN=p.lo_kN),
+                                                        replace(st, load_kN=p.hi_kN)], jack_only=True)
+        assert lo.min() > 0 >= hi.min() and th.min() >= p.theta_rad - 1e-9

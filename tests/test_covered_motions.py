@@ -62,6 +62,30 @@ def lowest_F_A_N(crane, runs, load_kN: float, radius_m: float) -> list[float]:
     return out
 
 
+def check_envelope(chart: pd.DataFrame, labels: dict) -> None:
+    """The envelope at each radius is the lowest of the static and every dynamic curve there,
+    and its governing curve is that lowest one."""
+    for r, env in chart[chart.curve == "envelope"].set_index("radius_m").iterrows():
+        curves = chart[(chart.radius_m == r) & chart.curve.isin(["static", "dynamic"])]
+        k = curves.tipping_load_kN.astype(float).idxmin()
+        assert env.tipping_load_kN == curves.tipping_load_kN.min()
+        assert env.governing_curve == curve_name(curves.loc[k], labels)
+
+
+def check_rated_columns(chart: pd.DataFrame, rated: pd.DataFrame, definitions) -> None:
+    """Each luffing column of the rated chart, recomputed from the load chart: the lowest rated
+    load over every definition at that time and direction, never above static, step rule,
+    rounded down."""
+    by_r = lambda rows: rows.groupby("radius_m").rated_load_kN.min()  # noqa: E731
+    static = by_r(chart[chart.curve == "static"])
+    for (d, T), rows in chart[chart.curve == "dynamic"].groupby(["direction", "motion_time_s"]):
+        assert set(rows.motion) == {m for m in definitions if MOTION_DIRECTION.get(m, d) == d}
+        lowest = np.minimum(by_r(rows), static)
+        want = np.floor(np.minimum.accumulate(lowest.to_numpy()) * 10 + 1e-9) / 10
+        np.testing.assert_allclose(rated[f"{d}_{T:g}s_kN"], want, atol=1e-9)
+    assert np.all(rated.envelope_kN <= rated.static_kN)
+
+
 def test_config_and_dynamics_name_the_same_definitions():
     assert MOTION_DEFINITIONS == MOTION_KINDS
     assert load_config(None).chart.covered_motions == list(MOTION_KINDS)
@@ -89,30 +113,15 @@ def test_envelope_is_the_lowest_curve_and_names_it(folder):
     assert sorted(set(dyn.motion), key=MOTION_KINDS.index) == manifest["settings"]["motion_definitions"]
     labels = definition_labels()  # the LMI stop's ramp as the manifest names it
     labels["lmi_stop"] = re.search(r"LMI stop [\d.]+ s", manifest["settings"]["envelope_covers"])[0]
-    for r, env in chart[chart.curve == "envelope"].set_index("radius_m").iterrows():
-        curves = chart[(chart.radius_m == r) & chart.curve.isin(["static", "dynamic"])]
-        k = curves.tipping_load_kN.astype(float).idxmin()
-        assert env.tipping_load_kN == curves.tipping_load_kN.min()
-        assert env.governing_curve == curve_name(curves.loc[k], labels)
+    check_envelope(chart, labels)
     assert rated.envelope_kN.notna().all()
 
 
 @pytest.mark.parametrize("name", list(SHIPPED))
 def test_every_rated_column_takes_every_covered_curve(name):
-    """Each luffing column of rated_chart.csv, recomputed from load_chart.csv: the lowest rated
-    load over every definition at that time and direction, never above static, step rule,
-    rounded down (consistency of the published files)."""
+    """rated_chart.csv against load_chart.csv (:func:`check_rated_columns`)."""
     chart, rated, manifest = published(REPO / "charts" / name)
-    by_r = lambda rows: rows.groupby("radius_m").rated_load_kN.min()  # noqa: E731
-    static = by_r(chart[chart.curve == "static"])
-    dyn = chart[chart.curve == "dynamic"]
-    for (d, T), rows in dyn.groupby(["direction", "motion_time_s"]):
-        assert set(rows.motion) == {m for m in manifest["settings"]["motion_definitions"]
-                                    if d in (MOTION_DIRECTION.get(m, d),)}
-        lowest = np.minimum(by_r(rows), static)
-        want = np.floor(np.minimum.accumulate(lowest.to_numpy()) * 10 + 1e-9) / 10
-        np.testing.assert_allclose(rated[f"{d}_{T:g}s_kN"], want, atol=1e-9)
-    assert np.all(rated.envelope_kN <= rated.static_kN)
+    check_rated_columns(chart, rated, manifest["settings"]["motion_definitions"])
 
 
 @pytest.fixture(scope="module", params=list(SHIPPED))
@@ -182,6 +191,8 @@ def test_labels_name_what_is_covered_and_what_is_left_out(tmp_path):
     report = build_report(tmp_path / "o" / "limited", run_checks=False)
     assert covers in report and left in report
     cfg = load_config(path)
+    check_envelope(chart, definition_labels(cfg))  # the fresh chart, made by this code
+    check_rated_columns(chart, rated, ["full", "to_radius"])
     assert {m for m, _, _ in covered_runs(manifest, cfg)} == {"full", "to_radius"}
     assert len(covered_runs(manifest, cfg)) == 3  # full up, full down, stop at R
 
