@@ -163,6 +163,7 @@ def test_the_issue_example_holds_now(tmp_path):
     assert "stable: F_A > 0 throughout the motion" in res.output
     old = load_crane(REPO / SHIPPED["coles930"]).simulate(10.0, 59.3, motion="to_radius", radius_m=10.0)
     assert old.min_F_A_kN < 0 and w < 59.3
+    assert f"is stable at the published {w:g} kN" in (REPO / "docs/operator_motions.md").read_text()
 
 
 def test_labels_name_what_is_covered_and_what_is_left_out(tmp_path):
@@ -263,3 +264,14 @@ def test_numbers_of_the_coverage_section():
     assert env.governing_curve.loc[4] == "dynamic 30 s down, LMI stop 0.3 s"
     assert (env.validity.loc[7:] == "large_swing").all() and "large_swing" not in set(env.validity.loc[:6])
     assert "governs at 5–17 m (at 4 m the LMI stop at 30 s), and from 7 m on" in text
+
+
+def test_simulation_counts_of_the_cost_section():
+    """docs/operator_motions.md, "Cost of the default chart": the counts are the manifest's."""
+    man = json.loads((REPO / "charts/coles930/manifest.json").read_text())
+    text = (REPO / "docs" / "operator_motions.md").read_text()
+    full = sum(t["n_simulations"] for t in man["tasks"] if t["label"].split()[-1] in ("up", "down"))
+    assert f"| {full} |" in text and f"| {man['n_simulations']} |" in text
+    for kind in ("from_radius", "to_radius", "lmi_stop"):
+        n = sorted(t["n_simulations"] for t in man["tasks"] if t["label"].endswith(kind))
+        assert f"({n[0]}–{n[-1]})" in text
