@@ -48,7 +48,8 @@ def test_family_on_local_cluster_is_byte_identical(local_family, tmp_path, proce
 def test_env_var_selects_the_cluster(tmp_path, monkeypatch):
     """FLEXCRANE_SCHEDULER instead of --scheduler; flexible boom, one curve and radius; the
     progress lines are the local engine's."""
-    args = ["sweep", "configs/coles930.yaml", "--times", "10", "--directions", "up", "--radii", "12"]
+    args = ["sweep", "configs/coles930.yaml", "--times", "10", "--directions", "up", "--radii", "12",
+            "--motion", "full"]
     local = runner.invoke(app, [*args, "--jobs", "1", "--out", str(tmp_path / "a")])
     assert local.exit_code == 0, local.output
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,

@@ -191,9 +191,12 @@ def test_sweep_slew_sectors(tmp_path):
     assert res.exit_code == 0, res.output
     df = pd.read_csv(tmp_path / "coles930" / "sector_chart.csv")
     planar = pd.read_csv(tmp_path / "coles930" / "load_chart.csv")
+    paper = planar[(planar.curve == "static") | (planar.motion == "full")]  # the sectors' motions
+    paper = pd.concat([paper, paper.groupby("radius_m", as_index=False).tipping_load_kN.min()
+                       .assign(curve="envelope")])
     for curve in ("static", "dynamic", "envelope"):
         at0 = df[(df.sector == "0deg") & (df.curve == curve)].tipping_load_kN.to_numpy()
-        ref = planar[planar.curve == curve].tipping_load_kN.to_numpy()
+        ref = paper[paper.curve == curve].tipping_load_kN.to_numpy()
         np.testing.assert_allclose(at0, ref, rtol=1e-5)
         full = df[(df.sector == "360") & (df.curve == curve)].tipping_load_kN.to_numpy()
         for s in ("front", "rear"):

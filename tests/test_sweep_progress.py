@@ -24,7 +24,7 @@ def test_run_task_reports_every_batch(cfg):
     from flexcrane_cli.charts.chart import with_overrides
 
     small = with_overrides(cfg, times_s=[10.0], directions=["up"], radii_m=[14.0], tolerance_kN=2.0)
-    (task,) = curve_tasks(BuiltCrane.build(small))
+    (task,) = curve_tasks(BuiltCrane.build(small), "full")
     events = []
     res = run_task(task, events.append)
     kinds = [e["event"] for e in events]
@@ -46,8 +46,9 @@ def test_sweep_prints_progress_before_a_curve_is_done(tmp_path, jobs):
                               "--out", str(tmp_path)])
     assert res.exit_code == 0, res.output
     lines = res.output.splitlines()
-    first_done = next(i for i, ln in enumerate(lines) if ln.startswith("[1/2]"))
-    assert lines[0].startswith("coles930: 2 chart curves (10 s up, 10 s down)")
+    first_done = next(i for i, ln in enumerate(lines) if ln.startswith("[1/5]"))
+    assert lines[0].startswith("coles930: 5 chart curves (10 s up, 10 s down, 10 s from_radius, "
+                               "10 s to_radius, 10 s lmi_stop)")
     before = lines[:first_done]
     assert any("10 s up: started" in ln for ln in before) or any("10 s down: started" in ln for ln in before)
     assert any("batch 1 done, 2 simulations" in ln for ln in before)
@@ -68,7 +69,7 @@ def test_manifest_is_reproducible_and_timings_are_untracked(tmp_path):
     man = json.loads((out[0] / "manifest.json").read_text())
     assert "wall_time_s" not in man and all("wall_s" not in t for t in man["tasks"])
     log = json.loads((out[0] / RUN_LOG_NAME).read_text())
-    assert log["wall_time_s"] > 0 and [t["label"] for t in log["tasks"]] == ["10 s up"]
+    assert log["wall_time_s"] > 0 and [t["label"] for t in log["tasks"]] == ["10 s up", "10 s from_radius"]
     git = shutil.which("git")
     if git is None or not (REPO / ".git").exists():
         pytest.skip("not a git checkout")

@@ -194,7 +194,10 @@ def writer(crane, stasks: list, results: list, manifest: dict):
     ch = cfg.chart
     note = (f"rated = tipping x {ch.stability_percent:g} %" if ch.stability_percent is not None
             else f"rated = tipping / {ch.safety_factor:g}")
+    note += "; static and full-range motions only"  # the operator motions are planar (load_chart.csv)
     manifest["slewing"] = dict(
+        envelope_covers="static; the full-range luffing motions, per sector (the operator "
+                        "motions are in the planar chart, load_chart.csv, only)",
         sectors={n: [math.degrees(lo), math.degrees(hi)] for n, lo, hi in stasks[0].sectors},
         n_simulations=sum(r["n_simulations"] for r in results),
         tasks=[{k: r[k] for k in ("label", "n_simulations", "n_batches")} | {"wall_s": round(r["wall_s"], 2)}
