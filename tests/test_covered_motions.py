@@ -275,3 +275,17 @@ def test_simulation_counts_of_the_cost_section():
     for kind in ("from_radius", "to_radius", "lmi_stop"):
         n = sorted(t["n_simulations"] for t in man["tasks"] if t["label"].endswith(kind))
         assert f"({n[0]}–{n[-1]})" in text
+
+
+def test_preflight_checks_the_operator_runs_with_their_dwell(model):
+    """An output grid that fits the full-range run but not a stop at R with its dwell: refused
+    before any simulation, naming the motion time and the run (and not for --motion full)."""
+    from flexcrane_cli.charts.preflight import preflight_problems
+
+    data = yaml.safe_load((REPO / SHIPPED["coles930"]).read_text())
+    data["solver"]["output_step_s"] = 30 / 199000
+    cfg = parse_config(data)
+    (line,) = preflight_problems(cfg, model)
+    assert line.startswith("motion.times_s[0] (lmi_stop at R = 17 m, its run with the dwell): ")
+    assert "at most 200000 per run" in line
+    assert preflight_problems(cfg, model, "full") == []

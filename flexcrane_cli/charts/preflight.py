@@ -76,24 +76,36 @@ def unloaded_stability_problems(cfg, model) -> list[str]:
             f"weight above {_d(need)} N, or the front jack further out"]
 
 
-def preflight_problems(cfg, model) -> list[str]:
+def preflight_problems(cfg, model, motion: str | None = None) -> list[str]:
     """Every problem found before any simulation: an unloaded crane that tips, a motion time
-    whose output grid exceeds the resource bound (one line each, naming the key)."""
+    whose output grid exceeds the resource bound (one line each, naming the key) for the
+    full-range motion or, at the smallest and largest chart radius, an operator motion of the
+    chart (``motion``: as for :func:`coverage.chart_definitions`; its dwell adds to the run)."""
+    from .coverage import chart_definitions
+
     problems = unloaded_stability_problems(cfg, model)
+    radii = np.array([min(cfg.chart.radii_m), max(cfg.chart.radii_m)], float)
     for i, T in enumerate(cfg.motion.times_s):
-        st = settings_from_config(cfg, motion_time_s=float(T))
-        try:
-            output_times_s(model, st, key=f"motion.times_s[{i}]")
-        except ConfigError as exc:
-            problems.extend(exc.problems)
+        runs = [(settings_from_config(cfg, motion_time_s=float(T)), f"motion.times_s[{i}]")]
+        for kind in sorted(set(chart_definitions(cfg, motion)) - {"full"}):
+            runs += [(settings_from_config(cfg, motion_time_s=float(T), motion_kind=kind,
+                                           theta_chart_rad=float(th)),
+                      f"motion.times_s[{i}] ({kind} at R = {r:g} m, its run with the dwell)")
+                     for r, th in zip(radii, model.geometry.theta_at_radius(radii))]
+        for st, key in runs:
+            try:
+                output_times_s(model, st, key=key)
+            except ConfigError as exc:
+                problems.extend(exc.problems)
+                break
     if not problems:  # the slewing data (README, Slewing sectors), once the crane stands
         problems.extend(footprint_problems(cfg))
     return problems
 
 
-def preflight(cfg, model) -> None:
+def preflight(cfg, model, motion: str | None = None) -> None:
     """Raise ConfigError with :func:`preflight_problems`, if any."""
-    problems = preflight_problems(cfg, model)
+    problems = preflight_problems(cfg, model, motion)
     if problems:
         raise ConfigError(problems)
 

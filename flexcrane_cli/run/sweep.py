@@ -196,7 +196,7 @@ def _prepare(inp, name, times, directions, radii, tolerance_kN, rigid, slew=None
     cfg = with_overrides(cfg, times, directions, radii, tolerance_kN)
     crane = BuiltCrane.build(cfg, rigid)
     try:
-        preflight(cfg, crane.run_model)
+        preflight(cfg, crane.run_model, motion)
     except ConfigError as exc:
         if times is None:
             raise
