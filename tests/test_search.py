@@ -167,7 +167,7 @@ def test_search_reproduces_the_repository_chart_with_few_simulations(cfg, model)
                                 scan_factors=tuple(cfg.chart.scan_factors_of_rigid),
                                 fragility_fraction=cfg.chart.fragility_fraction_of_load, log=log)
     chart = pd.read_csv(Path(__file__).resolve().parents[1] / "charts/coles930/load_chart.csv")
-    stored = chart[(chart.curve == "dynamic") & (chart.direction == "down")
+    stored = chart[(chart.motion == "full") & (chart.direction == "down")
                    & (chart.motion_time_s == 10)].set_index("radius_m")
     for p in pts:
         assert p.bracket_kN <= cfg.chart.tolerance_kN + 1e-9

@@ -130,5 +130,5 @@ def test_rigid_sweep_does_not_depend_on_the_mesh(tmp_path):
         assert res.exit_code == 0, res.output
         charts.append(pd.read_csv(tmp_path / "o" / name / "load_chart.csv"))
     a, b = charts
-    assert len(a) == len(b) == 6
+    assert len(a) == len(b) == 8  # static, full range up, start at R, envelope at 2 radii
     pd.testing.assert_series_equal(a.tipping_load_kN, b.tipping_load_kN, rtol=1e-6)

@@ -55,7 +55,8 @@ def test_jobs_do_not_change_numbers(small_chart, tmp_path):
     one = pd.read_csv(small_chart / "load_chart.csv")
     up = two[(two.curve == "dynamic") & (two.direction == "up")].reset_index(drop=True)
     ref = one[one.curve == "dynamic"].reset_index(drop=True)
-    pd.testing.assert_frame_equal(up, ref)
+    # the same curves (full range up, start at R); only the coverage text differs
+    pd.testing.assert_frame_equal(up.drop(columns="rating_basis"), ref.drop(columns="rating_basis"))
 
 
 def test_check_passes_and_fails(small_chart, tmp_path):
@@ -165,7 +166,7 @@ def test_rigid_and_flexible_30s_curves_close(cfg, model):
     df = pd.read_csv(REPO / "charts" / "coles930" / "load_chart.csv")
     radii = np.arange(10.0, 18.0)
     for d in ("up", "down"):
-        flex = df[(df.curve == "dynamic") & (df.motion_time_s == 30) & (df.direction == d)]
+        flex = df[(df.motion == "full") & (df.motion_time_s == 30) & (df.direction == d)]
         flex = flex.set_index("radius_m").loc[radii, "tipping_load_kN"].to_numpy()
         rigid = rigid_tipping_loads_kN(model, settings_from_config(cfg, motion_time_s=30.0, direction=d), radii)
         assert np.all(np.abs(flex / rigid - 1) < 0.04)

@@ -8,7 +8,6 @@ actually computed (the rows of the chart), so they cannot claim a motion that wa
 from __future__ import annotations
 
 import numpy as np
-import pandas as pd
 
 from ..dynamics.motion import MOTION_DIRECTION, MOTION_KINDS
 
@@ -48,6 +47,8 @@ def definition_directions(cfg, kind: str, alone: bool = False) -> list[str]:
 def motion_of(rows: pd.DataFrame) -> pd.Series:
     """The motion definition of each chart row ('full' for a dynamic row of a chart written
     before the column existed, '' for the other curves)."""
+    import pandas as pd  # not at import: `crane-chart validate` plans without pandas
+
     if "motion" in rows:
         m = rows["motion"].fillna("").astype(str).replace("nan", "")
     else:
@@ -116,6 +117,7 @@ def left_out_text(cfg) -> str:
 
 def lowest_per_radius(rows: pd.DataFrame) -> pd.DataFrame:
     """One row per radius: the row of the lowest tipping load (the first on a tie)."""
+    import pandas as pd
     rows = rows.assign(_r=rows.radius_m.astype(float).round(9),
                        _w=pd.to_numeric(rows.tipping_load_kN, errors="coerce").astype(float))
     keep = []
