@@ -355,7 +355,7 @@ def _extra_loads(text: Optional[str], key: str = "--loads") -> Optional[list[flo
 def sweep(
     configs: Optional[List[Path]] = typer.Argument(None, help="Crane YAML files (default: built-in COLES 930)."),
     times: Optional[str] = typer.Option(None, "--times", help="Motion times in s, e.g. 30,10 (default: config)."),
-    directions: Optional[str] = typer.Option(None, "--directions", help="up,down (default: config)."),
+    directions: Optional[str] = typer.Option(None, "--directions", help="up,down: the luffing directions of the chart, full range and operator motions (default: config)."),
     radii: Optional[str] = typer.Option(None, "--radii", help="Chart radii in m, e.g. 4,6,8 (default: config)."),
     tolerance_kN: Optional[float] = typer.Option(None, "--tolerance-kN", help="Width in kN of the final bracket of each tipping load (default: chart.tolerance_kN)."),
     jobs: Optional[int] = typer.Option(None, "--jobs", help="Worker processes (default: all cores)."),
@@ -367,7 +367,7 @@ def sweep(
                                          "without --out nothing is written, --out DIR is refused."),
     quiet: bool = typer.Option(False, "--quiet", help="No progress or summary output (errors only)."),
     chart_scale: str = typer.Option("auto", "--chart-scale", help="Capacity axis of load_chart.png: auto, linear or log."),
-    motion: str = typer.Option("full", "--motion", help="Motion definition: full, from_radius, to_radius, lmi_stop (docs/operator_motions.md)."),
+    motion: Optional[str] = typer.Option(None, "--motion", help="One motion definition alone (load_chart_<motion>.csv): full, from_radius, to_radius, lmi_stop (default: every definition of chart.covered_motions; docs/operator_motions.md)."),
     lmi: bool = typer.Option(False, "--lmi", help="Also write lmi_table.csv/png (cylinder pressures)."),
     safe_luffing: bool = typer.Option(False, "--safe-luffing", help="Also write safe_luffing_time.csv/png."),
     loads: Optional[str] = typer.Option(None, "--loads", help="Extra hook loads in kN for --safe-luffing, e.g. 40,60."),
@@ -377,18 +377,22 @@ def sweep(
     scheduler: Optional[str] = typer.Option(None, "--scheduler", envvar="FLEXCRANE_SCHEDULER", help="Dask scheduler address, e.g. tcp://HOST:8786 (default: local process pool)."),
     wind: Optional[str] = typer.Option(None, "--wind", help="Wind speeds in m/s, e.g. 0,9.8,13.9: one chart per speed (the config's wind section gives areas and drag coefficients) and their family summary with the envelope over the speeds (docs/load_cases.md)."),
 ):
-    """Tipping-load charts: static, dynamic (per motion time and direction), envelope, rated.
+    """Tipping-load charts: static, dynamic (per motion definition, time and direction), envelope, rated.
 
-    For every config, every motion time and direction of the config (or of --times and
-    --directions) and every chart radius: the smallest hook load that tips the crane, to
-    within --tolerance-kN; the envelope is the lowest of all; rated loads follow the config's
-    rating basis (chart.safety_factor or chart.stability_percent, capped at
-    chart.structural_limit_kN). Progress is printed per batch of simulations (--quiet: none).
+    For every config, every motion definition of chart.covered_motions (the paper's full-range
+    luffing, start at R, stop at R, LMI stop at R; --motion: one alone), every motion time and
+    direction of the config (or of --times and --directions) and every chart radius: the
+    smallest hook load that tips the crane, to within --tolerance-kN; the envelope is the
+    lowest of all, and every luffing column of the rated chart the lowest of its definitions
+    at that speed (never above static); rated loads follow the config's rating basis
+    (chart.safety_factor or chart.stability_percent, capped at chart.structural_limit_kN).
+    Progress is printed per batch of simulations (--quiet: none).
 
     \b
     Writes into --out DIR/<config file name>/ (all files or none, per config):
-      load_chart.csv      one row per curve and radius: tipping_load_kN, rated_load_kN,
-                          governing curve, bracket, fragility, validity flags, rating basis
+      load_chart.csv      one row per curve and radius: motion definition, tipping_load_kN,
+                          rated_load_kN, governing curve, bracket, fragility, validity flags,
+                          rating basis (with what the envelope covers)
       load_chart.png      capacity [kN, t] vs radius [m], flagged points marked
       rated_chart.csv     manufacturers' form: radius rows x configurations, t and kN,
                           step rule; '#' header lines give the basis (read with comment='#')
@@ -414,7 +418,8 @@ def sweep(
     from .run.executor_dask import ExecutorError
     from .run.sweep import run_sweep
 
-    _check_motion(motion)
+    if motion is not None:
+        _check_motion(motion)
     if tolerance_kN is not None and not (math.isfinite(tolerance_kN) and tolerance_kN > 0):
         _bad("--tolerance-kN", tolerance_kN, "must be a positive number of kN")
     if jobs is not None and jobs < 1:

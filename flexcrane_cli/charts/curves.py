@@ -13,13 +13,14 @@ from .sectors import run_sector_task, sector_tasks
 from .slew_chart import run_slew_task, slew_tasks
 
 
-def plan_curves(crane: BuiltCrane, motion: str = "full", slew: str | None = None,
+def plan_curves(crane: BuiltCrane, motion: str | None = None, slew: str | None = None,
                 slew_motion: bool = False) -> list[CurveTask]:
-    """Every curve of one crane's chart: :func:`curve_tasks`, with ``slew`` (the paper's
-    motion only) the sector tasks of :func:`sectors.sector_tasks`, with ``slew_motion`` the
-    slewing-motion tasks of :func:`slew_chart.slew_tasks`."""
+    """Every curve of one crane's chart: :func:`curve_tasks` (``motion`` None: every definition
+    the config covers), with ``slew`` (when the chart has the paper's full-range motion) the
+    sector tasks of :func:`sectors.sector_tasks`, with ``slew_motion`` the slewing-motion tasks
+    of :func:`slew_chart.slew_tasks`."""
     tasks = curve_tasks(crane, motion)
-    if slew and motion == "full":
+    if slew and any(t.motion == "full" for t in tasks):
         tasks += sector_tasks(crane, slew)
     if slew_motion:
         tasks += slew_tasks(crane)
@@ -33,7 +34,7 @@ def run_curve(task: CurveTask, progress=None) -> dict:
     if task.slew:
         return run_slew_task(task, progress)
     if task.motion != "full":
-        return run_operator_task(task)
+        return run_operator_task(task, progress)
     return run_task(task, progress)
 
 

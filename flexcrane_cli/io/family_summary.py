@@ -18,9 +18,11 @@ SUMMARY_NAMES = ("family_chart.csv", "family_rated_t.csv", "family_comparison.pn
 
 def family_summary(members: list[tuple[str, dict, pd.DataFrame, object]]):
     """Long table of every member's chart, and the rated-load table (radius × member, t): each
-    member's ``all_motions_t`` column of its rated chart (step rule, rounded down to 0.01 t:
-    the value its ``rated_chart.csv`` prints). members: (label, values, chart, cfg)."""
+    member's published rated load, the ``envelope_t`` column of its rated chart (step rule,
+    rounded down to 0.01 t: the value its ``rated_chart.csv`` prints). members: (label, values,
+    chart, cfg)."""
     from ..charts.chart import rated_chart
+    from ..charts.coverage import definition_labels
 
     long = []
     for label, values, chart, _ in members:
@@ -33,8 +35,9 @@ def family_summary(members: list[tuple[str, dict, pd.DataFrame, object]]):
     rated = {}
     for label, _, chart, cfg in members:
         plotted = chart.replace([np.inf, -np.inf], np.nan)
-        table = rated_chart(plotted, cfg.gravity_m_s2, cfg.chart.structural_limit_kN)
-        rated[label] = table.set_index("radius_m")["all_motions_t"]
+        table = rated_chart(plotted, cfg.gravity_m_s2, cfg.chart.structural_limit_kN,
+                            definition_labels(cfg))
+        rated[label] = table.set_index("radius_m")["envelope_t"]
     table = pd.DataFrame(rated)
     table.index.name = "radius_m"
     for name, labels in wind_groups(members).items():  # sweep --wind: the envelope over speeds
@@ -92,7 +95,7 @@ def family_figure(family: str, table: pd.DataFrame, members, meta: dict | None =
     for name in wind_groups(members):
         ax1.plot(table.radius_m, table[name], "k-", lw=2.5, alpha=0.35, drawstyle="steps-pre",
                  label=f"{name} (lowest)")
-    ax1.set_title("rated load, all motions (rated_chart.csv; step rule)", fontsize=10)
+    ax1.set_title("rated load, envelope (rated_chart.csv; step rule)", fontsize=10)
     ax2.set_title("envelope tipping load (markers: computed radii)", fontsize=10)
     for ax in (ax1, ax2):
         ax.set_xlabel("radius R [m]")

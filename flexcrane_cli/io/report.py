@@ -93,7 +93,7 @@ def rated_chart_csv(files: dict, motion: str) -> tuple[pd.DataFrame, list[str]] 
     if the chart has none."""
     import io
 
-    name = "rated_chart.csv" if motion == "full" else f"rated_chart_{motion}.csv"
+    name = "rated_chart.csv" if motion is None else f"rated_chart_{motion}.csv"
     if name not in files:
         return None
     text = files[name].decode("utf-8")
@@ -102,8 +102,17 @@ def rated_chart_csv(files: dict, motion: str) -> tuple[pd.DataFrame, list[str]] 
             header)
 
 
-def tipping_table(chart: pd.DataFrame) -> pd.DataFrame:
-    """One row per radius: static, every dynamic curve, envelope, rated load and governing curve."""
+def tipping_table(chart: pd.DataFrame, cfg=None) -> pd.DataFrame:
+    """One row per radius: static, every dynamic curve, envelope, the published rated load
+    (rated_chart.csv's envelope_kN, step rule applied) and the governing curve."""
+    from ..charts.chart import curve_name, rated_chart
+    from ..charts.coverage import definition_labels, motion_of
+
+    labels = definition_labels(cfg)
+    chart = chart.assign(motion=motion_of(chart))
+    g, cap = (cfg.gravity_m_s2, cfg.chart.structural_limit_kN) if cfg is not None else (9.81, None)
+    published = rated_chart(chart.replace([np.inf, -np.inf], np.nan), g, cap, labels)
+    published = dict(zip(published.radius_m.round(9), published.envelope_kN))
     radii = sorted(chart.loc[chart.curve == "envelope", "radius_m"].astype(float))
     out = []
     for r in radii:
@@ -112,9 +121,10 @@ def tipping_table(chart: pd.DataFrame) -> pd.DataFrame:
         st = at[at.curve == "static"]
         row["static_kN"] = float(st.tipping_load_kN.iloc[0]) if len(st) else np.nan
         for _, d in at[at.curve == "dynamic"].iterrows():
-            row[f"{d.motion_time_s:g} s {d.direction} (kN)"] = float(d.tipping_load_kN)
+            row[f"{curve_name(d, labels).removeprefix('dynamic ')} (kN)"] = float(d.tipping_load_kN)
         env = at[at.curve == "envelope"].iloc[0]
-        row.update(envelope_kN=float(env.tipping_load_kN), rated_kN=float(env.rated_load_kN),
+        row.update(envelope_kN=float(env.tipping_load_kN),
+                   rated_kN=float(published.get(round(r, 9), np.nan)),
                    governing=env.governing_curve, validity=env.validity)
         out.append(row)
     return pd.DataFrame(out)
@@ -127,6 +137,8 @@ def _figure_html(name: str, png: bytes) -> str:
 
 
 def _validity_words(chart: pd.DataFrame) -> str:
+    from ..charts.chart import curve_name
+
     items = []
     dyn = chart[chart.curve == "dynamic"]
     for _, r in dyn.iterrows():
@@ -134,7 +146,7 @@ def _validity_words(chart: pd.DataFrame) -> str:
         if v in ("ok", "", "nan"):
             continue
         words = "; ".join(FLAG_WORDS.get(f, f) for f in v.split("+"))
-        items.append(f"<li>R = {r.radius_m:g} m, {r.motion_time_s:g} s {_esc(r.direction)}: "
+        items.append(f"<li>R = {r.radius_m:g} m, {_esc(curve_name(r).removeprefix('dynamic '))}: "
                      f"{_esc(words)}.</li>")
     legend = "".join(f"<dt>{_esc(k)}</dt><dd>{_esc(v)}</dd>" for k, v in FLAG_WORDS.items())
     listing = (f"<ul>{''.join(items)}</ul>" if items
@@ -280,7 +292,10 @@ def build_report(folder: Path, config_path=None, run_checks: bool = True,
         ("config sha256", manifest.get("config_sha256", "")),
         ("chart created (UTC)", verified.created_utc),
         ("report written (UTC)", time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())),
-        ("motion definitions", ", ".join(m for m, _, _ in charts)),
+        ("charts in this folder", ", ".join("load_chart.csv (default)" if m is None
+                                             else f"load_chart_{m}.csv" for m, _, _ in charts)),
+        ("envelope = lowest of", s.get("envelope_covers", "static; the full-range motions")),
+        ("not covered", s.get("not_covered", "") or "nothing left out"),
         ("boom", "rigid" if s.get("rigid") else "flexible"),
         ("motion times (s)", ", ".join(f"{t:g}" for t in s.get("motion_times_s", []))),
         ("directions", ", ".join(s.get("directions", []))),
@@ -291,8 +306,8 @@ def build_report(folder: Path, config_path=None, run_checks: bool = True,
     parts.append("<h2>Provenance</h2>" + table_html(prov, "provenance"))
     parts.append("<h2>Load case</h2>" + _load_case_html(manifest, cfg))
     for motion, ch, _ in charts:
-        what = "" if motion == "full" else f" (motion: {motion}, docs/operator_motions.md)"
-        sfx = "" if motion == "full" else f"-{motion}"
+        what = "" if motion is None else f" (motion: {motion} only, docs/operator_motions.md)"
+        sfx = "" if motion is None else f"-{motion}"
         rated = rated_chart_csv(verified.files, motion)
         if rated is not None:  # the manufacturers' form, as rated_chart.csv prints it
             table, header = rated
@@ -300,12 +315,11 @@ def build_report(folder: Path, config_path=None, run_checks: bool = True,
                          + "".join(f"<p>{_esc(h)}</p>" for h in header[1:])
                          + table_html(table, f"rated-chart{sfx}", header[0] if header else ""))
         parts.append(f"<h2>Tipping loads{_esc(what)}</h2>" + table_html(
-            tipping_table(ch), f"tipping-loads{sfx}",
-            "tipping loads per curve, envelope, rated load (kN) and the governing curve"))
+            tipping_table(ch, cfg), f"tipping-loads{sfx}",
+            "tipping loads per curve, envelope, published rated load (kN, rated_chart.csv) and "
+            "the governing curve"))
     parts.append("<h2>Figures</h2>" + "\n".join(_figure_html(n, data) for n, data in verified.pngs()))
-    parts.append("<h2>Validity flags</h2>" + _validity_words(
-        pd.concat([c.assign(direction=c.direction.astype(str) + ("" if m == "full" else f" ({m})"))
-                   for m, c, _ in charts])))
+    parts.append("<h2>Validity flags</h2>" + _validity_words(pd.concat([c for _, c, _ in charts])))
     for stem, title in (("safe_luffing_time", "Safe luffing time"), ("lmi_table", "LMI table")):
         table = verified.table(f"{stem}.csv")
         if table is not None:

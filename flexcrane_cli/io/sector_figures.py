@@ -75,12 +75,15 @@ def writer(crane, stasks: list, results: list, manifest: dict, stamp_meta: dict 
     cfg = crane.cfg
     df = assemble_sector_chart(crane, stasks, [row for r in results for row in r["rows"]])
     manifest["slewing"] = dict(
+        envelope_covers="static; the full-range luffing motions, per sector (the operator "
+                        "motions are in the planar chart, load_chart.csv, only)",
         sectors={n: [math.degrees(lo), math.degrees(hi)] for n, lo, hi in stasks[0].sectors},
         n_simulations=sum(r["n_simulations"] for r in results),
         tasks=[{k: r[k] for k in ("label", "n_simulations", "n_batches")} | {"wall_s": round(r["wall_s"], 2)}
                for r in results])
     meta = dict(stamp_meta or {}, crane_name=cfg.name, gravity_m_s2=cfg.gravity_m_s2,
-                rating_note=rating_basis(cfg.chart)["text"])
+                rating_note=rating_basis(cfg.chart)["text"]
+                + "; static and full-range motions only")  # the operator motions are planar
 
     def write(stage):
         stage.write_csv("sector_chart.csv", df, float_format="%.6g")

@@ -49,13 +49,14 @@ class VerifiedFolder:
     created_utc: str = "not recorded"
 
     def charts(self) -> list[tuple[str, object, dict]]:
-        """(motion definition, chart DataFrame, manifest) per manifest, the paper's first."""
+        """(motion definition, chart DataFrame, manifest) per manifest, the default chart
+        (``load_chart.csv``: every definition the config covers, motion None) first."""
         import pandas as pd
 
         out = []
         for name in sorted(self.manifests, key=lambda n: (n != "manifest.json", n)):
-            motion = _MANIFEST_RE.fullmatch(name).group(1) or "full"
-            csv = "load_chart.csv" if motion == "full" else f"load_chart_{motion}.csv"
+            motion = _MANIFEST_RE.fullmatch(name).group(1)  # None: the default chart
+            csv = "load_chart.csv" if motion is None else f"load_chart_{motion}.csv"
             out.append((motion, pd.read_csv(io.BytesIO(self.files[csv]), keep_default_na=False,
                                             na_values=[""]), self.manifests[name]))
         return out

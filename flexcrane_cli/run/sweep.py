@@ -31,6 +31,8 @@ import pandas as pd
 
 from .._version import __version__
 from ..charts.chart import assemble_chart, compare_charts, rating_basis, with_overrides
+from ..charts.coverage import coverage_text
+from ..dynamics.motion import MOTION_KINDS
 from ..charts.curves import plan_curves, run_curve_safely
 from ..charts.plan import BuiltCrane
 from ..config.messages import ConfigError
@@ -172,7 +174,7 @@ _NOT_INTO_REFERENCE = ("--out: {out!r}: is (or is inside) the --check reference 
 
 def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None, jobs=None,
               rigid=False, out=None, check=None, quiet=False, echo=print, err=print,
-              chart_scale="auto", motion="full", lmi=False, safe_luffing=False, loads_kN=None,
+              chart_scale="auto", motion=None, lmi=False, safe_luffing=False, loads_kN=None,
               report=False, slew=None, scheduler=None, slew_motion=False, wind=None) -> int:
     out_dir = resolve_out(out, check)
     lock = OutputLock(out_dir) if out_dir is not None else contextlib.nullcontext()
@@ -188,7 +190,7 @@ def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None,
             return 1
 
 
-def _prepare(inp, name, times, directions, radii, tolerance_kN, rigid, slew=None, motion="full",
+def _prepare(inp, name, times, directions, radii, tolerance_kN, rigid, slew=None, motion=None,
              slew_motion=False):
     """Read (once), validate, build (once) and preflight one config (or family member,
     :mod:`~flexcrane_cli.config.family`), and plan its curves: (crane, tasks, source: the bytes
@@ -206,7 +208,7 @@ def _prepare(inp, name, times, directions, radii, tolerance_kN, rigid, slew=None
     cfg = with_overrides(described, times, directions, radii, tolerance_kN)
     crane = BuiltCrane.build(cfg, rigid)
     try:
-        preflight(cfg, crane.run_model)
+        preflight(cfg, crane.run_model, motion)
     except ConfigError as exc:
         given = {"motion.times_s": ("--times", times), "chart.tolerance_kN": ("--tolerance-kN",
                                                                               tolerance_kN)}
@@ -220,7 +222,7 @@ def _prepare(inp, name, times, directions, radii, tolerance_kN, rigid, slew=None
 
 def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_dir, check,
                 quiet, echo, err, chart_scale="auto", extras=None, slew=None, scheduler=None) -> int:
-    extras = extras or dict(motion="full")
+    extras = extras or dict(motion=None)
     from ..charts import sectors as sector_chart
     from ..charts import slew_chart
     from ..config import family
@@ -382,7 +384,7 @@ def _finish(name, path, crane, tasks, source, mine, out_dir, check, quiet, echo,
     cfg, rigid = crane.cfg, crane.rigid
     sha = hashlib.sha256(source.data).hexdigest()
     stamp = provenance(path, sha, crane.run_model.rigid, cfg.boom.theory)  # on every figure
-    extras = extras or dict(motion="full")
+    extras = extras or dict(motion=None)
     motion = extras["motion"]
     rows = [row for r in mine for row in r["rows"]]
     slew_df, slew_rows = slew_chart.chart_parts(crane, *slews)  # docs/slewing_motion.md
@@ -390,6 +392,9 @@ def _finish(name, path, crane, tasks, source, mine, out_dir, check, quiet, echo,
     verify_capacities(chart)
     n_sims = sum(r["n_simulations"] for r in mine)
     brackets = chart.loc[chart.curve == "dynamic", "bracket_kN"].astype(float)
+    from ..charts.coverage import definition_labels, left_out_text
+
+    coverage = coverage_text(chart, definition_labels(cfg))
     manifest = dict(
         config=str(path) if path is not None else f"<built-in {BUILTIN_NAME}>",
         config_sha256=sha, crane_sha256=crane_description_sha256(source.cfg), crane=cfg.name,
@@ -397,12 +402,16 @@ def _finish(name, path, crane, tasks, source, mine, out_dir, check, quiet, echo,
         settings=dict(motion_times_s=sorted({t.motion_time_s for t in tasks}, reverse=True),
                       directions=sorted({t.direction for t in tasks}, reverse=True),
                       radii_m=list(tasks[0].radii_m), tolerance_kN=tasks[0].tolerance_kN,
-                      rigid=rigid, motion_definition=motion,
+                      rigid=rigid, motion_definition=motion or "covered_motions",
+                      motion_definitions=sorted({t.motion for t in tasks},
+                                                key=MOTION_KINDS.index),
+                      envelope_covers=coverage,
+                      not_covered=left_out_text(cfg) if motion is None else "",
                       safety_factor=cfg.chart.safety_factor,
                       stability_percent=cfg.chart.stability_percent,
                       structural_limit_kN=cfg.chart.structural_limit_kN,
                       solver=cfg.solver.model_dump()),
-        rating_basis={k: v for k, v in rating_basis(cfg.chart, load_cases=cfg).items()
+        rating_basis={k: v for k, v in rating_basis(cfg.chart, coverage, load_cases=cfg).items()
                       if k != "envelope_label"},
         **_load_case_entry(cfg),
         n_simulations=n_sims,
@@ -527,7 +536,7 @@ def _check_against(name, chart, stored_path, tolerance_kN, echo, err, rel_tol=0.
 
 
 def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg, run_log: dict,
-           chart_scale: str = "auto", motion: str = "full", tables: dict | None = None,
+           chart_scale: str = "auto", motion: str | None = None, tables: dict | None = None,
            extra=None, slew_extra=None, stamp: dict | None = None, report=None) -> None:
     """Publish one chart folder as a whole; with ``report`` (the config source) the report is
     built from the staged, complete set and published with it (docs/report.md)."""
@@ -560,7 +569,8 @@ def _print_chart(echo, name, chart, manifest, wrote, quiet, run_log):
     if quiet:
         return
     env = chart[chart.curve == "envelope"]
-    echo(f"{name}: {manifest['crane']}: envelope tipping and rated loads")
+    echo(f"{name}: {manifest['crane']}: envelope tipping and rated loads (envelope = lowest of "
+         f"{manifest['settings']['envelope_covers']})")
     echo("  radius_m  tipping_kN  rated_kN  governing")
     for _, r in env.iterrows():
         echo(f"  {r.radius_m:8.2f}  {r.tipping_load_kN:10.2f}  {r.rated_load_kN:8.2f}  {r.governing_curve}")
