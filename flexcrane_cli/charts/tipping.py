@@ -211,6 +211,9 @@ def first_guess_kN(model: CraneModel, rigid_dynamic_kN, theta_R, ratio=None) -> 
         return guess
     ratio = sag_ratio(model, theta_R) if ratio is None else np.asarray(ratio, float)
     usable = np.isfinite(ratio) & (ratio > 0)
+    if usable.all():
+        return guess * ratio
+    rigid_N = static_tipping_load_N(model, theta_R)  # only to tell a lost root from a lost radius
     lost = ~usable & np.isfinite(rigid_N) & (rigid_N > 0)
     if lost.any():  # never a silent fall-back (the preflight makes the boom stand there)
         from ..dynamics.simulate import SimulationError
