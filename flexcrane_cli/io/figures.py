@@ -625,8 +625,8 @@ def load_chart_figure(chart: pd.DataFrame, meta: Mapping[str, Any], scale: str =
         if use_log:
             lo, hi = ax.get_ylim()
             plain_log_ticks(sec.yaxis, lo / g, hi / g)
-    if below:
-        fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncol=2, fontsize=8)
+    if below:  # under the axes, inside the constrained layout: the stamp strip stays free
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.09), ncol=2, fontsize=8)
     elif len(ax.lines) > 1:
         ax.legend(loc="upper right", fontsize=8)
     title = f"{plain_text(meta['crane_name'])}: tipping-load chart" if meta.get("crane_name") else "Tipping-load chart"
