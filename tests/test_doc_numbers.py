@@ -4,6 +4,7 @@ point at 10 m is the entry that tells the boom theories apart (94.5 kN second-or
 linear; benchmarks/operator_motion_numbers.py computes the whole table)."""
 from __future__ import annotations
 
+import re
 import subprocess
 from pathlib import Path
 
@@ -72,21 +73,30 @@ def _md_table(path: Path, first_header: str) -> pd.DataFrame:
 
 
 def test_the_coles930_chart_table_is_the_shipped_chart():
-    """docs/reading_charts.md's table is charts/coles930/load_chart.csv rounded to 0.1 kN."""
+    """docs/reading_charts.md's table is charts/coles930/load_chart.csv rounded to 0.1 kN, its
+    rated column the published rated chart (rated_chart.csv, envelope_kN)."""
     table = _md_table(DOCS / "reading_charts.md", "R (m)").set_index("R (m)")
-    chart = pd.read_csv(ROOT / "charts" / "coles930" / "load_chart.csv")
+    chart = pd.read_csv(ROOT / "charts" / "coles930" / "load_chart.csv", keep_default_na=False,
+                        na_values=[""])
+    rated = pd.read_csv(ROOT / "charts" / "coles930" / "rated_chart.csv", comment="#")
+    kinds = {"full": "full", "start": "from_radius", "stop": "to_radius", "LMI stop": "lmi_stop"}
     curves = {"static": chart[chart.curve == "static"], "envelope": chart[chart.curve == "envelope"]}
-    for col in [c for c in table.columns if c.startswith(("up ", "down "))]:
-        d, T = col.split()[0], float(col.split()[1])
-        curves[col] = chart[(chart.curve == "dynamic") & (chart.direction == d)
-                            & (chart.motion_time_s == T)]
+    for col in table.columns:
+        m = re.fullmatch(r"(full|start|stop|LMI stop)(?: (up|down))? (\d+) s", col)
+        if m is None:
+            continue
+        kind = kinds[m.group(1)]
+        direction = m.group(2) or {"from_radius": "up"}.get(kind, "down")
+        curves[col] = chart[(chart.curve == "dynamic") & (chart.motion == kind)
+                            & (chart.direction == direction) & (chart.motion_time_s == float(m.group(3)))]
+    assert len(curves) == 12  # static, 10 dynamic curves, the envelope
     assert len(table) == len(curves["envelope"]) >= 10
     for r, row in table.iterrows():
         for col, rows in curves.items():
             want = float(rows.loc[rows.radius_m == float(r), "tipping_load_kN"].iloc[0])
             assert float(row[col]) == pytest.approx(want, abs=0.051), (r, col)
         env = curves["envelope"][curves["envelope"].radius_m == float(r)].iloc[0]
-        assert float(row["rated"]) == pytest.approx(env.rated_load_kN, abs=0.051)
+        assert float(row["rated"]) == float(rated.loc[rated.radius_m == float(r), "envelope_kN"].iloc[0])
         assert row["governing"] == env.governing_curve
 
 
