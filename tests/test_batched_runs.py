@@ -33,8 +33,12 @@ def test_validity_only_gives_the_flags_of_the_full_result(model, runs):
     for st, full in runs:
         (fast,) = simulate_batch(model, st, [st.load_kN], validity_only=True)
         np.testing.assert_array_equal(fast.theta, full.theta)
-        assert set(fast.flags) == set(full.flags)
+        # rear_tipping needs the joint forces (F_B, eq. 21 mirrored): the full result's only;
+        # the chart's unloaded run bounds it instead (charts/standing.py)
+        assert set(fast.flags) == set(full.flags) - {"rear_tipping"}
         for k, v in full.flags.items():
+            if k == "rear_tipping":
+                continue
             np.testing.assert_array_equal(fast.flags[k], v, err_msg=k)
             if 0 < v.sum() < len(v):
                 fired.add(k)
