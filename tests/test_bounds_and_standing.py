@@ -144,7 +144,7 @@ def test_1_default_chart_records_its_self_check(tmp_path):
 
     m = json.loads((REPO / "charts" / "coles930" / "manifest.json").read_text())
     sc = m["self_check"]
-    assert sc["n_simulations"] == 4 * 6  # 4 curves x 3 points x the bracket's 2 loads
+    assert sc["n_simulations"] == len(m["tasks"]) * 6  # every curve: 3 points x the bracket's 2 loads
     assert 0 < sc["largest_shift_kN"] <= m["settings"]["tolerance_kN"]
 
 

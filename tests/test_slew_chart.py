@@ -117,10 +117,11 @@ def test_the_envelope_and_rated_chart_include_the_slewing_motion(rigid_sweep):
         assert env.tipping_load_kN == pytest.approx(lowest)
     assert chart[chart.curve == "envelope"].governing_curve.str.startswith("slewing").all()
     text = (rigid_sweep / "rated_chart.csv").read_text()
-    assert "slew_10s = slewing 0-90deg in 10 s" in text and "all motions + slewing (envelope)" in text
+    assert "slew_10s = slewing 0-90deg in 10 s" in text
+    assert "envelope = lowest of: " in text and "; slewing 0-90deg at rest and in 20 s and 10 s" in text
     rated = pd.read_csv(rigid_sweep / "rated_chart.csv", comment="#")
     assert {"slew_10s_kN", "slew_20s_kN", "slewing_at_rest_kN"} <= set(rated.columns)
-    assert np.all(rated.all_motions_kN <= rated.slew_10s_kN + 1e-9)
+    assert np.all(rated.envelope_kN <= rated.slew_10s_kN + 1e-9)
 
 
 def test_rigid_chart_value_tips_a_fresh_slew(cfg, rigid_sweep):

@@ -19,8 +19,9 @@ DEFINITION_LABEL = {"full": "full range", "from_radius": "start at R", "to_radiu
 def definition_labels(cfg=None) -> dict[str, str]:
     """Label of every motion definition; the LMI stop with the config's cut-off ramp."""
     out = dict(DEFINITION_LABEL)
-    if cfg is not None:
-        out["lmi_stop"] = f"LMI stop {cfg.operator_motions.lmi_stop_ramp_s:g} s"
+    op = getattr(cfg, "operator_motions", None)
+    if op is not None:
+        out["lmi_stop"] = f"LMI stop {op.lmi_stop_ramp_s:g} s"
     return out
 
 
