@@ -75,7 +75,7 @@ def _span(values, fmt="{:.0f}") -> str:
 def operator_section(args) -> None:
     radii = ",".join(map(str, OPERATOR_RADII_M))
     charts = {"full": pd.read_csv(sweep(args, "full", "--motion", "full", "--times", "10",
-                                        "--directions", "up", "--radii", radii) / "load_chart.csv")}
+                                        "--directions", "up", "--radii", radii) / "load_chart_full.csv")}
     for m in OPERATOR_MOTIONS:
         d = sweep(args, m, "--motion", m, "--times", "30,10", "--radii", radii)
         charts[m] = pd.read_csv(d / f"load_chart_{m}.csv")
@@ -174,11 +174,11 @@ def lmi_section(args) -> None:
     print("\nLMI excursion around the calibration (rated load, % of p_rest), per run:")
     for (boom, T), df in tables.items():
         dyn = df[df.motion != "rest"]
-        print(f"  {boom} {T} s: min {_span(dyn.dynamic_min_percent, '{:.1f}')} %, "
-              f"max {_span(dyn.dynamic_max_percent, '{:.1f}')} %")
+        print(f"  {boom} {T} s: min {_span(dyn.excursion_min_percent_at_angle, '{:.1f}')} %, "
+              f"max {_span(dyn.excursion_max_percent_at_angle, '{:.1f}')} %")
         for d, g in dyn.groupby("direction"):
             print(f"    {d}: " + ", ".join(f"{r:g} m {a:+.0f}/{b:+.0f}" for r, a, b in
-                                           zip(g.radius_m, g.dynamic_min_percent, g.dynamic_max_percent)))
+                                           zip(g.radius_m, g.excursion_min_percent_at_angle, g.excursion_max_percent_at_angle)))
     df = tables["flexible", 10]
     rest = df[(df.case == "rest, rated load") & (df.radius_m == 12)].iloc[0]
     up = df[(df.motion != "rest") & (df.direction == "up") & (df.radius_m == 12)].iloc[0]

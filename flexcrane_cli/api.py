@@ -6,8 +6,8 @@ from a notebook with the same functions the command line uses.
     >>> run = crane.simulate(time_s=10, load_kN=32.4)
     >>> run.to_dataframe()[["t_s", "theta_deg", "F_A_N"]]
 
-:func:`load_crane` runs every check of ``crane-chart validate`` (the description, then the
-crane's statics: it stands unloaded, its output grids fit); bad arguments raise
+:func:`load_crane` runs every check of ``crane-chart validate`` (the same reader and the same
+:func:`~flexcrane_cli.charts.preflight.preflight_problems`); bad arguments raise
 :class:`ConfigError` naming the argument, numerical failures :class:`SimulationError`. The
 command line (:mod:`.cli`) calls :func:`run_settings` with its option names, so that both
 explain a bad value the same way.
@@ -15,15 +15,15 @@ explain a bad value the same way.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from .charts.plan import BuiltCrane
 from .config.messages import ConfigError
 from .dynamics.simulate import SimulationError
 
-__all__ = ["Chart", "ConfigError", "Crane", "Modes", "Simulation", "SimulationError",
-           "load_crane", "run_settings"]
+__all__ = ["Chart", "ConfigError", "Crane", "LiftOff", "Modes", "Simulation", "SimulationError",
+           "SlewSimulation", "load_crane", "run_settings", "slew_settings"]
 
 #: The argument names of :meth:`Crane.simulate`, as messages name them.
 ARGUMENTS = dict(time="time_s", load="load_kN", direction="direction", ramp="ramp_s",
@@ -33,9 +33,20 @@ ARGUMENTS = dict(time="time_s", load="load_kN", direction="direction", ramp="ram
 def load_crane(path: str | Path | None = None, *, rigid: bool = False) -> "Crane":
     """The crane of a YAML description (None: the built-in COLES 930), checked as
     ``crane-chart validate`` checks it; ``rigid``: every run with a rigid boom."""
-    from .config.reading import load_config
+    import hashlib
 
-    return Crane.from_config(load_config(path), rigid=rigid, source=path)
+    from .config.family import load_any
+    from .config.reading import read_config_bytes
+
+    data = read_config_bytes(path)  # read once: the stamp's hash is of the parsed bytes
+    cranes = load_any(path, data)  # the reader of validate and sweep: one verdict
+    if len(cranes) != 1 or "/" in cranes[0][0]:
+        raise ConfigError([f"a chart family of {len(cranes)} cranes, not one crane: this takes "
+                           f"one crane description (give the family's base or write one "
+                           f"member out; crane-chart sweep and validate take families)"],
+                          str(path))
+    crane = Crane.from_config(cranes[0][1], rigid=rigid, source=path)
+    return replace(crane, config_sha256=hashlib.sha256(data).hexdigest())
 
 
 def _bad(names: dict, arg: str, value, allowed: str):
@@ -49,7 +60,18 @@ def _plausible(names: dict, arg: str, value: float, config_key: str) -> None:
     lo, hi = PLAUSIBLE[config_key]
     if not lo <= value <= hi:
         _bad(names, arg, value, f"outside the plausible range {lo:g} .. {hi:g} of {config_key} "
-                                f"(README, plausibility bounds)")
+                                f"(docs/robustness.md, plausibility bounds)")
+
+
+def _boom_holds(crane: "Crane", load_kN: float, name: str) -> None:
+    """The boom at rest does not buckle under the hook load anywhere in the working range
+    (λ_cr > 1 at its steepest angle, docs/standing.md): ConfigError naming the argument."""
+    from .charts.standing import hook_load_problem
+
+    th = math.radians(crane.cfg.motion.working_range_deg[1])
+    problems = hook_load_problem(crane.built.model, load_kN, th, name)
+    if problems:
+        raise ConfigError(problems)
 
 
 def check_motion_kind(motion: str, name: str = "motion") -> None:
@@ -81,6 +103,32 @@ def operator_options(cfg, motion: str, radius_m: float | None, names: dict | Non
                 direction=MOTION_DIRECTION[motion])
 
 
+def lift_off_inputs(crane: "Crane", radius_m: float | None, load_kN: float | None,
+                    names: dict | None = None):
+    """The checked (radius, load, :class:`~dynamics.lift_off.Hoist`) of a lift-off
+    (docs/load_cases.md §3); ConfigError naming the argument or the config section."""
+    from .dynamics.lift_off import Hoist
+    from .geometry.linkage import CraneGeometry
+
+    names = names or ARGUMENTS
+    cfg = crane.cfg
+    if getattr(cfg, "hoist", None) is None:
+        _bad(names, "motion", "lift_off", "needs the config's hoist section (hook_speed_m_s, "
+                                          "rope_axial_stiffness_N, parts_of_line; docs/load_cases.md)")
+    geo = CraneGeometry.from_config(cfg)
+    lo, hi = cfg.motion.working_range_deg
+    r_lo, r_hi = (float(geo.radius_m(math.radians(a))) for a in (hi, lo))
+    if radius_m is None or not (math.isfinite(radius_m) and r_lo <= radius_m <= r_hi):
+        _bad(names, "radius", radius_m, f"{names.get('motion', 'motion')} lift_off needs the radius "
+                                        f"of the boom, inside the working range, {r_lo:.2f} <= R <= "
+                                        f"{r_hi:.2f} m")
+    load_kN = cfg.motion.hook_load_kN if load_kN is None else load_kN
+    if not math.isfinite(load_kN) or load_kN <= 0:
+        _bad(names, "load", load_kN, "the hook load must be a positive number of kN")
+    _plausible(names, "load", load_kN, "motion.hook_load_kN")
+    return float(radius_m), float(load_kN), Hoist.from_config(cfg)
+
+
 def run_settings(crane: "Crane", time_s: float = 10.0, load_kN: float | None = None,
                  direction: str = "up", ramp_s: float | None = None, profile: str | None = None,
                  motion: str = "full", radius_m: float | None = None, names: dict | None = None):
@@ -101,6 +149,7 @@ def run_settings(crane: "Crane", time_s: float = 10.0, load_kN: float | None = N
     if not math.isfinite(load_kN) or load_kN <= 0:
         _bad(names, "load", load_kN, "the hook load must be a positive number of kN")
     _plausible(names, "load", load_kN, "motion.hook_load_kN")
+    _boom_holds(crane, load_kN, names.get("load", "load_kN"))
     ramp = cfg.ramp_s(time_s) if ramp_s is None else ramp_s
     if not (ramp > 0 and 2 * ramp < time_s):
         _bad(names, "ramp", ramp, f"ramps must be positive and their sum shorter than T = {time_s} s")
@@ -114,6 +163,72 @@ def run_settings(crane: "Crane", time_s: float = 10.0, load_kN: float | None = N
     return settings
 
 
+#: The argument names of :meth:`Crane.slew`, as messages name them.
+SLEW_ARGUMENTS = dict(time="time_s", load="load_kN", radius="radius_m", slew_from="slew_from_deg",
+                      slew_to="slew_to_deg", ramp="ramp_s", motion="slew", profile="profile")
+
+
+def slew_settings(crane: "Crane", radius_m: float | None, time_s: float = 10.0,
+                  load_kN: float | None = None, slew_from_deg: float | None = None,
+                  slew_to_deg: float | None = None, ramp_s: float | None = None,
+                  names: dict | None = None, profile: str | None = None):
+    """The validated :class:`~dynamics.slew_motion.SlewSettings` of one slew of ``crane``
+    (docs/slewing_motion.md): from ``slew_from_deg`` to ``slew_to_deg`` (default
+    ``slewing.from_to_deg``) in ``time_s`` with ramps ``ramp_s`` (default ``slewing.ramp_s``, else
+    the luffing ramp rule), then ``operator_motions.dwell_s`` at rest, the boom at the chart
+    radius ``radius_m``; ``profile`` (default ``motion.profile``): the ramps' shape. A bad value
+    raises ConfigError naming the argument as ``names`` calls it."""
+    from .charts.slew_chart import slew_problems
+    from .dynamics.slew_motion import build_slew_crane, slew_settings_from_config
+    from .dynamics.slew_simulate import SlewError, output_times_s
+    from .geometry.footprint import footprint_from_config
+    from .geometry.linkage import CraneGeometry
+
+    names = names or SLEW_ARGUMENTS
+    cfg = crane.cfg
+    problems = slew_problems(cfg, names.get("motion", "slew"))
+    if problems:
+        raise ConfigError(problems)
+    geo = CraneGeometry.from_config(cfg)
+    lo, hi = cfg.motion.working_range_deg
+    r_lo, r_hi = (float(geo.radius_m(math.radians(a))) for a in (hi, lo))
+    if radius_m is None or not (math.isfinite(radius_m) and r_lo <= radius_m <= r_hi):
+        _bad(names, "radius", radius_m, f"the slew needs the chart radius inside the working "
+                                        f"range, {r_lo:.2f} <= R <= {r_hi:.2f} m")
+    if not (math.isfinite(time_s) and time_s > 0):
+        _bad(names, "time", time_s, "the slew time must be a positive number of seconds")
+    _plausible(names, "time", time_s, "motion.times_s[]")
+    load_kN = cfg.motion.hook_load_kN if load_kN is None else load_kN
+    if not math.isfinite(load_kN) or load_kN <= 0:
+        _bad(names, "load", load_kN, "the hook load must be a positive number of kN")
+    _plausible(names, "load", load_kN, "motion.hook_load_kN")
+    sl = cfg.slewing
+    ends = []
+    for arg, value, k in (("slew_from", slew_from_deg, 0), ("slew_to", slew_to_deg, 1)):
+        if value is None:
+            if sl is None:
+                _bad(names, arg, value, "required without a slewing section in the config "
+                                        "(slewing.from_to_deg)")
+            value = sl.from_to_deg[k]
+        if not math.isfinite(value) or abs(value) > 3600:
+            _bad(names, arg, value, "a slew angle in degrees, at most 3600 in size")
+        ends.append(float(value))
+    ramp = (sl.ramp_s if sl is not None else cfg.ramp_s(time_s)) if ramp_s is None else ramp_s
+    if not (math.isfinite(ramp) and ramp > 0 and 2 * ramp < time_s):
+        _bad(names, "ramp", ramp, f"ramps must be positive and their sum shorter than the slew "
+                                  f"time {time_s:g} s")
+    if profile is not None and profile not in ("cycloidal", "trapezoidal"):
+        _bad(names, "profile", profile, "allowed: cycloidal, trapezoidal")
+    st = slew_settings_from_config(cfg, radius_m, time_s, load_kN, slew_from_rad=math.radians(ends[0]),
+                                   slew_to_rad=math.radians(ends[1]), ramp_s=ramp, profile=profile)
+    try:
+        output_times_s(build_slew_crane(crane.model, footprint_from_config(cfg), radius_m, cfg,
+                                        sl.lateral_modes if sl is not None else 0), st)
+    except SlewError as exc:
+        _bad(names, "time", time_s, str(exc))
+    return st
+
+
 @dataclass(frozen=True)
 class Crane:
     """One crane, loaded and checked once: its description ``cfg`` and its model ``model`` (the
@@ -121,17 +236,18 @@ class Crane:
 
     built: BuiltCrane
     source: str | Path | None = None
+    config_sha256: str | None = None  # of the bytes it was parsed from (load_crane)
 
     @classmethod
     def from_config(cls, cfg, rigid: bool = False, source=None) -> "Crane":
-        """The crane of a validated config, after the checks that need its model (it stands
-        unloaded over the working range; the footprint's weights): ConfigError otherwise."""
-        from .charts.preflight import footprint_problems, unloaded_stability_problems
+        """The crane of a validated config, after every check that needs its model, exactly
+        those of ``crane-chart validate`` and ``sweep`` (:func:`charts.preflight.preflight_problems`:
+        it stands, forwards and backwards, its boom stands, the hook hangs above the ground,
+        numerical settings, output grids, the footprint's weights): ConfigError otherwise."""
+        from .charts.preflight import preflight_problems
 
         built = BuiltCrane.build(cfg, rigid)
-        problems = unloaded_stability_problems(cfg, built.run_model)
-        if not problems:
-            problems = footprint_problems(cfg)
+        problems = preflight_problems(cfg, built.run_model)
         if problems:
             raise ConfigError(problems, str(source) if source is not None else "")
         return cls(built, source)
@@ -148,6 +264,13 @@ class Crane:
     def name(self) -> str:
         return self.cfg.name
 
+    @property
+    def provenance(self) -> dict:
+        """What every figure of this crane is stamped with (docs/figures.md)."""
+        from .io.layout import provenance
+
+        return provenance(self.source, self.config_sha256, self.model.rigid, self.cfg.boom.theory)
+
     def simulate(self, time_s: float = 10.0, load_kN: float | None = None, direction: str = "up",
                  *, motion: str = "full", radius_m: float | None = None,
                  ramp_s: float | None = None, profile: str | None = None) -> "Simulation":
@@ -161,36 +284,85 @@ class Crane:
                                 radius_m)
         return Simulation(self, simulate(self.model, settings), motion, radius_m)
 
+    def slew(self, radius_m: float, time_s: float = 10.0, load_kN: float | None = None, *,
+             slew_from_deg: float | None = None, slew_to_deg: float | None = None,
+             ramp_s: float | None = None, profile: str | None = None) -> "SlewSimulation":
+        """One slew with the load swinging (docs/slewing_motion.md): the boom at the chart radius
+        ``radius_m``, the superstructure turning from ``slew_from_deg`` to ``slew_to_deg``
+        (default ``slewing.from_to_deg``) in ``time_s``, then ``operator_motions.dwell_s`` at
+        rest; flexible (in-plane and ``slewing.lateral_modes`` lateral modes) unless rigid."""
+        from .dynamics.slew_motion import build_slew_crane
+        from .dynamics.slew_simulate import simulate_slew
+        from .geometry.footprint import footprint_from_config
+
+        st = slew_settings(self, radius_m, time_s, load_kN, slew_from_deg, slew_to_deg, ramp_s,
+                           profile=profile)
+        sl = self.cfg.slewing
+        cr = build_slew_crane(self.model, footprint_from_config(self.cfg), radius_m, self.cfg,
+                              sl.lateral_modes if sl is not None else 0)
+        return SlewSimulation(self, simulate_slew(cr, st))
+
+    def lift_off(self, radius_m: float, load_kN: float | None = None) -> "LiftOff":
+        """Lifting the load off the ground at ``radius_m`` (docs/load_cases.md §3): the boom at
+        rest, the hook rising at the config's hoist.hook_speed_m_s from a slack rope."""
+        from .dynamics.lift_off import simulate_lift_off
+
+        radius_m, load_kN, hoist = lift_off_inputs(self, radius_m, load_kN)
+        return LiftOff(self, simulate_lift_off(self.model, radius_m, load_kN, hoist))
+
     def modes(self, load_kN: float | None = None, angles_deg=None) -> "Modes":
         """Natural frequencies of the boom alone (full FE vs the reduced set) and of the loaded
         crane at rest over the boom angle, with the boom's buckling load factor (as
-        ``crane-chart modes``); default: 31 angles over the working range."""
+        ``crane-chart modes``); default: 31 angles over the working range. A load that buckles
+        the boom at rest (λ_cr ≤ 1) raises ConfigError: its frequencies do not exist."""
+        return self._modes(load_kN, angles_deg, ARGUMENTS)
+
+    def check_load(self, load_kN: float | None, names: dict | None = None) -> float:
+        """The hook load of a run or a modes table (None: motion.hook_load_kN), checked: a
+        positive plausible number that does not buckle the boom at rest anywhere in the
+        working range (docs/standing.md); ConfigError naming the argument otherwise."""
+        names = names or ARGUMENTS
+        load_kN = self.cfg.motion.hook_load_kN if load_kN is None else load_kN
+        if not math.isfinite(load_kN) or load_kN <= 0:
+            _bad(names, "load", load_kN, "the hook load must be a positive number of kN")
+        _plausible(names, "load", load_kN, "motion.hook_load_kN")
+        _boom_holds(self, load_kN, names.get("load", "load_kN"))  # no frequencies past buckling
+        return load_kN
+
+    def _modes(self, load_kN, angles_deg, names: dict) -> "Modes":
         import numpy as np
 
         from .dynamics.modal import boom_frequency_table, loaded_frequency_table
 
-        load_kN = self.cfg.motion.hook_load_kN if load_kN is None else load_kN
-        if not math.isfinite(load_kN) or load_kN <= 0:
-            _bad(ARGUMENTS, "load", load_kN, "the hook load must be a positive number of kN")
+        load_kN = self.check_load(load_kN, names)
         lo, hi = self.cfg.motion.working_range_deg
         angles = np.linspace(lo, hi, 31) if angles_deg is None else np.asarray(angles_deg, float)
         model = self.built.model
         return Modes(boom_frequency_table(model), loaded_frequency_table(model, load_kN, angles))
 
     def chart(self, *, times_s=None, directions=None, radii_m=None, tolerance_kN=None,
-              motion: str = "full", jobs: int | None = 1) -> "Chart":
+              motion: str | None = None, jobs: int | None = 1) -> "Chart":
         """The load chart (as ``crane-chart sweep`` computes it, nothing written): the static,
         dynamic and envelope tipping loads and rated loads per radius, and the rated chart in
-        the manufacturers' form. Defaults from the config's motion and chart sections;
+        the manufacturers' form. Defaults from the config's motion and chart sections (every
+        definition of ``chart.covered_motions``; ``motion``: one alone);
         ``jobs``: worker processes (1: in this process)."""
         from .charts.chart import assemble_chart, with_overrides
         from .charts.curves import plan_curves, run_curve_safely
         from .run.executor import make_executor, run_all
         from .run.sweep import verify_capacities
 
-        check_motion_kind(motion)
+        from .charts.preflight import preflight
+
+        if motion is not None:
+            check_motion_kind(motion)
         cfg = with_overrides(self.cfg, times_s, directions, radii_m, tolerance_kN)
         built = BuiltCrane(cfg, self.built.model, self.built.rigid)
+        preflight(cfg, built.run_model)  # the overrides obey the checks of sweep
+        if jobs != 1:  # compile (or load) once here, not in every worker (docs/install.md)
+            from .dynamics.warm_up import ensure_compiled
+
+            ensure_compiled([built.run_model, built.run_model.as_rigid()], cfg)
         results = run_all(make_executor(jobs), run_curve_safely, plan_curves(built, motion))
         failed = [r for r in results if "error" in r]
         if failed:
@@ -210,7 +382,7 @@ class Simulation:
     radius_m: float | None = None
 
     def to_dataframe(self):
-        """The table of ``history.csv`` (one row per output step; README, history columns)."""
+        """The table of ``history.csv`` (one row per output step; docs/simulate.md, history.csv)."""
         from .dynamics.response import history_table
 
         return history_table(self.result, self.crane.model)
@@ -225,8 +397,8 @@ class Simulation:
 
         cfg, model, s = self.crane.cfg, self.crane.model, self.result.settings
         points = boom_points(cfg.plots.stations, cfg.station_names_m(), model.boom.fe.s_nodes)
-        meta = dict(load_kN=s.load_kN, motion_time_s=s.motion_time_s, direction=s.direction,
-                    crane_name=cfg.name, rigid=model.rigid,
+        meta = dict(self.crane.provenance, load_kN=s.load_kN, motion_time_s=s.motion_time_s,
+                    direction=s.direction, crane_name=cfg.name, rigid=model.rigid,
                     node_stations={p.node: station_text(p) for p in points})
         if self.motion != "full":
             meta["direction"] = f"{s.direction} ({self.motion}, R = {self.radius_m:g} m)"
@@ -243,6 +415,92 @@ class Simulation:
     @property
     def tips(self) -> bool:
         return self.min_F_A_kN <= 0.0
+
+
+@dataclass(frozen=True)
+class SlewSimulation:
+    """One slew: ``result`` (:class:`~dynamics.slew_simulate.SlewResult`, SI units)."""
+
+    crane: Crane
+    result: object
+
+    def to_dataframe(self):
+        """The table of the slew's ``history.csv`` (docs/slewing_motion.md §6)."""
+        return self.result.to_dataframe()
+
+    def plot(self) -> dict:
+        """The figure ``crane-chart simulate --motion slew`` writes, by PNG file name."""
+        import math as _m
+
+        from .io.slew_figures import slew_history_figure
+
+        r, s = self.result, self.result.settings
+        meta = dict(crane_name=self.crane.name, slew_from_deg=_m.degrees(s.slew_from_rad),
+                    slew_to_deg=_m.degrees(s.slew_to_rad), slew_time_s=s.slew_time_s,
+                    radius_m=s.radius_m, theta_deg=_m.degrees(r.crane.theta_rad),
+                    load_kN=s.load_kN, rigid=self.crane.model.rigid)
+        return {"slew.png": slew_history_figure(self.to_dataframe(), meta)}
+
+    @property
+    def min_margin_kNm(self) -> float:
+        """The lowest stabilising moment about any edge over the run (kN·m); ≤ 0: it tips."""
+        return float(self.result.margins_Nm.min()) / 1e3
+
+    @property
+    def tips(self) -> bool:
+        return self.min_margin_kNm <= 0.0
+
+
+@dataclass(frozen=True)
+class LiftOff:
+    """One lift-off (``crane-chart simulate --motion lift_off``): ``result`` is the
+    :class:`~dynamics.lift_off.LiftOffResult`; the lift-off chart and the φ table of the crane
+    at its chart radii are computed on demand."""
+
+    crane: Crane
+    result: object
+
+    def to_dataframe(self):
+        """The table of ``history.csv``: rope force, load height, F_A over time."""
+        return self.result.to_dataframe()
+
+    @property
+    def dynamic_factor(self) -> float:
+        return self.result.dynamic_factor
+
+    def chart(self, radii_m=None, log=None):
+        """The lift-off chart (:func:`~charts.lift_off_chart.lift_off_chart`)."""
+        from .charts.lift_off_chart import lift_off_chart
+
+        return lift_off_chart(self.crane.model, self.crane.cfg, self.result.hoist, radii_m, log=log)
+
+    def phi_table(self, radii_m=None):
+        """φ over radius and load beside EN 13001-2's φ2 (:func:`~charts.lift_off_chart.phi_table`)."""
+        from .charts.lift_off_chart import phi_table
+
+        return phi_table(self.crane.model, self.crane.cfg, self.result.hoist, radii_m)
+
+    def plot(self, chart=None, phi=None) -> dict:
+        """The figures of ``simulate --motion lift_off`` by file name (the chart figure only
+        with ``chart`` and ``phi`` given)."""
+        from .charts.chart import rating_basis
+        from .charts.lift_off_chart import en13001_phi2
+        from .io.lift_off_figures import lift_off_chart_figure, lift_off_history_figure
+
+        r, cfg = self.result, self.crane.cfg
+        meta = dict(crane_name=cfg.name, load_kN=r.load_kN, radius_m=r.radius_m,
+                    hook_speed_m_s=r.hoist.hook_speed_m_s, rigid=self.crane.model.rigid,
+                    phi=r.dynamic_factor, lift_time_s=r.lift_time_s,
+                    en_phi2=en13001_phi2(r.hoist.hook_speed_m_s))
+        figs = {"lift_off.png": lift_off_history_figure(self.to_dataframe(), meta)}
+        if chart is not None and phi is not None:
+            b = rating_basis(cfg.chart)
+            meta["rated_label"] = (f"rated = lifting off / {b['value']:g}" if b["rule"] == "safety_factor"
+                                   else f"rated = {b['value']:g} % of lifting off")
+            if b["structural_limit_kN"] is not None:
+                meta["rated_label"] += f", ≤ {b['structural_limit_kN']:g} kN"
+            figs["lift_off_chart.png"] = lift_off_chart_figure(chart, phi, meta)
+        return figs
 
 
 def station_text(point) -> str:
@@ -273,7 +531,7 @@ class Chart:
 
     crane: BuiltCrane
     table: object
-    motion: str = "full"
+    motion: str | None = None
     n_simulations: int = 0
     _cache: dict = field(default_factory=dict, compare=False, repr=False)
 
@@ -291,8 +549,11 @@ class Chart:
 
         if "rated" not in self._cache:
             cfg = self.crane.cfg
+            from .charts.coverage import definition_labels
+
             self._cache["rated"] = rated_chart(self.table, cfg.gravity_m_s2,
-                                               cfg.chart.structural_limit_kN)
+                                               cfg.chart.structural_limit_kN,
+                                               definition_labels(cfg))
         return self._cache["rated"]
 
     def plot(self, scale: str = "auto"):

@@ -18,7 +18,7 @@ import typer
 from ._version import __version__
 
 # Only typer at import time: `--help`, `--version` and every `COMMAND --help` must start fast
-# (README, Speed / Start-up); each command imports the config and physics modules it needs.
+# (docs/speed.md, Start-up); each command imports the config and physics modules it needs.
 
 # plain (click) help: laid out like a manual page, flags shown as flags
 app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
@@ -46,9 +46,6 @@ EXIT_BAD_INPUT = 2
 EXIT_FAILED = 1
 #: Resource bound of `modes`: boom angles of the loaded table (one eigenproblem each).
 MAX_MODE_ANGLES = 10_000
-#: How the options of ``simulate`` are named in its messages (:func:`api.run_settings`).
-SIMULATE_OPTIONS = dict(time="--time", load="--load", direction="--direction", ramp="--ramp",
-                        profile="--profile", motion="--motion", radius="--radius")
 
 
 def _err(msg: str) -> None:
@@ -138,7 +135,7 @@ def _plausible(key: str, value: float, config_key: str) -> None:
     lo, hi = PLAUSIBLE[config_key]
     if not lo <= value <= hi:
         _bad(key, value, f"outside the plausible range {lo:g} .. {hi:g} (as "
-                         f"{config_key.replace('[]', '')}; README, plausibility bounds)")
+                         f"{config_key.replace('[]', '')}; docs/robustness.md, plausibility bounds)")
 
 
 @app.command()
@@ -155,10 +152,13 @@ def simulate(
         None, "--out", help="Output directory (default: out/<config name>-<direction>-<T>s, "
                             "with -rigid for a rigid boom: one folder per run)."),
     no_plots: bool = typer.Option(False, "--no-plots", help="Write history.csv only (no PNG figures)."),
-    motion: str = typer.Option("full", "--motion", help="full, from_radius, to_radius, lmi_stop (docs/operator_motions.md)."),
-    radius: Optional[float] = typer.Option(None, "--radius", help="Chart radius in m where an operator motion starts or stops."),
+    motion: str = typer.Option("full", "--motion", help="full, from_radius, to_radius, lmi_stop (docs/operator_motions.md), slew (docs/slewing_motion.md) or lift_off (docs/load_cases.md)."),
+    radius: Optional[float] = typer.Option(None, "--radius", help="Chart radius in m where an operator motion starts or stops, where the boom stands while slewing, or where the load is lifted off."),
+    slew_from: Optional[float] = typer.Option(None, "--slew-from", help="--motion slew: first slew angle in deg (0: over the front; default slewing.from_to_deg)."),
+    slew_to: Optional[float] = typer.Option(None, "--slew-to", help="--motion slew: last slew angle in deg (positive towards the left; default slewing.from_to_deg)."),
 ):
-    """Simulate one luffing motion of the crane with a hook load.
+    """Simulate one luffing motion of the crane with a hook load, one slew (--motion slew), or
+    lifting the load off the ground (--motion lift_off).
 
     The boom luffs over the config's motion.working_range_deg (up: from the first angle to the
     second) in --time seconds with the prescribed piston speed (cycloidal or trapezoidal
@@ -167,7 +167,8 @@ def simulate(
     \b
     Writes into the output directory (all files or none):
       history.csv         time history, SI units in the column names: t_s, theta_deg,
-                          radius_m, piston_force_N, F_A_N, defl_node<j>_s<s>m_m (transverse
+                          radius_m, piston_force_N, F_A_N, F_B_N (front jack: tips
+                          backwards when <= 0), defl_node<j>_s<s>m_m (transverse
                           deflection of node j at s m from A0), quasi_static_defl_...,
                           swing_deg, rope_tension_N, eta<k>, flag_<validity limit>
       piston_force.png    piston force [kN] vs boom angle
@@ -175,25 +176,57 @@ def simulate(
       tip_response.png    tip deflection, its spectrum and spectrogram (dynamic part) with the
                           loaded-crane frequencies of 'modes'
       tipping.png         F_A [kN] vs boom angle with the tipping region
-    (--no-plots: history.csv only.) A summary (peak piston force, minimum F_A, tipping angle,
+    (--no-plots: history.csv only; the figures of an earlier run in the folder are removed.)
+    A summary (peak piston force, minimum F_A, tipping angle,
     plotted boom points) is printed.
+
+    \b
+    --motion lift_off --radius R (docs/load_cases.md): the boom at rest at R, the hook rising at
+    hoist.hook_speed_m_s from a slack rope until the load leaves the ground. Writes
+      history.csv         t_s, rope_force_N, load_height_m, on_ground, F_A_N, ... of the run
+      lift_off_chart.csv  per chart radius the smallest load that tips the crane while lifted
+                          off, beside the static tipping loads; phi there; rated load
+      phi_table.csv       phi = max rope force / W over radius and load, the closed forms
+                          (rigid boom; rope and tip in series) and EN 13001-2's phi2, HC1-HC4
+      lift_off.png, lift_off_chart.png
 
     \b
     Defaults: CONFIG = the built-in COLES 930; --load = motion.hook_load_kN; --ramp from
     motion.ramp_s_by_time (else motion.ramp_fraction_of_time x T); --profile = motion.profile.
     Exit codes: 0 done, 1 numerical failure, 2 bad option or config, 130 interrupted.
 
+    --motion slew (docs/slewing_motion.md): the boom stands at --radius, the superstructure
+    turns from --slew-from to --slew-to in --time seconds (ramps of slewing.ramp_s or --ramp),
+    then rests for operator_motions.dwell_s, the load swinging in 3-D; history.csv holds t_s,
+    psi_deg, swing_radial_deg, swing_tangential_deg, the load's position, rope_tension_N,
+    margin_<edge>_Nm (front, left, rear, right: the stabilising moment about each footprint
+    edge, positive = stands) and reaction_<edge>_N; the figure is slew.png.
+
     \b
     Example:
       crane-chart simulate configs/coles930.yaml --time 10 --load 32.4 --direction up
+      crane-chart simulate configs/coles930.yaml --motion slew --radius 11.96 --slew-from 0 \\
+          --slew-to 90 --time 10 --load 30
     """
+    from .cli_simulate import (SIMULATE_OPTIONS, default_simulate_dir, print_summary,
+                               simulate_lift_off, simulate_slew)
+
+    if motion == "slew":
+        return simulate_slew(config, time, load, rigid, ramp, out, no_plots, radius, slew_from,
+                              slew_to, profile)
+    for opt, value in (("--slew-from", slew_from), ("--slew-to", slew_to)):
+        if value is not None:
+            _bad(opt, value, "only with --motion slew")
     from .api import Simulation, load_crane, run_settings
     from .dynamics.simulate import simulate as run
+    from .dynamics.warm_up import ensure_compiled
     from .geometry.stations import boom_points
     from .io.commit import OutputLock, StagedOutput, ensure_writable_dir
 
     crane = load_crane(config, rigid=rigid)
     cfg, model = crane.cfg, crane.model
+    if motion == "lift_off":
+        return simulate_lift_off(crane, config, radius, load, out, no_plots)
     settings = run_settings(crane, time, load, direction, ramp, profile, motion, radius,
                             names=SIMULATE_OPTIONS)
     if out is None:
@@ -201,6 +234,7 @@ def simulate(
     ensure_writable_dir(out)
     points = boom_points(cfg.plots.stations, cfg.station_names_m(), model.boom.fe.s_nodes)
     with OutputLock(out):  # one writer per --out, taken before any work
+        ensure_compiled([model], cfg, typer.echo)  # says so when numba compiles
         sim = Simulation(crane, run(model, settings), motion, radius)
         res = sim.result
         with StagedOutput(out) as stage:
@@ -208,43 +242,12 @@ def simulate(
             if not no_plots:
                 for name, fig in sim.plot().items():
                     stage.save_figure(name, fig)
-    _print_summary(res, out, cfg, plots=not no_plots, points=points)
+            else:  # an earlier run's figures would sit beside this run's history as current
+                from .io.figures import HISTORY_FIGURE_NAMES
 
-
-def default_simulate_dir(config: Optional[Path], direction: str, time_s: float, rigid: bool) -> Path:
-    """out/<config name>-<direction>-<T>s[-rigid]: one folder per kind of run."""
-    from .config.reading import config_name
-
-    return Path("out") / f"{config_name(config)}-{direction}-{time_s:g}s{'-rigid' if rigid else ''}"
-
-
-def _print_summary(res, out: Path, cfg, plots: bool = True, points=()) -> None:
-    import numpy as np
-
-    s = res.settings
-    echo = typer.echo
-    echo(f"{cfg.name}: {s.label()}{' (rigid boom)' if res.rigid else ''}")
-    i = int(np.argmax(np.abs(res.piston_force_N)))  # a pulling cylinder: negative (tension)
-    echo(f"  peak piston force  {res.piston_force_N[i] / 1e3:10.1f} kN at theta = {res.theta_deg[i]:.1f} deg")
-    j = int(np.argmin(res.F_A_N))
-    echo(f"  minimum F_A        {res.F_A_N[j] / 1e3:10.2f} kN at theta = {res.theta_deg[j]:.1f} deg "
-         f"(R = {res.radius_m[j]:.2f} m)")
-    tips = res.F_A_N <= 0
-    if tips.any():
-        th = res.theta_deg[tips]
-        echo(f"  TIPS: F_A <= 0 for theta in [{th.min():.1f}, {th.max():.1f}] deg "
-             f"(first at t = {res.t[np.argmax(tips)]:.2f} s)")
-    else:
-        echo("  stable: F_A > 0 throughout the motion")
-    echo(f"  tip deflection     {1e3 * np.abs(res.node_deflection_m[:, -1]).max():10.1f} mm (max)")
-    if points:
-        echo("  plotted boom points: " + ", ".join(f"node {p.node} (s = {p.node_m:.2f} m, {p.station})"
-                                                for p in points))
-    echo(f"  load swing         {np.degrees(np.abs(res.swing_rad)).max():10.2f} deg (max)")
-    echo(f"  {res.n_rhs} right-hand-side evaluations")
-    for w in res.warnings:
-        echo(f"  warning: {w}")
-    echo(f"  wrote {out}/history.csv" + (" and plots" if plots else ""))
+                for name in HISTORY_FIGURE_NAMES:
+                    stage.remove(name)
+    print_summary(res, out, cfg, plots=not no_plots, points=points)
 
 
 @app.command()
@@ -284,10 +287,7 @@ def modes(
 
     crane = load_crane(config)
     cfg = crane.cfg
-    load_kN = cfg.motion.hook_load_kN if load is None else load
-    if not math.isfinite(load_kN) or load_kN <= 0:
-        _bad("--load", load_kN, "the hook load must be a positive number of kN")
-    _plausible("--load", load_kN, "motion.hook_load_kN")
+    load_kN = crane.check_load(load, {"load": "--load"})
     if not (step_deg > 0 and math.isfinite(step_deg)):
         _bad("--step-deg", step_deg, "must be a positive number of degrees")
     lo, hi = cfg.motion.working_range_deg
@@ -298,7 +298,7 @@ def modes(
                                      f"{(hi - lo) / (MAX_MODE_ANGLES - 1):.3g} deg)")
     ensure_writable_dir(out)
     angles = np.unique(np.append(np.arange(lo, hi, step_deg), hi))
-    result = crane.modes(load_kN, angles)
+    result = crane._modes(load_kN, angles, {"load": "--load"})
     boom, loaded = result.boom, result.loaded
     with StagedOutput(out) as stage:
         stage.write_csv("boom_modes.csv", boom)
@@ -311,9 +311,18 @@ def modes(
     typer.echo(f"\nwrote {out}/boom_modes.csv and {out}/loaded_modes.csv")
 
 
+#: Items of one comma-separated option at most (--radii, --times and --loads obey the
+#: config's own limits on top; docs/limits.md).
+MAX_OPTION_ITEMS = 500
+#: Extra hook loads of --loads (each is a safe-luffing search at every radius).
+MAX_EXTRA_LOADS = 20
+
+
 def _csv_floats(text: Optional[str], key: str) -> Optional[list[float]]:
     if text is None:
         return None
+    if text.count(",") >= MAX_OPTION_ITEMS:
+        _bad(key, text[:40] + "...", f"at most {MAX_OPTION_ITEMS} comma-separated numbers")
     try:
         vals = [float(v) for v in text.split(",") if v.strip()]
     except ValueError:
@@ -323,12 +332,30 @@ def _csv_floats(text: Optional[str], key: str) -> Optional[list[float]]:
     return vals
 
 
+def _extra_loads(text: Optional[str], key: str = "--loads") -> Optional[list[float]]:
+    """--loads: hook loads in kN, within the bounds of motion.hook_load_kN, each given once,
+    at most MAX_EXTRA_LOADS."""
+    from .config.checks import first_duplicate
+
+    vals = _csv_floats(text, key)
+    if vals is None:
+        return None
+    if len(vals) > MAX_EXTRA_LOADS:
+        _bad(key, text[:60], f"{len(vals)} loads: at most {MAX_EXTRA_LOADS} (docs/limits.md)")
+    for v in vals:
+        _plausible(key, v, "motion.hook_load_kN")
+    dup = first_duplicate(vals)
+    if dup is not None:
+        _bad(key, text[:60], f"the load {vals[dup[0]]:g} kN is given twice; give each once")
+    return vals
+
+
 @app.command()
 @guarded
 def sweep(
     configs: Optional[List[Path]] = typer.Argument(None, help="Crane YAML files (default: built-in COLES 930)."),
     times: Optional[str] = typer.Option(None, "--times", help="Motion times in s, e.g. 30,10 (default: config)."),
-    directions: Optional[str] = typer.Option(None, "--directions", help="up,down (default: config)."),
+    directions: Optional[str] = typer.Option(None, "--directions", help="up,down: the luffing directions of the chart, full range and operator motions (default: config)."),
     radii: Optional[str] = typer.Option(None, "--radii", help="Chart radii in m, e.g. 4,6,8 (default: config)."),
     tolerance_kN: Optional[float] = typer.Option(None, "--tolerance-kN", help="Width in kN of the final bracket of each tipping load (default: chart.tolerance_kN)."),
     jobs: Optional[int] = typer.Option(None, "--jobs", help="Worker processes (default: all cores)."),
@@ -340,32 +367,41 @@ def sweep(
                                          "without --out nothing is written, --out DIR is refused."),
     quiet: bool = typer.Option(False, "--quiet", help="No progress or summary output (errors only)."),
     chart_scale: str = typer.Option("auto", "--chart-scale", help="Capacity axis of load_chart.png: auto, linear or log."),
-    motion: str = typer.Option("full", "--motion", help="Motion definition: full, from_radius, to_radius, lmi_stop (docs/operator_motions.md)."),
+    motion: Optional[str] = typer.Option(None, "--motion", help="One motion definition alone (load_chart_<motion>.csv): full, from_radius, to_radius, lmi_stop (default: every definition of chart.covered_motions; docs/operator_motions.md)."),
     lmi: bool = typer.Option(False, "--lmi", help="Also write lmi_table.csv/png (cylinder pressures)."),
     safe_luffing: bool = typer.Option(False, "--safe-luffing", help="Also write safe_luffing_time.csv/png."),
     loads: Optional[str] = typer.Option(None, "--loads", help="Extra hook loads in kN for --safe-luffing, e.g. 40,60."),
     report: bool = typer.Option(False, "--report", help="Also write report.html (self-contained)."),
     slew: Optional[str] = typer.Option(None, "--slew", help="Slewing sectors: front,rear,left,right,360, angles (90) or ranges (30:60) in deg; needs a footprint section."),
+    slew_motion: bool = typer.Option(False, "--slew-motion", help="Also the slewing chart slew_chart.csv/png (the slewing section's slew with the load swinging); its curves join the envelope and the rated chart (docs/slewing_motion.md)."),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", envvar="FLEXCRANE_SCHEDULER", help="Dask scheduler address, e.g. tcp://HOST:8786 (default: local process pool)."),
+    wind: Optional[str] = typer.Option(None, "--wind", help="Wind speeds in m/s, e.g. 0,9.8,13.9: one chart per speed (the config's wind section gives areas and drag coefficients) and their family summary with the envelope over the speeds (docs/load_cases.md)."),
 ):
-    """Tipping-load charts: static, dynamic (per motion time and direction), envelope, rated.
+    """Tipping-load charts: static, dynamic (per motion definition, time and direction), envelope, rated.
 
-    For every config, every motion time and direction of the config (or of --times and
-    --directions) and every chart radius: the smallest hook load that tips the crane, to
-    within --tolerance-kN; the envelope is the lowest of all; rated loads follow the config's
-    rating basis (chart.safety_factor or chart.stability_percent, capped at
-    chart.structural_limit_kN). Progress is printed per batch of simulations (--quiet: none).
+    For every config, every motion definition of chart.covered_motions (the paper's full-range
+    luffing, start at R, stop at R, LMI stop at R; --motion: one alone), every motion time and
+    direction of the config (or of --times and --directions) and every chart radius: the
+    smallest hook load that tips the crane, to within --tolerance-kN; the envelope is the
+    lowest of all, and every luffing column of the rated chart the lowest of its definitions
+    at that speed (never above static); rated loads follow the config's rating basis
+    (chart.safety_factor or chart.stability_percent, capped at chart.structural_limit_kN).
+    Progress is printed per batch of simulations (--quiet: none).
 
     \b
     Writes into --out DIR/<config file name>/ (all files or none, per config):
-      load_chart.csv      one row per curve and radius: tipping_load_kN, rated_load_kN,
-                          governing curve, bracket, fragility, validity flags, rating basis
+      load_chart.csv      one row per curve and radius: motion definition, tipping_load_kN,
+                          rated_load_kN, governing curve, bracket, fragility, validity flags,
+                          rating basis (with what the envelope covers)
       load_chart.png      capacity [kN, t] vs radius [m], flagged points marked
       rated_chart.csv     manufacturers' form: radius rows x configurations, t and kN,
                           step rule; '#' header lines give the basis (read with comment='#')
       rated_chart.png     the same as a printed table
       manifest.json       config hash, settings, rating basis, simulation counts
       run_log.json        wall times (ignored by git: the tracked files stay reproducible)
+    The folder is replaced as a whole and holds this run's files only: an earlier run's
+    extras and report go; an entry crane-chart did not write (a file of yours, a link, a
+    mount) is refused before any work (exit 2; docs/robustness.md).
 
     \b
     Defaults: CONFIG = the built-in COLES 930; times, directions, radii and tolerance from the
@@ -382,7 +418,8 @@ def sweep(
     from .run.executor_dask import ExecutorError
     from .run.sweep import run_sweep
 
-    _check_motion(motion)
+    if motion is not None:
+        _check_motion(motion)
     if tolerance_kN is not None and not (math.isfinite(tolerance_kN) and tolerance_kN > 0):
         _bad("--tolerance-kN", tolerance_kN, "must be a positive number of kN")
     if jobs is not None and jobs < 1:
@@ -398,12 +435,32 @@ def sweep(
                          tolerance_kN=tolerance_kN, jobs=jobs, rigid=rigid, out=out, check=check,
                          quiet=quiet, echo=typer.echo, err=_err, chart_scale=chart_scale,
                          motion=motion, lmi=lmi, safe_luffing=safe_luffing,
-                         loads_kN=_csv_floats(loads, "--loads"), report=report,
-                         slew=slew, scheduler=scheduler or None)
+                         loads_kN=_extra_loads(loads), report=report,
+                         slew=slew, scheduler=scheduler or None, slew_motion=slew_motion,
+                         wind=_wind_speeds(wind))
     except ExecutorError as exc:
         _err(str(exc))
         raise typer.Exit(EXIT_FAILED)
     raise typer.Exit(code)
+
+
+def _wind_speeds(text: Optional[str]) -> Optional[list[float]]:
+    """``--wind``: comma-separated wind speeds in m/s, each >= 0, no repeats."""
+    if text is None:
+        return None
+    from .config.values import PLAUSIBLE
+
+    lo, hi = PLAUSIBLE["wind.speed_m_s"]
+    try:
+        vals = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        vals = []
+    if not vals or not all(math.isfinite(v) and lo <= v <= hi for v in vals):
+        _bad("--wind", text, f"expected comma-separated wind speeds in m/s from {lo:g} to {hi:g}, "
+                             f"e.g. 0,9.8,13.9")
+    if len(set(vals)) != len(vals):
+        _bad("--wind", text, "a wind speed is given twice; give each once")
+    return vals
 
 
 def _check_motion(motion: str) -> None:
@@ -424,29 +481,64 @@ def luffing_time(
     jobs: Optional[int] = typer.Option(None, "--jobs", help="Worker processes (default: all cores)."),
     out: Path = typer.Option(Path("out/luffing_time"), "--out", help="Output directory."),
 ):
-    """Shortest safe motion time (fastest luffing) per radius and load: safe_luffing_time.csv/png."""
+    """Shortest safe motion time (fastest luffing) per radius and load.
+
+    For every chart radius and load (the static chart's rated load, then --loads) and every
+    direction (or the one of --motion): the shortest motion time T between
+    safe_luffing.shortest_time_s and longest_time_s for which the rear-jack reaction F_A stays
+    >= safe_luffing.margin_kN over the part of the motion that decides the radius, by a
+    conservative bracket search on T (docs/safe_luffing.md). Where the margin is not monotone
+    in T the row says so.
+
+    \b
+    Writes into --out DIR (all files or none):
+      safe_luffing_time.csv  one row per motion, direction, radius and load: shortest_time_s
+                             (inf: unsafe at every time considered), bracket_low_s, the
+                             stroke and boom speeds, status, non_monotone, validity flags of
+                             the run at that time
+      safe_luffing_time.png  shortest safe T [s] vs radius [m], one line per direction and
+                             load; flagged points marked
+    A line per row is printed.
+
+    \b
+    Defaults: CONFIG = the built-in COLES 930; --radii = chart.radii_m; --directions =
+    motion.directions; --motion full; --jobs = all cores; --out out/luffing_time.
+    Exit codes: 0 done, 1 numerical failure, 2 bad option or config, 130 interrupted.
+
+    \b
+    Example:
+      crane-chart luffing-time configs/coles930.yaml --radii 8,12,16 --loads 40,60
+    """
+    from .api import load_crane
     from .charts.chart import assemble_chart, with_overrides
     from .charts.plan import BuiltCrane
-    from .config.reading import load_config
-    from .run.extras import ExtrasError, safe_luffing_table
-    from .io.operator_figures import safe_luffing_figure
+    from .charts.preflight import preflight
+    from .dynamics.warm_up import ensure_compiled
     from .io.commit import StagedOutput, ensure_writable_dir
+    from .io.layout import provenance
+    from .io.operator_figures import safe_luffing_figure
+    from .run.extras import ExtrasError, safe_luffing_table
 
     _check_motion(motion)
     if jobs is not None and jobs < 1:
         _bad("--jobs", jobs, "must be at least 1")
-    cfg = with_overrides(load_config(config), directions=_directions(directions),
+    extra = _extra_loads(loads)
+    base = load_crane(config, rigid=rigid)  # the checks of validate, before any work
+    cfg = with_overrides(base.cfg, directions=_directions(directions),
                          radii_m=_csv_floats(radii, "--radii"))
+    crane = BuiltCrane(cfg, base.built.model, base.built.rigid)
+    preflight(cfg, crane.run_model)  # with the overridden radii: the same checks again
     ensure_writable_dir(out)
-    crane = BuiltCrane.build(cfg, rigid)
     chart = assemble_chart(crane, [])
+    ensure_compiled([crane.run_model], cfg, typer.echo)  # once, before the workers start
     try:
-        df = safe_luffing_table(crane, chart, motion, _csv_floats(loads, "--loads"), jobs)
+        df = safe_luffing_table(crane, chart, motion, extra, jobs)
     except ExtrasError as exc:
         _err(str(exc))
         raise typer.Exit(EXIT_FAILED)
     sl = cfg.safe_luffing
-    fig = safe_luffing_figure(df, dict(crane_name=cfg.name, margin_kN=sl.margin_kN, ramp_s=sl.ramp_s,
+    stamp = provenance(config, base.config_sha256, crane.run_model.rigid, cfg.boom.theory)
+    fig = safe_luffing_figure(df, dict(stamp, crane_name=cfg.name, margin_kN=sl.margin_kN, ramp_s=sl.ramp_s,
                                        shortest_time_s=sl.shortest_time_s,
                                        longest_time_s=sl.longest_time_s))
     with StagedOutput(out) as stage:
@@ -466,20 +558,50 @@ def report(
     config: Optional[Path] = typer.Option(None, "--config", help="Crane YAML (default: the one named in the manifest)."),
     no_checks: bool = typer.Option(False, "--no-checks", help="Do not run the quick self-checks."),
 ):
-    """Write report.html per crane: inputs, rated chart, figures, validity, verification, provenance."""
-    from .io.report import ReportError, write_report
+    """Write report.html per crane folder: a self-contained page to hand on.
+
+    FOLDER is one crane's chart folder (charts/coles930, with manifest.json) or a folder of
+    them (charts/: one report per crane; a family folder: one per member). The report reads the
+    folder's load_chart*.csv, rated_chart*.csv, manifest*.json, the PNG figures and the extras'
+    tables, and the crane description named in the manifest (or --config), and runs quick
+    self-checks on the crane's model (docs/report.md).
+
+    Nothing is trusted: every file the report uses is read as a regular file (no link, FIFO or
+    device) and checked against the manifest's files_sha256; the crane description against
+    config_sha256 (a family member also against crane_sha256). A mismatch, a file no manifest
+    lists, or an entry crane-chart did not write: exit 2 naming it, no report written
+    (docs/robustness.md). It takes the lock a sweep writing the folder takes.
+
+    \b
+    Writes into each crane folder:
+      report.html   provenance (versions, config hash, dates), the rated chart as printed,
+                    the tipping loads per curve, every figure (embedded as base64 PNG: no
+                    external link), the validity flags in words, the checks run, the inputs
+                    and every assumption
+
+    \b
+    Defaults: the crane description of the manifest; checks on (--no-checks: none, faster).
+    Exit codes: 0 written, 1 the folder is in use by a sweep or a check failed numerically,
+    2 not a chart folder, a bad option, or a file that does not verify.
+
+    \b
+    Example:
+      crane-chart sweep configs/coles930.yaml --lmi --safe-luffing
+      crane-chart report charts/coles930
+    """
+    from .io.report import ReportError, chart_folders, write_reports
 
     if not folder.is_dir():
         _bad("FOLDER", str(folder), "must be an existing chart folder")
-    folders = [folder] if (folder / "manifest.json").is_file() else sorted(
-        p.parent for p in folder.glob("*/manifest.json"))
+    folders = chart_folders(folder)
     if not folders:
         _bad("FOLDER", str(folder), "holds no manifest.json (run crane-chart sweep first)")
-    for f in folders:
-        try:
-            path = write_report(f, config_path=config, run_checks=not no_checks)
-        except ReportError as exc:
-            _bad("FOLDER", str(f), str(exc))
+    try:  # every file verified against its manifest; one that does not: no report at all
+        paths = write_reports(folders, config_path=config, run_checks=not no_checks)
+    except ReportError as exc:
+        _err(str(exc))
+        raise typer.Exit(EXIT_BAD_INPUT)
+    for path in paths:
         typer.echo(f"wrote {path}")
 
 
@@ -493,7 +615,7 @@ def _directions(text: Optional[str]) -> Optional[list[str]]:
 
 
 def _one_blas_thread() -> None:
-    """One OpenBLAS thread for a light command, unless the user chose (README, Speed /
+    """One OpenBLAS thread for a light command, unless the user chose (docs/speed.md,
     Start-up): its dense problems are small, and starting the thread pool alone costs about
     40 ms. Only before numpy is first imported (it reads the setting when it loads)."""
     if "numpy" not in sys.modules:

@@ -80,23 +80,19 @@ def out(earlier, tmp_path) -> Path:
 # ---------------------------------------------------------------------------------------------
 def test_1_motion_shorter_than_output_step_is_resolved(tmp_path, out):
     """4 ms for 75 deg: the old grid sampled t = 0 only (dynamic curve 'inf', 'no tipping
-    found', envelope = static). Now the grid has 200 steps: such a motion throws any load."""
+    found', envelope = static). Now the grid has 200 steps: such a motion throws the crane
+    even unloaded, and no chart is made for it (docs/standing.md; it was a ~0 kN curve)."""
     before = snapshot(out)
     res = cli("sweep", CONFIG, "--times", "0.004", "--directions", "up", "--radii", "12",
               "--jobs", "1", "--quiet", "--out", tmp_path / "fast")
-    assert res.exit_code == 0, res.output
-    df = pd.read_csv(tmp_path / "fast" / "coles930" / "load_chart.csv")
-    dyn = df[df.curve == "dynamic"].iloc[0]
-    static = df[df.curve == "static"].iloc[0]
-    assert np.isfinite(dyn.tipping_load_kN) and dyn.tipping_load_kN < 0.01 * static.tipping_load_kN
-    assert "no tipping" not in dyn.validity
-    env = df[df.curve == "envelope"].iloc[0]
-    assert env.governing_curve.startswith("dynamic") and env.rated_load_kN < 98.1
+    assert res.exit_code == 1, res.output
+    assert "motion.times_s[0] = 0.004 s (up): the unloaded crane tips" in res.output
+    assert not (tmp_path / "fast" / "coles930").exists()
     assert snapshot(out) == before
 
 
 def test_1_simulate_coarse_output_step_not_stable(tmp_path):
-    path = mutated(tmp_path, "coarse", lambda d: d["solver"].__setitem__("output_step_s", 1e308))
+    path = mutated(tmp_path, "coarse", lambda d: d["solver"].__setitem__("output_step_s", 0.02))
     res = cli("simulate", path, "--time", "0.004", "--no-plots", "--out", tmp_path / "s")
     assert res.exit_code == 0, res.output
     hist = pd.read_csv(tmp_path / "s" / "history.csv")
@@ -317,13 +313,19 @@ def test_5_interrupt_leaves_previous_set_and_message_is_true(out, monkeypatch):
 # 6. SIGTERM like Ctrl-C; stale staging of dead runs is removed
 # ---------------------------------------------------------------------------------------------
 def test_6_stale_staging_of_dead_runs_removed(out):
-    (out / ".staging-deadrun").mkdir()
-    (out / ".staging-deadrun" / "files").mkdir()
+    """What dead runs left is removed, once it carries crane-chart's marks (the staging marker;
+    the new-folder prefix with product files only); a look-alike without them is left alone."""
+    for staging in (out / ".staging-deadrun", out / "coles930" / ".staging-report"):
+        (staging / "files").mkdir(parents=True)
+        (staging / ".crane-chart-staging").write_text("crane-chart staging directory\n")
+        (staging / "files" / "report.html").write_text("<html></html>")
     (out / ".crane-chart-new-coles930-dead").mkdir()
-    (out / "coles930" / ".staging-old").mkdir()  # left by an older version inside the chart
+    (out / ".crane-chart-new-coles930-dead" / "load_chart.csv").write_text("curve\n")
+    (out / ".staging-mine" / "files").mkdir(parents=True)  # no marker: not ours
     res = cli("sweep", CONFIG, *FAST, "--out", out)
     assert res.exit_code == 0, res.output
-    assert sorted(p.name for p in out.iterdir()) == ["coles930"]
+    assert ".staging-mine" in res.output and "left alone" in res.output
+    assert sorted(p.name for p in out.iterdir()) == [".staging-mine", "coles930"]
     assert sorted(p.name for p in (out / "coles930").iterdir()) == \
         ["load_chart.csv", "load_chart.png", "manifest.json", "rated_chart.csv", "rated_chart.png",
          "run_log.json"]
@@ -487,7 +489,7 @@ def test_10_resource_bounds_before_any_work(out, args, needle):
 def test_10_disk_full_in_simulate(tmp_path, monkeypatch):
     import errno
 
-    import flexcrane_cli.io.commit as output
+    import flexcrane_cli.io.atomic as output  # the single-file writers (write_csv calls it)
 
     dst = tmp_path / "sim"
     assert cli("simulate", "--time", "10", "--rigid", "--no-plots", "--out", dst).exit_code == 0

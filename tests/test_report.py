@@ -7,6 +7,7 @@ import json
 import subprocess
 from html.parser import HTMLParser
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -56,12 +57,46 @@ def chart_dir(tmp_path_factory):
                         "--jobs", "1", "--lmi", "--safe-luffing", "--report", "--quiet",
                         "--out", str(out)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    # an operator-motion chart beside it, written first: the report run after it has both
+    return out / "coles930"
+
+
+@pytest.fixture(scope="module")
+def operator_dir(tmp_path_factory):
+    """An operator-motion chart: a run of its own, in a folder of its own (a chart folder holds
+    the files of one run only, docs/robustness.md)."""
+    out = tmp_path_factory.mktemp("report_op")
     r = subprocess.run(["crane-chart", "sweep", "--radii", "8,12,16", "--times", "10", "--rigid",
                         "--jobs", "1", "--motion", "to_radius", "--report", "--quiet",
                         "--out", str(out)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     return out / "coles930"
+
+
+def parse(path):
+    p = _Collect()
+    p.feed(path.read_text())
+    p.close()
+    return p
+
+
+def test_operator_motion_report(operator_dir):
+    """The report of an operator-motion chart: its own table, its figures, nothing else."""
+    p = parse(operator_dir / "report.html")
+    op = pd.read_csv(operator_dir / "load_chart_to_radius.csv")
+    op_header, op_rows = p.tables["tipping-loads-to_radius"][0], p.tables["tipping-loads-to_radius"][1:]
+    assert p.tables["rated-chart-to_radius"][0] == list(
+        pd.read_csv(operator_dir / "rated_chart_to_radius.csv", comment="#").columns)
+    op_env = op[op.curve == "envelope"].sort_values("radius_m")
+    assert [float(r[0]) for r in op_rows] == list(op_env.radius_m)
+    op_published = pd.read_csv(operator_dir / "rated_chart_to_radius.csv", comment="#")
+    assert [float(r[op_header.index("rated_kN")]) for r in op_rows] == list(op_published.envelope_kN)
+    assert "rated-chart" not in p.tables
+    assert sorted(i["alt"] for i in p.images) == ["load_chart_to_radius.png",
+                                                  "rated_chart_to_radius.png"]
+
+
+def prov_of(p):
+    return dict(tuple(r) for r in p.tables["provenance"][1:])
 
 
 def test_report_content(chart_dir):
@@ -71,28 +106,40 @@ def test_report_content(chart_dir):
     p.close()
     chart = pd.read_csv(chart_dir / "load_chart.csv")
     env = chart[chart.curve == "envelope"].sort_values("radius_m")
+    # the "Rated load chart" section is the rated chart (manufacturers' form), cell for cell
+    rated_csv = pd.read_csv(chart_dir / "rated_chart.csv", comment="#")
     rated = p.tables["rated-chart"]
-    header, rows = rated[0], rated[1:]
+    assert rated[0] == list(rated_csv.columns)
+    for row, (_, want) in zip(rated[1:], rated_csv.iterrows()):
+        for cell, value in zip(row, want):
+            if isinstance(value, float) and not np.isfinite(value):
+                assert cell == ""
+            elif isinstance(value, float):
+                assert float(cell) == pytest.approx(value, rel=1e-3)
+            else:
+                assert cell == str(value)
+    assert "step rule" in text.split('id="rated-chart"')[0].rsplit("<h2>", 1)[1]
+    tipping = p.tables["tipping-loads"]
+    header, rows = tipping[0], tipping[1:]
     assert len(rows) == len(env) == 3
+    published = rated_csv.set_index("radius_m")
+    names = {"full": "full range", "from_radius": "start at R", "to_radius": "stop at R",
+             "lmi_stop": "LMI stop 0.3 s"}
     for row, (_, e) in zip(rows, env.iterrows()):
         cells = dict(zip(header, row))
         assert float(cells["radius_m"]) == e.radius_m
-        assert float(cells["rated_kN"]) == pytest.approx(e.rated_load_kN, rel=1e-3)
+        # the one rated load: the published rated chart's (step rule, rounded down)
+        assert float(cells["rated_kN"]) == published.envelope_kN[e.radius_m]
         assert float(cells["envelope_kN"]) == pytest.approx(e.tipping_load_kN, rel=1e-3)
         assert cells["governing"] == e.governing_curve
         for _, d in chart[(chart.curve == "dynamic") & (chart.radius_m == e.radius_m)].iterrows():
-            assert float(cells[f"{d.motion_time_s:g} s {d.direction} (kN)"]) == pytest.approx(
-                d.tipping_load_kN, rel=1e-3)
-    op = pd.read_csv(chart_dir / "load_chart_to_radius.csv")
-    op_header, op_rows = p.tables["rated-chart-to_radius"][0], p.tables["rated-chart-to_radius"][1:]
-    op_env = op[op.curve == "envelope"].sort_values("radius_m")
-    assert [float(r[0]) for r in op_rows] == list(op_env.radius_m)
-    assert [float(r[op_header.index("rated_kN")]) for r in op_rows] == pytest.approx(
-        list(op_env.rated_load_kN), rel=1e-3)
+            name = f"{d.motion_time_s:g} s {d.direction}, {names[d.motion]} (kN)"
+            assert float(cells[name]) == pytest.approx(d.tipping_load_kN, rel=1e-3)
+    assert prov_of(p)["envelope = lowest of"] == (
+        "static; luffing up in 10 s: full range, start at R")
     # every figure of the folder, embedded and decodable
     pngs = sorted(f.name for f in chart_dir.glob("*.png"))
-    assert pngs == ["lmi_table.png", "load_chart.png", "load_chart_to_radius.png",
-                    "rated_chart.png", "rated_chart_to_radius.png", "safe_luffing_time.png"]
+    assert pngs == ["lmi_table.png", "load_chart.png", "rated_chart.png", "safe_luffing_time.png"]
     assert sorted(i["alt"] for i in p.images) == pngs
     for img in p.images:
         assert img["src"].startswith("data:image/png;base64,")

@@ -8,6 +8,7 @@ a path to re-read), and assembles the charts from the rows.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -35,6 +36,21 @@ class BuiltCrane:
         """The model every simulation of this crane uses."""
         return self.model.as_rigid() if self.rigid and not self.model.rigid else self.model
 
+    def sag_ratio(self, radii_m):
+        """:func:`tipping.sag_ratio` of the run model at the radii, computed once per crane (the
+        planner computes it before the tasks go to the workers: every curve's first guess)."""
+        import numpy as np
+
+        from .tipping import sag_ratio
+
+        key = tuple(float(r) for r in radii_m)
+        cache = self.__dict__.setdefault("_sag_ratio", {})
+        if key not in cache:
+            m = self.run_model
+            cache[key] = (np.ones(len(key)) if m.rigid or m.boom.n_modes == 0 else
+                          sag_ratio(m, m.geometry.theta_at_radius(np.array(key))))
+        return cache[key]
+
 
 @dataclass(frozen=True)
 class CurveTask:
@@ -49,6 +65,7 @@ class CurveTask:
     tolerance_kN: float
     motion: str = "full"  # motion.MOTION_KINDS (docs/operator_motions.md)
     sectors: tuple = ()  # ((name, lo_rad, hi_rad), ...): a slewing-sector task
+    slew: tuple = ()  # (from_rad, to_rad): a slewing-motion task (docs/slewing_motion.md)
     ramp_s: float | None = None
     tag: str = ""  # who asked (the sweep's output folder name), echoed in progress events
     # where progress events go: anything with ``put`` (a multiprocessing manager's queue reaches
@@ -64,20 +81,35 @@ class CurveTask:
         return bool(self.sectors)
 
     @property
+    def is_slew(self) -> bool:
+        return bool(self.slew)
+
+    @property
     def label(self) -> str:
+        if self.slew:
+            lo, hi = (math.degrees(a) for a in self.slew)
+            return f"{self.motion_time_s:g} s slew {lo:g} to {hi:g} deg"
         if self.sectors:
             return f"{self.motion_time_s:g} s {self.direction}, slewing sectors"
         what = self.direction if self.motion == "full" else self.motion
         return f"{self.motion_time_s:g} s {what}"
 
 
-def curve_tasks(crane: BuiltCrane, motion: str = "full") -> list[CurveTask]:
-    """One task per motion time and direction of the config (an operator motion has one
-    direction of its own: from_radius up, to_radius and lmi_stop down)."""
-    from ..dynamics.motion import MOTION_DIRECTION
+def curve_tasks(crane: BuiltCrane, motion: str | None = None) -> list[CurveTask]:
+    """One task per motion definition, motion time and direction: ``motion`` alone, or (None:
+    the default chart) every definition of ``chart.covered_motions``
+    (:func:`coverage.chart_definitions`). The full-range motion runs in every direction of the
+    config; an operator motion has one direction of its own (from_radius up, to_radius and
+    lmi_stop down), and the default chart has it when the config's (or ``--directions``)
+    directions include it."""
+    from .coverage import chart_definitions, definition_directions
 
     cfg = crane.cfg
     radii = tuple(float(r) for r in cfg.chart.radii_m)
-    dirs = cfg.motion.directions if motion == "full" else [MOTION_DIRECTION[motion]]
-    return [CurveTask(crane, float(T), d, radii, float(cfg.chart.tolerance_kN), motion=motion)
-            for T in cfg.motion.times_s for d in dirs]
+    crane.sag_ratio(radii)  # once, here: it travels with the tasks
+    tasks = []
+    for kind in chart_definitions(cfg, motion):
+        dirs = definition_directions(cfg, kind, alone=motion is not None)
+        tasks += [CurveTask(crane, float(T), d, radii, float(cfg.chart.tolerance_kN), motion=kind)
+                  for T in cfg.motion.times_s for d in dirs]
+    return tasks

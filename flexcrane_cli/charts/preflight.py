@@ -1,6 +1,6 @@
 """Checks of a crane that need its model, run by ``validate`` and before any simulation.
 
-* The unloaded crane must stand over the whole working range (README, "Unloaded stability"):
+* The unloaded crane must stand over the whole working range (docs/robustness.md, "Unloaded stability"):
   with no hook load the moment of all weights about the tipping edge (the front jack, x_B),
 
       M0(θ) = F_C·C − Σ m_i g (x_i(θ) − x_B) = W_tip(θ) · (x_C(θ) − x_B),
@@ -10,7 +10,7 @@
 * The output grid of every run fits the resource bound (:func:`~flexcrane_cli.dynamics.simulate.output_times_s`).
 
 Both need less than the full crane model: :func:`preflight_model` builds it without the modal
-reduction's scipy eigensolver, so ``crane-chart validate`` starts fast (README, Speed /
+reduction's scipy eigensolver, so ``crane-chart validate`` starts fast (docs/speed.md,
 Start-up).
 """
 from __future__ import annotations
@@ -76,24 +76,46 @@ def unloaded_stability_problems(cfg, model) -> list[str]:
             f"weight above {_d(need)} N, or the front jack further out"]
 
 
-def preflight_problems(cfg, model) -> list[str]:
-    """Every problem found before any simulation: an unloaded crane that tips, a motion time
-    whose output grid exceeds the resource bound (one line each, naming the key)."""
+def preflight_problems(cfg, model, motion: str | None = None) -> list[str]:
+    """Every problem found before any simulation, one line each naming the key: an unloaded
+    crane that tips (forwards here, backwards in :mod:`.standing`), a boom that buckles or a
+    hook load below the ground (:func:`.standing.standing_problems`), numerical settings
+    beyond what was verified (:func:`.numerics.numerics_problems`), a motion time whose output
+    grid exceeds the resource bound for the full-range motion or, at the smallest and largest
+    chart radius, an operator motion of the chart (``motion``: as for
+    :func:`coverage.chart_definitions`; its dwell adds to the run), the footprint's weights.
+    ``validate``, ``sweep`` and the Python front door (every command) run exactly these."""
+    from .coverage import chart_definitions
+    from .numerics import numerics_problems
+    from .standing import standing_problems
+
     problems = unloaded_stability_problems(cfg, model)
+    if not problems:
+        problems = standing_problems(cfg, model)
+    if not problems:  # the chart tolerance is scaled by the loads of a crane that stands
+        problems = numerics_problems(cfg, model)
+    radii = np.array([min(cfg.chart.radii_m), max(cfg.chart.radii_m)], float)
     for i, T in enumerate(cfg.motion.times_s):
-        st = settings_from_config(cfg, motion_time_s=float(T))
-        try:
-            output_times_s(model, st, key=f"motion.times_s[{i}]")
-        except ConfigError as exc:
-            problems.extend(exc.problems)
-    if not problems:  # the slewing data (README, Slewing sectors), once the crane stands
+        runs = [(settings_from_config(cfg, motion_time_s=float(T)), f"motion.times_s[{i}]")]
+        for kind in sorted(set(chart_definitions(cfg, motion)) - {"full"}):
+            runs += [(settings_from_config(cfg, motion_time_s=float(T), motion_kind=kind,
+                                           theta_chart_rad=float(th)),
+                      f"motion.times_s[{i}] ({kind} at R = {r:g} m, its run with the dwell)")
+                     for r, th in zip(radii, model.geometry.theta_at_radius(radii))]
+        for st, key in runs:
+            try:
+                output_times_s(model, st, key=key)
+            except ConfigError as exc:
+                problems.extend(exc.problems)
+                break
+    if not problems:  # the slewing data (docs/slewing.md), once the crane stands
         problems.extend(footprint_problems(cfg))
     return problems
 
 
-def preflight(cfg, model) -> None:
+def preflight(cfg, model, motion: str | None = None) -> None:
     """Raise ConfigError with :func:`preflight_problems`, if any."""
-    problems = preflight_problems(cfg, model)
+    problems = preflight_problems(cfg, model, motion)
     if problems:
         raise ConfigError(problems)
 

@@ -1,4 +1,5 @@
-"""Load charts per slewing sector (README "Slewing sectors"): orchestration over :mod:`~flexcrane_cli.charts.slewing`.
+"""Load charts per slewing sector (docs/slewing.md): orchestration over :mod:`~flexcrane_cli.charts.slewing`
+(the files and the figure: :mod:`~flexcrane_cli.io.sector_figures`).
 
 One task per motion time and direction covers every requested sector: each simulated hook
 load gives V(t) and M_S(t) once (the moving bodies' loads on the chassis, about the slew axis);
@@ -18,6 +19,8 @@ from ..dynamics.simulate import settings_from_config, simulate_batch
 from .plan import CurveTask
 from .slewing import (Sector, first_tipping_affine_kN, footprint_from_config, parse_slew,
                       sector_lines, sector_reaction_N, static_sector_tipping_kN)
+from .numerics import (check_brackets, check_converged, check_exact, check_loads_stand, halved,
+                       sample)
 from .tipping import SearchLog, dynamic_tipping_loads, min_reaction_beyond, rated_load_kN
 
 SECTOR_COLUMNS = ["sector", "slew_from_deg", "slew_to_deg", "curve", "direction", "motion_time_s",
@@ -34,11 +37,18 @@ def sector_tasks(crane, slew: str) -> list[CurveTask]:
     cfg = crane.cfg
     if cfg.footprint is None:
         raise ConfigError([f"--slew: {slew!r}: the config has no footprint section (jacks in "
-                           f"plan and the slewing weight split); see the README, Slewing sectors"])
+                           f"plan and the slewing weight split); see docs/slewing.md"])
     try:
         sectors = parse_slew(slew, footprint_from_config(cfg))
     except ValueError as exc:
         raise ConfigError([f"--slew: {exc}"]) from None
+    gr = getattr(cfg, "ground", None)
+    if gr is not None and gr.tilt_percent > 0:  # docs/load_cases.md §2
+        raise ConfigError([f"ground.tilt_percent: {gr.tilt_percent:g}: --slew charts a level stand "
+                           f"only: on a slope the motion itself changes with the slew angle, "
+                           f"which the sector search does not model (the planar charts and "
+                           f"charts.slewing.static_sector_tipping_kN do take the slope); use 0 "
+                           f"with --slew"])
     radii = tuple(float(r) for r in cfg.chart.radii_m)
     secs = tuple((s.name, s.lo_rad, s.hi_rad) for s in sectors)
     return [CurveTask(crane, float(T), d, radii, float(cfg.chart.tolerance_kN), sectors=secs)
@@ -87,18 +97,31 @@ def run_sector_task(task: CurveTask) -> dict:
     log = SearchLog()
     guess = rigid_sector_tipping_kN(model, fp, st, sectors, radii, log)  # (ns, nr)
     ns, nr = guess.shape
-    if model.rigid:
-        loads, brackets = guess.ravel(), np.zeros(ns * nr)
-    else:
+    names = [f"in sector {s.name} at R = {r:g} m ({task.label})" for s in sectors for r in radii]
+    stands = lambda loads: check_loads_stand(model, np.tile(radii, ns), loads, names)  # noqa: E731
+
+    def g_of(settings):
         def g_of_loads(chunk):
-            theta, V, M = slew_axis_loads(model, st, chunk)
+            theta, V, M = slew_axis_loads(model, settings, chunk)
             return np.concatenate([min_reaction_beyond(theta, sector_reaction_N(fp, V, M, s), theta_R)
                                    for s in sectors], axis=-1)
+        return g_of_loads
 
+    if model.rigid and model.load_case.load_drag_is_affine:
+        loads, brackets = guess.ravel(), np.zeros(ns * nr)
+        stands(loads)
+        self_check = check_exact(  # halved solver tolerances (docs/numerics.md)
+            lambda: rigid_sector_tipping_kN(model, fp, halved(st), sectors, radii).ravel(), loads,
+            task.tolerance_kN, st, names, 2, log)
+    else:
         points = dynamic_tipping_loads(model, st, np.tile(radii, ns), task.tolerance_kN,
-                                       guess.ravel(), log=log, g_of_loads=g_of_loads)
+                                       guess.ravel(), log=log, g_of_loads=g_of(st))
         loads = np.array([p.tipping_load_kN for p in points])
         brackets = np.array([p.bracket_kN for p in points])
+        check_converged(points, task.tolerance_kN, names)
+        stands(loads)
+        self_check = check_brackets(g_of(halved(st)), points, sample(len(points)),
+                                    task.tolerance_kN, st, names, log)
     validity = _validity_at(model, st, list(loads), np.tile(theta_R, ns))
     log.n_simulations += len({w for w in loads if np.isfinite(w)})
     rows = []
@@ -111,7 +134,7 @@ def run_sector_task(task: CurveTask) -> dict:
                              theta_deg=math.degrees(theta_R[i]), tipping_load_kN=loads[j],
                              bracket_kN=brackets[j], validity=validity[j]))
     return dict(kind="sector", rows=rows, n_simulations=log.n_simulations, n_batches=log.n_batches,
-                wall_s=time.perf_counter() - t0, label=task.label)
+                wall_s=time.perf_counter() - t0, label=task.label, self_check=self_check)
 
 
 def assemble_sector_chart(crane, tasks: list[CurveTask], dynamic_rows: list[dict]) -> pd.DataFrame:
@@ -149,58 +172,8 @@ def assemble_sector_chart(crane, tasks: list[CurveTask], dynamic_rows: list[dict
     return df[SECTOR_COLUMNS].reset_index(drop=True)
 
 
-def sector_chart_figure(df: pd.DataFrame, crane_name: str, rating_note: str):
-    """Envelope tipping load (solid) and rated load (dashed) per sector over the radius."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(8, 5.2))
-    ax = fig.add_subplot(111)
-    env = df[df.curve == "envelope"]
-    for k, (name, d) in enumerate(env.groupby("sector", sort=False)):
-        d = d.replace([np.inf, -np.inf], np.nan)
-        lo, hi = d.slew_from_deg.iloc[0], d.slew_to_deg.iloc[0]
-        span = f"{lo:.0f}°" if lo == hi else f"{lo:.0f}° to {hi:.0f}°"
-        lw = max(1.0, 3.5 - 0.7 * k)  # later curves thinner: coinciding sectors stay visible
-        line, = ax.plot(d.radius_m, d.tipping_load_kN, "o-", lw=lw, ms=2 + lw,
-                        label=f"{name} ({span}): tipping")
-        ax.plot(d.radius_m, d.rated_load_kN, "--", lw=lw, color=line.get_color(), label=f"{name}: rated")
-    ax.set_yscale("log")
-    ax.set_xlabel("radius from the slew axis R (m)")
-    ax.set_ylabel("hook load (kN)")
-    ax.set_title(f"{crane_name}: envelope per slewing sector ({rating_note})")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    return fig
-
-
 # --- glue for ``crane-chart sweep --slew`` --------------------------------------------------
 def split(results: list) -> tuple[list, list]:
     """(chart results and failed sector results, successful sector results)."""
     sec = [r for r in results if r.get("kind") == "sector" and "error" not in r]
     return [r for r in results if not (r.get("kind") == "sector" and "error" not in r)], sec
-
-
-def writer(crane, stasks: list, results: list, manifest: dict):
-    """A function staging sector_chart.csv and sector_chart.png with the crane's chart (and
-    noting the sectors in the manifest), or None without sector tasks."""
-    if not stasks:
-        return None
-    cfg = crane.cfg
-    df = assemble_sector_chart(crane, stasks, [row for r in results for row in r["rows"]])
-    ch = cfg.chart
-    note = (f"rated = tipping x {ch.stability_percent:g} %" if ch.stability_percent is not None
-            else f"rated = tipping / {ch.safety_factor:g}")
-    manifest["slewing"] = dict(
-        sectors={n: [math.degrees(lo), math.degrees(hi)] for n, lo, hi in stasks[0].sectors},
-        n_simulations=sum(r["n_simulations"] for r in results),
-        tasks=[{k: r[k] for k in ("label", "n_simulations", "n_batches")} | {"wall_s": round(r["wall_s"], 2)}
-               for r in results])
-
-    def write(stage):
-        stage.write_csv("sector_chart.csv", df, float_format="%.6g")
-        stage.save_figure("sector_chart.png", sector_chart_figure(df, cfg.name, note))
-    return write

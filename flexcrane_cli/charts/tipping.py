@@ -37,22 +37,94 @@ def static_tipping_load_N(model: CraneModel, theta) -> np.ndarray:
     the cylinder tube and the oil column; the rope hangs vertically from the tip.
     """
     theta = np.atleast_1d(np.asarray(theta, float))
+    lc = model.load_case
+    if lc.tilt_rad != 0.0 or lc.has_wind:
+        return _static_tipping_load_cases_N(model, theta)
     geo, g = model.geometry, model.gravity
     xB = geo.jack_front[0]
+    moment = moving_mass_moment_kg_m(model, theta, xB)
+    x_tip = geo.A0[0] + geo.tip_station * np.cos(theta)
+    return (model.chassis_weight_N * geo.arm_chassis_m - g * moment) / (x_tip - xB)
+
+
+def moving_mass_moment_kg_m(model: CraneModel, theta, x_ref_m: float) -> np.ndarray:
+    """Σ m_i (x_i − x_ref) of every moving mass at its rigid position at rest (the boom's mass
+    cloud, the bracket rod, the piston, the cylinder tube and the oil column), per boom angle."""
+    theta = np.atleast_1d(np.asarray(theta, float))
+    geo = model.geometry
     b = model.boom
-    moment = (b.fe.cloud_m[None] * (geo.A0[0] + np.outer(np.cos(theta), b.fe.cloud_s) - xB)).sum(1)
+    moment = (b.fe.cloud_m[None] * (geo.A0[0] + np.outer(np.cos(theta), b.fe.cloud_s) - x_ref_m)).sum(1)
     ang = theta + model.bracket_angle_rad
-    moment += model.bracket.mass_kg * (geo.A0[0] + model.bracket.centroid_m * np.cos(ang) - xB)
+    moment += model.bracket.mass_kg * (geo.A0[0] + model.bracket.centroid_m * np.cos(ang) - x_ref_m)
     D = geo.eye_position(theta)
     rel = D - np.asarray(geo.B0)
     s = np.hypot(rel[:, 0], rel[:, 1])
     ex = rel[:, 0] / s
     head = s - geo.piston_length
-    moment += model.piston.mass_kg * (geo.B0[0] + (head + model.piston.centroid_m) * ex - xB)
-    moment += model.cylinder.mass_kg * (geo.B0[0] + model.cylinder.centroid_m * ex - xB)
-    moment += model.oil_density * model.oil_area_m2 * head * (geo.B0[0] + head / 2 * ex - xB)
-    x_tip = geo.A0[0] + geo.tip_station * np.cos(theta)
-    return (model.chassis_weight_N * geo.arm_chassis_m - g * moment) / (x_tip - xB)
+    moment += model.piston.mass_kg * (geo.B0[0] + (head + model.piston.centroid_m) * ex - x_ref_m)
+    moment += model.cylinder.mass_kg * (geo.B0[0] + model.cylinder.centroid_m * ex - x_ref_m)
+    moment += model.oil_density * model.oil_area_m2 * head * (geo.B0[0] + head / 2 * ex - x_ref_m)
+    return moment
+
+
+def dead_mass_points(model: CraneModel, theta):
+    """Masses (k,) and rigid positions x, y (nt, k) of every moving body's mass at boom angles
+    θ (nt,), the hook load excepted: the boom's cloud, bracket, piston, tube and oil column."""
+    geo = model.geometry
+    b = model.boom
+    c, s_ = np.cos(theta)[:, None], np.sin(theta)[:, None]
+    xs = [geo.A0[0] + c * b.fe.cloud_s[None]]
+    ys = [geo.A0[1] + s_ * b.fe.cloud_s[None]]
+    ang = theta + model.bracket_angle_rad
+    xs.append((geo.A0[0] + model.bracket.centroid_m * np.cos(ang))[:, None])
+    ys.append((geo.A0[1] + model.bracket.centroid_m * np.sin(ang))[:, None])
+    D = geo.eye_position(theta)
+    rel = D - np.asarray(geo.B0)
+    sl = np.hypot(rel[:, 0], rel[:, 1])
+    ex, ey = rel[:, 0] / sl, rel[:, 1] / sl
+    head = sl - geo.piston_length
+    masses = [np.broadcast_to(b.fe.cloud_m, (len(theta), len(b.fe.cloud_m))),
+              np.full((len(theta), 1), model.bracket.mass_kg)]
+    for along, m in ((head + model.piston.centroid_m, model.piston.mass_kg),
+                     (np.full_like(head, model.cylinder.centroid_m), model.cylinder.mass_kg),
+                     (head / 2, model.oil_density * model.oil_area_m2 * head)):
+        xs.append((geo.B0[0] + along * ex)[:, None])
+        ys.append((geo.B0[1] + along * ey)[:, None])
+        masses.append(np.broadcast_to(np.asarray(m, float), head.shape)[:, None])
+    return np.concatenate(masses, 1), np.concatenate(xs, 1), np.concatenate(ys, 1)
+
+
+def _static_tipping_load_cases_N(model: CraneModel, theta) -> np.ndarray:
+    """:func:`static_tipping_load_N` in wind and on a tilted stand (docs/load_cases.md §4).
+
+    Moments about the tipping edge B, counter-clockwise; with α the slope, X̂ = (cos α, sin α)
+    the wind's direction and γ = g (−sin α, cos α) (crane frame):
+
+      A F_A = M_C − Σ m g [(x − x_B) cos α + (y − y_B) sin α]         dead masses
+                  + F_b Σ λ_g [(x_g − x_B) sin α − (y_g − y_B) cos α]     the boom's drag
+                  − W (r_x cos α + r_y sin α) + F_w (r_x sin α − r_y cos α),
+
+    r = C − B the undeformed tip (the rope force m_L g⃗ + F_w X̂ acts at the tip, whatever the
+    rope's angle), M_C the chassis' moment (:attr:`CraneModel.chassis_moment_Nm`) and the
+    load's drag F_w = β W + F_0 (β = q c A_per_kg / g, F_0 = q c A). F_A = 0 gives W_tip."""
+    geo, g, lc = model.geometry, model.gravity, model.load_case
+    a = lc.tilt_rad
+    ca, sa = np.cos(a), np.sin(a)
+    xB, yB = geo.jack_front
+    m, x, y = dead_mass_points(model, theta)
+    H_dead = g * (m * ((x - xB) * ca + (y - yB) * sa)).sum(1)
+    M = model.chassis_moment_Nm - H_dead
+    if lc.has_wind and lc.boom_width_area_m2 is not None:
+        b = model.boom
+        xg = geo.A0[0] + np.cos(theta)[:, None] * b.fe.cloud_s[None]
+        yg = geo.A0[1] + np.sin(theta)[:, None] * b.fe.cloud_s[None]
+        M = M + lc.boom_wind_N(theta) * (lc.boom_width_area_m2 * ((xg - xB) * sa - (yg - yB) * ca)).sum(1)
+    rx = geo.A0[0] + geo.tip_station * np.cos(theta) - xB
+    ry = geo.A0[1] + geo.tip_station * np.sin(theta) - yB
+    q = lc.dynamic_pressure_Pa if lc.has_wind else 0.0
+    beta, F0 = q * lc.load_drag_area_m2_per_kg / g, q * lc.load_drag_area_m2
+    c_wind = rx * sa - ry * ca
+    return (M + F0 * c_wind) / (rx * ca + ry * sa - beta * c_wind)
 
 
 def jack_reaction_at_rest_N(model: CraneModel, theta: float, loads_kN) -> np.ndarray:
@@ -64,7 +136,8 @@ def jack_reaction_at_rest_N(model: CraneModel, theta: float, loads_kN) -> np.nda
     acceleration zero, the load hanging below the sagged tip."""
     loads = np.atleast_1d(np.asarray(loads_kN, float))
     m_load = loads * 1e3 / model.gravity
-    eta = static_equilibrium(model, theta, m_load)  # (n_loads, n)
+    eta = static_equilibrium(model, theta, m_load)  # (n_loads, n); steady wind, if any
+    wind = np.ones(1) if model.load_case.has_wind else None
     b = model.boom
     out = np.empty(len(loads))
     zero = np.zeros(1)
@@ -75,7 +148,7 @@ def jack_reaction_at_rest_N(model: CraneModel, theta: float, loads_kN) -> np.nda
         tip = np.asarray(model.geometry.A0) + rot(np.array([theta]))[0] @ q_tip
         out[k] = jack_rear_from_invariants(model, np.array([theta]), zero, zero, e[None],
                                            np.zeros_like(e)[None], np.zeros_like(e)[None],
-                                           tip[None], np.zeros((1, 2)), float(m))[0]
+                                           tip[None], np.zeros((1, 2)), float(m), wind)[0]
     return out
 
 
@@ -84,9 +157,14 @@ def static_tipping_load_sagged_N(model: CraneModel, theta) -> np.ndarray:
     :func:`jack_reaction_at_rest_N`; equals :func:`static_tipping_load_N` for a rigid boom).
 
     The sag moves the tip outwards, so this is below the rigid closed form (second-order
-    statics: the sag grows with the load). Root by Brent's method on [W_rigid / 4, 4 W_rigid];
-    NaN where F_A does not change sign there."""
+    statics: the sag grows with the load). Root by Brent's method on [W_rigid / 4, W_rigid],
+    else on [W_rigid / 4, 4 W_rigid] with the upper end kept below the load at which the boom
+    buckles at rest (:func:`~flexcrane_cli.dynamics.modal.buckling_load_kN`: near it the P-δ
+    sag grows without bound and its foreshortening pulls the tip back, beyond it the
+    equilibrium has no meaning); NaN where F_A does not change sign there."""
     from scipy.optimize import brentq
+
+    from ..dynamics.modal import buckling_load_kN
 
     theta = np.atleast_1d(np.asarray(theta, float))
     rigid_N = static_tipping_load_N(model, theta)
@@ -99,28 +177,53 @@ def static_tipping_load_sagged_N(model: CraneModel, theta) -> np.ndarray:
             return float(jack_reaction_at_rest_N(model, th, [w_kN])[0])
 
         a, c = 0.25 * w / 1e3, 4.0 * w / 1e3
-        fa, fc = f(a), f(c)
-        if np.isfinite(fa) and np.isfinite(fc) and fa > 0 >= fc:
-            out[i] = 1e3 * brentq(f, a, c, xtol=1e-9 * w / 1e3, rtol=1e-12)
+        if model.boom.second_order and model.boom.n_modes:
+            c = min(c, (1.0 - 1e-6) * buckling_load_kN(model, th))
+        fa = f(a)
+        for end in (min(w / 1e3, c), c):
+            if not end > a:
+                continue
+            fc = f(end)
+            if np.isfinite(fa) and np.isfinite(fc) and fa > 0 >= fc:
+                out[i] = 1e3 * brentq(f, a, end, xtol=1e-9 * w / 1e3, rtol=1e-12)
+                break
     return out
 
 
-def first_guess_kN(model: CraneModel, rigid_dynamic_kN, theta_R) -> np.ndarray:
+def sag_ratio(model: CraneModel, theta_R) -> np.ndarray:
+    """Sagged over rigid static tipping load at each angle (the factor of :func:`first_guess_kN`)."""
+    rigid_N = static_tipping_load_N(model, theta_R)
+    sagged_N = static_tipping_load_sagged_N(model, theta_R)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return sagged_N / rigid_N
+
+
+def first_guess_kN(model: CraneModel, rigid_dynamic_kN, theta_R, ratio=None) -> np.ndarray:
     """The flexible search's first guess: the exact rigid dynamic chart scaled by the ratio of
     the sagged to the rigid static tipping load at each radius (docs/model.md §6.4).
 
     The rigid chart is exact for a rigid boom; the flexible boom's difference is the static sag
     (second-order P-δ: the tip moves outwards under the load) plus the boom's dynamics, which
     this leaves out. Rigid boom, or a radius where either static load is not finite: the
-    rigid value unchanged."""
+    rigid value unchanged. ``ratio``: :func:`sag_ratio` at θ_R if already known."""
     guess = np.asarray(rigid_dynamic_kN, float).copy()
     if model.rigid or model.boom.n_modes == 0:
         return guess
-    rigid_N = static_tipping_load_N(model, theta_R)
-    sagged_N = static_tipping_load_sagged_N(model, theta_R)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = sagged_N / rigid_N
+    ratio = sag_ratio(model, theta_R) if ratio is None else np.asarray(ratio, float)
     usable = np.isfinite(ratio) & (ratio > 0)
+    if usable.all():
+        return guess * ratio
+    rigid_N = static_tipping_load_N(model, theta_R)  # only to tell a lost root from a lost radius
+    lost = ~usable & np.isfinite(rigid_N) & (rigid_N > 0)
+    if lost.any():  # never a silent fall-back (the preflight makes the boom stand there)
+        from ..dynamics.simulate import SimulationError
+
+        i = int(np.argmax(lost))
+        raise SimulationError(
+            f"chart radius at theta = {np.degrees(np.atleast_1d(theta_R)[i]):.2f} deg: the sagged "
+            f"boom has no static tipping load between a quarter of and four times the rigid "
+            f"one ({rigid_N[i] / 1e3:.4g} kN) below its buckling load; check boom.youngs_modulus_Pa "
+            f"and boom.section (docs/numerics.md, a boom that stands)")
     return np.where(usable, guess * np.where(usable, ratio, 1.0), guess)
 
 
@@ -157,9 +260,12 @@ class ChartPoint:
 
     @property
     def tipping_load_kN(self) -> float:
+        """The published chart load: the safe end of the final bracket, the largest sampled
+        load known not to tip (g_R(lo) > 0), never its midpoint (docs/numerics.md); inf when
+        nothing tips below the search cap."""
         if not np.isfinite(self.hi_kN):
             return np.inf
-        return 0.5 * (self.lo_kN + self.hi_kN)
+        return self.lo_kN
 
     @property
     def bracket_kN(self) -> float:
@@ -193,21 +299,33 @@ def rigid_tipping_loads_kN(model: CraneModel, settings: RunSettings, radii_m,
     Any two loads give a and b exactly; they are taken on the crane's scale, half and all of
     the static tipping load at the chart's largest radius (docs/model.md §6)."""
     rigid = model if model.rigid else model.as_rigid()
-    radii = np.asarray(radii_m, float)
-    w2 = float(static_tipping_load_N(rigid, rigid.geometry.theta_at_radius(radii.max()))[0]) / 1e3
-    w2 = w2 if np.isfinite(w2) and w2 > 0 else rigid.chassis_weight_N / 1e3
-    w1 = 0.5 * w2
+    w1, w2 = rigid_probe_loads_kN(rigid, radii_m)
     theta, FA = _jack_reactions(rigid, settings, [w1, w2])
     if log is not None:
         log.batch_done(2)
+    return rigid_zero_loads_kN(theta, FA, w1, w2, rigid.geometry.theta_at_radius(
+        np.asarray(radii_m, float)))
+
+
+def rigid_probe_loads_kN(rigid: CraneModel, radii_m) -> tuple[float, float]:
+    """The two loads of :func:`rigid_tipping_loads_kN` (kN)."""
+    radii = np.asarray(radii_m, float)
+    w2 = float(static_tipping_load_N(rigid, rigid.geometry.theta_at_radius(radii.max()))[0]) / 1e3
+    w2 = w2 if np.isfinite(w2) and w2 > 0 else rigid.chassis_weight_N / 1e3
+    return 0.5 * w2, w2
+
+
+def rigid_zero_loads_kN(theta, FA, w1: float, w2: float, theta_R) -> np.ndarray:
+    """The smallest load that tips anywhere at θ ≥ θ_R, from the rigid runs of two loads:
+    ``FA`` (2, nt) of the loads w1, w2 over the steps θ(t)."""
     slope = (FA[1] - FA[0]) / (w2 - w1)  # N per kN
     base = FA[0] - w1 * slope
-    theta_R = rigid.geometry.theta_at_radius(np.asarray(radii_m, float))
     with np.errstate(divide="ignore", invalid="ignore"):
         w_zero = np.where(slope < 0, -base / slope, np.where(base <= 0, 0.0, np.inf))
     w_zero = np.maximum(w_zero, 0.0)
     # the smallest load that tips anywhere at θ ≥ θ_R (min over the steps; the boundary step
     # is included through interpolation of base and slope)
+    theta_R = np.atleast_1d(theta_R)
     out = np.empty(len(theta_R))
     order = np.argsort(theta)
     for i, thr in enumerate(theta_R):
@@ -263,7 +381,41 @@ def bracket_search(g_of_loads, guess_kN, tolerance_kN: float, scan_factors=DEFAU
                    fragility_fraction: float = 0.05, max_load_kN: float | None = None,
                    max_rounds: int = 40, batch_size: int = BATCH_LOADS,
                    log: SearchLog | None = None) -> list[tuple]:
-    """Per column i the bracket [lo, hi] of the smallest sampled load that tips,
+    """:func:`bracket_rounds` with every round's loads evaluated by ``g_of_loads`` (in batches of
+    at most ``batch_size`` loads); samples are kept in ``log.samples``."""
+    log = log or SearchLog()
+    samples = log.samples
+
+    def evaluate(loads):
+        loads = new_loads(loads, samples)
+        for chunk in np.array_split(loads, -(-len(loads) // batch_size)) if loads else []:
+            chunk = [float(w) for w in chunk]
+            for w, gw in zip(chunk, np.asarray(g_of_loads(chunk), float)):
+                samples[w] = gw
+            log.batch_done(len(chunk))
+
+    rounds = bracket_rounds(guess_kN, tolerance_kN, scan_factors, fragility_fraction,
+                            max_load_kN, max_rounds, samples)
+    try:
+        while True:
+            evaluate(next(rounds))
+    except StopIteration as stop:
+        return stop.value
+
+
+def new_loads(loads, samples) -> list[float]:
+    """The loads of a round not sampled yet, as :func:`bracket_rounds` keys them (rounded)."""
+    return sorted({round(float(w), 9) for w in loads if w > 0} - set(samples))
+
+
+def bracket_rounds(guess_kN, tolerance_kN: float, scan_factors=DEFAULT_SCAN_FACTORS,
+                   fragility_fraction: float = 0.05, max_load_kN: float | None = None,
+                   max_rounds: int = 40, samples: dict | None = None):
+    """The search as a generator: it yields the loads to sample next; before resuming it,
+    the caller stores g(W) (n_columns,) of each new load (:func:`new_loads`) in ``samples``
+    (W → g). Its return value (``StopIteration.value``) is the result of :func:`bracket_search`.
+
+    Per column i the bracket [lo, hi] of the smallest sampled load that tips,
     g_i(lo) > 0 ≥ g_i(hi), hi − lo ≤ ``tolerance_kN`` (docs/model.md §6.4); pure search logic:
     ``g_of_loads(loads) -> (n_loads, n_columns)`` is the only physics, every sample is shared
     by all columns.
@@ -284,23 +436,14 @@ def bracket_search(g_of_loads, guess_kN, tolerance_kN: float, scan_factors=DEFAU
     Returns (lo, hi, fragile_plus, fragile_minus) per column; hi = inf when nothing tips up to
     ``max_load_kN`` (default 20 × the largest guess), lo = 0 when the smallest load tips.
     """
-    log = log or SearchLog()
     guess = np.asarray(guess_kN, float)
     factors = np.asarray(scan_factors, float)
     cap = max_load_kN if max_load_kN is not None else 20.0 * guess.max()
     floor = 1e-3 * max(tolerance_kN, 1e-3)
-    samples = log.samples
+    samples = {} if samples is None else samples
     n_col = len(guess)
 
-    def evaluate(loads):
-        loads = sorted({round(float(w), 9) for w in loads if w > 0} - set(samples))
-        for chunk in np.array_split(loads, -(-len(loads) // batch_size)) if loads else []:
-            chunk = [float(w) for w in chunk]
-            for w, gw in zip(chunk, np.asarray(g_of_loads(chunk), float)):
-                samples[w] = gw
-            log.batch_done(len(chunk))
-
-    evaluate([min(gi * f, cap) for gi in guess for f in factors])
+    yield [min(gi * f, cap) for gi in guess for f in factors]
     done: list[tuple | None] = [None] * n_col
     last_width = np.full(n_col, np.inf)
     probed = np.zeros(n_col, int)  # rounds of fragility probes (at most 2 per column)
@@ -343,7 +486,7 @@ def bracket_search(g_of_loads, guess_kN, tolerance_kN: float, scan_factors=DEFAU
             last_width[i] = width
         if not proposals:
             break
-        evaluate(proposals)
+        yield proposals
     W = np.array(sorted(samples))
     for i in range(n_col):
         if done[i] is None:  # not converged in max_rounds: report the bracket as it stands
@@ -455,8 +598,10 @@ def fragility_loads(W, g, tipping_kN: float, fraction: float) -> tuple[float, fl
 
 
 def _with_fragility(p: ChartPoint, W, g, fraction: float) -> ChartPoint:
-    """The point with its fragility band (:func:`fragility_loads`)."""
-    p.fragile_plus_kN, p.fragile_minus_kN = fragility_loads(W, g, p.tipping_load_kN, fraction)
+    """The point with its fragility band (:func:`fragility_loads`), its level f·W taken at
+    the bracket's middle (the root's estimate), as :func:`bracket_search` does."""
+    mid = 0.5 * (p.lo_kN + p.hi_kN) if np.isfinite(p.hi_kN) else np.inf
+    p.fragile_plus_kN, p.fragile_minus_kN = fragility_loads(W, g, mid, fraction)
     return p
 
 

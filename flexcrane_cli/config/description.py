@@ -12,11 +12,17 @@ from typing import Annotated, Optional
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from ..geometry.stations import DEFAULT_STATIONS, named_stations_m
-from .checks import (_check_boom, _check_crane, _check_cylinder, _check_motion, _check_piston,
-                     _check_plots, _check_points, _check_rating_basis, _check_safe_luffing,
+from .checks import (_check_boom, _check_covered_motions, _check_crane, _check_cylinder,
+                     _check_motion, _check_piston, _check_plots, _check_points,
+                     _check_rating_basis, _check_safe_luffing, _check_slewing, _check_wind,
                      _raise_problems)
 from .values import (Count, Flag, NonNegative, Number, PlotStation, Point, Positive,
                      PositiveCount, Text, _choice, _Kind)
+
+#: The chart's motion definitions (dynamics.motion.MOTION_KINDS; the config layer lies below
+#: dynamics, tests/test_covered_motions.py keeps the two equal).
+MOTION_DEFINITIONS = ("full", "from_radius", "to_radius", "lmi_stop")
+
 
 class _Model(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, defer_build=True)
@@ -28,6 +34,9 @@ class Points(_Model):
     jack_front_m: Point = Field(description="front (load-side) jack contact, the tipping edge")
     jack_rear_m: Point = Field(description="rear jack contact")
     chassis_cg_x_m: Number = Field(description="x of the chassis + superstructure weight")
+    chassis_cg_y_m: Optional[Number] = Field(
+        None, description="y of the chassis + superstructure weight (its centre's height in the "
+                          "frame n); required with ground.tilt_percent > 0 (docs/load_cases.md)")
     slew_axis_x_m: Number = Field(description="x of the slewing axis (radius reference)")
 
     @model_validator(mode="after")
@@ -42,10 +51,13 @@ class Chassis(_Model):
                                          "superstructure (turns with it); adds to F_C")
     counterweight_x_m: Optional[Number] = Field(None, description="x of the counterweight's "
                                                 "centre in the boom plane (at slew angle 0)")
+    counterweight_y_m: Optional[Number] = Field(None, description="y of the counterweight's "
+                                                "centre; required with a counterweight and "
+                                                "ground.tilt_percent > 0")
 
 
 class Footprint(_Model):
-    """Outrigger footprint in plan and the slewing weight split (README "Slewing sectors").
+    """Outrigger footprint in plan and the slewing weight split (docs/slewing.md).
 
     Plan coordinates: x as in ``points`` (the boom plane at slew angle 0), y lateral (to the
     left); the jack contacts lie at the height of ``points.jack_front_m``."""
@@ -60,6 +72,28 @@ class Footprint(_Model):
     superstructure_cg_x_m: Number = Field(description="x of its centre in the boom plane (at slew angle 0)")
     carrier_cg_y_m: Number = Field(0.0, description="y of the carrier's centre in plan (its x "
                                    "follows from chassis.weight_N at points.chassis_cg_x_m)")
+    superstructure_cg_z_m: Optional[Number] = Field(
+        None, description="height of the turning part's centre (frame of points; the "
+                          "counterweight is taken at the same height); required by the slewing "
+                          "motion (docs/slewing_motion.md)")
+
+
+class Slewing(_Model):
+    """The slewing motion with the load swinging (docs/slewing_motion.md): the superstructure
+    turns from the first angle to the second with cycloidal (or motion.profile) ramps, as
+    eq. 20 in angle, then rests for operator_motions.dwell_s."""
+
+    ramp_s: Positive = Field(description="slew drive ramps (s), as eq. 20 in angle")
+    times_s: list[Positive] = Field(min_length=1, description="chart slew times for from_to_deg (s)")
+    from_to_deg: Point = Field(description="slew from the first angle to the second (deg; 0: the "
+                                           "boom over the front, positive towards the left)")
+    lateral_modes: Count = Field(2, ge=0, le=20, description="out-of-plane bending modes of "
+                                 "the boom (cantilever clamped at A0) in the flexible slewing model")
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        _raise_problems(_check_slewing, self, "slewing")
+        return self
 
 
 class Station(_Model):
@@ -249,15 +283,22 @@ class Chart(_Model):
     manufacturer_kN: Optional[dict[Positive, Positive]] = Field(
         None, description="manufacturer's chart: radius (m) -> allowable load (kN), drawn beside "
                           "the results and compared in load_chart.csv")
+    covered_motions: list[_choice(*MOTION_DEFINITIONS)] = Field(
+        list(MOTION_DEFINITIONS), min_length=1,
+        description="motion definitions the chart covers (docs/operator_motions.md): full (the "
+                    "paper's full-range luffing), from_radius (start from rest at R), to_radius "
+                    "(stop at R), lmi_stop (LMI cut-off at R); every motion time of "
+                    "motion.times_s; the envelope and every rated column hold for all of them")
 
     @model_validator(mode="after")
     def _single_rating_basis(self):
         _raise_problems(_check_rating_basis, self, "chart")
+        _raise_problems(_check_covered_motions, self, "chart")
         return self
 
 
 class Plots(_Model):
-    """What `simulate` plots (README, "Plotted boom points")."""
+    """What `simulate` plots (docs/simulate.md, "Plotted boom points")."""
 
     stations: list[PlotStation] = Field(
         default_factory=lambda: list(DEFAULT_STATIONS), min_length=1,
@@ -292,6 +333,53 @@ class SafeLuffing(_Model):
         return self
 
 
+class Wind(_Model):
+    """In-service wind, horizontal in the boom plane, pushing the load outward (docs/load_cases.md
+    §1): q = ½ ρ v², drag F = q · c · A on the hook load and on the boom's projected area."""
+
+    speed_m_s: NonNegative = Field(description="in-service wind speed v (the gust peak of the "
+                                               "dynamic curves); 0: still air")
+    air_density_kg_m3: Positive = Field(1.25, description="air density ρ")
+    load_area_m2_per_t: Optional[NonNegative] = Field(
+        None, description="projected area of the hook load per t of its mass (give this or "
+                          "load_area_m2)")
+    load_area_m2: Optional[NonNegative] = Field(
+        None, description="projected area of the hook load, whatever its mass (give this or "
+                          "load_area_m2_per_t)")
+    load_drag_coefficient: NonNegative = Field(description="drag coefficient c of the hook load")
+    boom_drag_coefficient: NonNegative = Field(
+        description="drag coefficient of the boom on its projected area (section width x length "
+                    "x sin of the boom's elevation)")
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        _raise_problems(_check_wind, self, "wind")
+        return self
+
+
+class Ground(_Model):
+    """The stand's slope (docs/load_cases.md §2): gravity tilted in the boom plane toward the
+    load (and, with a footprint, toward ``tilt_direction_deg`` in plan)."""
+
+    tilt_percent: NonNegative = Field(description="slope of the stand in % (100 tan α), toward "
+                                                  "the load: the worst case; 0: level")
+    tilt_direction_deg: Number = Field(0.0, description="direction in plan in which the ground "
+                                                        "falls, from the carrier's x (toward "
+                                                        "the load at slew angle 0), for the "
+                                                        "slewing sectors")
+
+
+class Hoist(_Model):
+    """Lifting the load off the ground (``simulate --motion lift_off``, docs/load_cases.md §3)."""
+
+    hook_speed_m_s: Positive = Field(description="hoisting speed v_h of the hook when the "
+                                                 "rope becomes taut (steady hoisting)")
+    rope_axial_stiffness_N: Positive = Field(description="E·A of one fall of the hoist rope")
+    parts_of_line: PositiveCount = Field(description="falls n between boom head and hook block: "
+                                                     "rope stiffness k = n·EA/ℓ, ℓ the hanging "
+                                                     "length")
+
+
 class CraneConfig(_Model):
     name: Text
     gravity_m_s2: Positive = 9.81
@@ -310,6 +398,10 @@ class CraneConfig(_Model):
     operator_motions: OperatorMotions = OperatorMotions()
     safe_luffing: SafeLuffing = SafeLuffing()
     footprint: Optional[Footprint] = None
+    slewing: Optional[Slewing] = None
+    wind: Optional[Wind] = None
+    ground: Optional[Ground] = None
+    hoist: Optional[Hoist] = None
 
     @model_validator(mode="after")
     def _consistent(self):

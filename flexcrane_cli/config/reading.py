@@ -3,7 +3,9 @@ with line numbers, duplicate keys rejected, and the validation of the mapping in
 :class:`~.description.CraneConfig` (:func:`parse_config`, :func:`load_config`)."""
 from __future__ import annotations
 
+import os
 import re
+import stat
 from importlib import resources
 from pathlib import Path
 
@@ -14,7 +16,7 @@ from .description import CraneConfig
 from .messages import ConfigError, _one_line, _show
 
 BUILTIN_NAME = "coles930"
-#: A crane description larger than this is refused before it is read (README "Limits").
+#: A crane description larger than this is refused before it is read (docs/robustness.md, "Limits").
 MAX_CONFIG_BYTES = 1 << 20
 
 
@@ -160,18 +162,28 @@ def read_yaml(path: Path | str | None) -> tuple[dict, str]:
 
 
 def read_config_bytes(path: Path | str | None) -> bytes:
-    """The bytes of a config file (the built-in one for None), refused above MAX_CONFIG_BYTES
-    before it is read."""
+    """The bytes of a config file (the built-in one for None): a regular file only (a FIFO,
+    device or directory is refused without blocking), refused above MAX_CONFIG_BYTES before
+    it is read."""
     if path is None:
         return resources.files("flexcrane_cli.data").joinpath(f"{BUILTIN_NAME}.yaml").read_bytes()
     path = Path(path)
-    try:
-        size = path.stat().st_size
-        if size > MAX_CONFIG_BYTES:
-            raise ConfigError([f"the file has {size} bytes: at most {MAX_CONFIG_BYTES} bytes are "
-                               f"allowed for a crane description"], str(path))
-        with open(path, "rb") as f:
-            data = f.read(MAX_CONFIG_BYTES + 1)
+    try:  # non-blocking, type checked on the open file: a FIFO or a device never hangs a run
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_NOCTTY", 0))
+        try:
+            st = os.fstat(fd)
+            if not stat.S_ISREG(st.st_mode):
+                kind = ("a directory" if stat.S_ISDIR(st.st_mode) else "a FIFO (named pipe)"
+                        if stat.S_ISFIFO(st.st_mode) else "a device or special file")
+                raise ConfigError([f"cannot read the config file: it is {kind}; a crane "
+                                   f"description must be a regular file"], str(path))
+            if st.st_size > MAX_CONFIG_BYTES:
+                raise ConfigError([f"the file has {st.st_size} bytes: at most {MAX_CONFIG_BYTES} "
+                                   f"bytes are allowed for a crane description"], str(path))
+            with os.fdopen(os.dup(fd), "rb") as f:
+                data = f.read(MAX_CONFIG_BYTES + 1)
+        finally:
+            os.close(fd)
     except OSError as exc:
         raise ConfigError([f"cannot read the config file: {exc.strerror or exc}"], str(path)) from None
     if len(data) > MAX_CONFIG_BYTES:  # a device or pipe without a size
@@ -180,20 +192,24 @@ def read_config_bytes(path: Path | str | None) -> bytes:
     return data
 
 
+def read_yaml_data(path: Path | str | None, data: bytes | None = None) -> tuple[dict, str]:
+    """:func:`read_yaml`, or with ``data`` (the file's bytes, read once by the caller) the
+    mapping of those bytes: the file is not read again."""
+    if data is None:
+        return read_yaml(path)
+    source = str(path) if path is not None else f"<built-in {BUILTIN_NAME}>"
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ConfigError([f"cannot read the config file: not UTF-8 text (byte "
+                           f"{exc.object[exc.start]:#04x} at offset {exc.start})"], source) from None
+    return _load_yaml_text(text, source), source
+
+
 def load_config(path: Path | str | None = None, data: bytes | None = None) -> CraneConfig:
     """Load and validate a crane description; ``None`` gives the built-in COLES 930. With
     ``data`` (the file's bytes, read once by the caller) the file is not read again."""
-    if data is None:
-        yaml_data, source = read_yaml(path)
-    else:
-        source = str(path) if path is not None else f"<built-in {BUILTIN_NAME}>"
-        try:
-            text = data.decode("utf-8")
-        except UnicodeDecodeError as exc:
-            raise ConfigError([f"cannot read the config file: not UTF-8 text (byte "
-                               f"{exc.object[exc.start]:#04x} at offset {exc.start})"], source) from None
-        yaml_data = _load_yaml_text(text, source)
-    return parse_config(yaml_data, source)
+    return parse_config(*read_yaml_data(path, data))
 
 
 _SAFE_NAME_RE = re.compile(r"^\w[\w.+-]*$")
@@ -203,9 +219,19 @@ def config_name(path: Path | str | None) -> str:
     return BUILTIN_NAME if path is None else Path(path).stem
 
 
+#: Bytes of an output folder name (a config file's name, a family member's): the file
+#: system allows 255, the staging folders add a prefix and a suffix of 26.
+MAX_OUTPUT_NAME_BYTES = 200
+
+
 def check_output_name(name: str, path) -> None:
-    """The output folder named after a config file must be a plain folder name inside --out."""
+    """The output folder named after a config file (or a family member) must be a plain
+    folder name inside --out, short enough for the file system with the staging prefixes."""
     if not _SAFE_NAME_RE.match(name) or name in (".", ".."):
         raise ConfigError([f"the file name gives the output folder name {name!r}, which is not a "
                            f"plain folder name: rename the file (letters, digits, '_', '-', '.', "
                            f"'+', not starting with '.' or '-')"], str(path))
+    if len(name.encode()) > MAX_OUTPUT_NAME_BYTES:
+        raise ConfigError([f"the output folder name {name[:40]!r}... has {len(name.encode())} "
+                           f"bytes: at most {MAX_OUTPUT_NAME_BYTES} (shorter file, variation or "
+                           f"option names; docs/limits.md)"], str(path))

@@ -1,6 +1,6 @@
 """Value types of a crane description and their limits: the scalar converters (numbers must be
 finite, booleans true/false, a number written with a unit gets a hint in the key's unit) and
-the resource and plausibility bounds (README, "Plausibility bounds").
+the resource and plausibility bounds (docs/robustness.md, "Plausibility bounds").
 
 Converters raise ``PydanticCustomError`` with our own types; the wording is made by
 :mod:`.validation_errors`, which knows the key path."""
@@ -20,15 +20,24 @@ STATION_TOL_M = 1e-9
 MAX_ELEMENTS = 1000
 #: Whole numbers (counts) beyond this are typos, not meshes.
 MAX_COUNT = 10**9
-#: A crane description larger than this is refused before it is read (README "Limits").
+#: A crane description larger than this is refused before it is read (docs/robustness.md, "Limits").
 MAX_CONFIG_BYTES = 1 << 20
+#: Chart radii and motion times of one crane (each radius is a chart point of every curve,
+#: each motion time two curves), plotted stations of ``simulate`` and entries of
+#: chart.manufacturer_kN (docs/limits.md).
+MAX_CHART_RADII = 500
+MAX_MOTION_TIMES = 50
+MAX_PLOT_STATIONS = 50
+MAX_MANUFACTURER_POINTS = 500
+#: Radii (m) of chart.manufacturer_kN: a manufacturer's chart lies within the boom's reach.
+MANUFACTURER_RADIUS_M = (1e-3, 500.0)
 #: Output steps of one run allowed by solver.output_step_s (simulate.MAX_OUTPUT_STEPS is the
 #: bound of the refined grid, checked with the model).
 MAX_OUTPUT_STEPS = 200_000
 
 #: Physical plausibility bounds (inclusive, in the key's unit): a value outside cannot
 #: describe a mobile crane (5 t .. 100 t cranes use about a tenth to a hundredth of each
-#: range). Documented in the README, "Plausibility bounds". ``[]`` = every list item.
+#: range). Documented in the docs/robustness.md, "Plausibility bounds". ``[]`` = every list item.
 PLAUSIBLE = {
     "gravity_m_s2": (0.1, 100.0),
     "chassis.weight_N": (1e3, 1e9),
@@ -54,7 +63,49 @@ PLAUSIBLE = {
     "motion.times_s[]": (1e-3, 1e4),
     "motion.hook_load_kN": (1e-3, 1e6),
     "chart.structural_limit_kN": (1e-3, 1e6),
+    # load cases (docs/load_cases.md): in-service wind well past a storm, air from high
+    # mountains to cold sea level, slopes a crane can stand on, hoists of real cranes
+    "wind.speed_m_s": (0.0, 70.0),
+    "wind.air_density_kg_m3": (0.5, 2.0),
+    "wind.load_area_m2_per_t": (0.0, 100.0),
+    "wind.load_area_m2": (0.0, 1e4),
+    "wind.load_drag_coefficient": (0.0, 5.0),
+    "wind.boom_drag_coefficient": (0.0, 5.0),
+    "ground.tilt_percent": (0.0, 30.0),
+    "ground.tilt_direction_deg": (-360.0, 360.0),
+    "hoist.hook_speed_m_s": (1e-3, 10.0),
+    "hoist.rope_axial_stiffness_N": (1e3, 1e11),
+    "hoist.parts_of_line": (1, 100),
 }
+
+
+#: Numerical settings and validity limits within what the product has verified (inclusive;
+#: docs/numerics.md, measured by benchmarks/convergence_solver.py): beyond them a chart's
+#: numbers or its "ok" flags are not what was checked. ``[]`` = every list item.
+NUMERICAL_BOUNDS = {
+    "solver.rtol": (1e-8, 1e-3),
+    "solver.atol": (1e-10, 1e-4),
+    "solver.output_step_s": (1e-4, 0.02),
+    "solver.max_drift_m": (1e-12, 1e-6),
+    "chart.scan_factors_of_rigid[]": (0.5, 2.0),
+    "chart.check_relative_tolerance": (1e-4, 0.05),
+    "validity.max_swing_deg": (0.1, 20.0),
+    "validity.max_tip_deflection_fraction": (1e-4, 0.05),
+    "validity.max_buckling_ratio": (0.01, 0.5),
+}
+
+
+#: Why a name may not start a formula: names reach CSV cells (docs/limits.md).
+FORMULA_TEXT = ("text may not start with '=', '+', '-' or '@' (nor have one after a ',', ';' or "
+                "tab), nor hold a line break: a spreadsheet reads a CSV cell starting so as a "
+                "formula (docs/limits.md)")
+_FORMULA_RE = re.compile(r"(^|[,;\t])\s*[=+\-@]|[\r\n]")
+
+
+def starts_formula(text: str) -> bool:
+    """Whether a text would start a formula in a CSV cell (also after a cell separator: the
+    '#' header lines of rated_chart.csv split at commas), or breaks a line."""
+    return bool(_FORMULA_RE.search(text))
 
 
 class _Kind:

@@ -12,17 +12,18 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .equations import Drive, EquationsOfMotion, static_equilibrium
-from .forces import (jack_rear_dalembert, jack_rear_eq21, jack_rear_from_invariants,
-                     joint_forces, moving_masses)
+from .equations import Drive, EquationsOfMotion, static_equilibrium, static_swing_rad
+from .forces import (jack_front_eq21_mirror, jack_rear_dalembert, jack_rear_eq21,
+                     jack_rear_from_invariants, joint_forces, moving_masses)
 from ..geometry.linkage import rot
 from .modal import buckling_ratio_history
 from ..model.crane import CraneModel
+from ..model.load_cases import GUST_RISE_S
 from .motion import PistonMotion, luffing_motion, operator_motion
 
 KN = 1000.0
 
-#: Output-grid resolution (README "Output grid"): tipping is searched on the output steps, so
+#: Output-grid resolution (docs/robustness.md, the output grid): tipping is searched on the output steps, so
 #: the step is the finest of solver.output_step_s, the motion time / MIN_STEPS_PER_MOTION, a
 #: ramp / STEPS_PER_RAMP and the period of the boom's lowest mode / STEPS_PER_PERIOD.
 MIN_STEPS_PER_MOTION = 200
@@ -101,6 +102,9 @@ class RunSettings:
     theta_chart_rad: float | None = None  # chart angle θ_R where the motion starts or stops
     stop_ramp_s: float | None = None  # lmi_stop: deceleration ramp of the cut-off
     dwell_s: float = 0.0  # to_radius, lmi_stop: time at rest after the stop
+    # the wind of the config (docs/load_cases.md §1): a (1 − cos) gust from still air rising
+    # over this time as the motion starts (the dynamic curves); 0: steady from the start
+    gust_rise_s: float = GUST_RISE_S
 
     def label(self) -> str:
         what = self.direction if self.motion_kind == "full" else (
@@ -169,20 +173,17 @@ class SimulationResult:
     node_stations_m: np.ndarray | None = None  # s of the mesh nodes (model.boom.fe.s_nodes)
     buckling_ratio: np.ndarray | None = None  # 1/λ_cr of the current axial force state
     theory: str = "linear"
+    F_B_N: np.ndarray | None = None  # front-jack reaction (eq. 21 mirrored about the rear jack)
 
     @property
     def theta_deg(self):
         return np.degrees(self.theta)
 
     def validity_flags(self, boom_length_m: float) -> dict[str, np.ndarray]:
-        s = self.settings
-        return dict(
-            slack_rope=self.rope_tension_N <= 0.0,
-            large_swing=np.abs(np.degrees(self.swing_rad)) > s.max_swing_deg,
-            large_deflection=np.abs(self.node_deflection_m[:, -1])
-            > s.max_tip_deflection_fraction * boom_length_m,
-            buckling=(self.buckling_ratio if self.buckling_ratio is not None
-                      else np.zeros_like(self.t)) > s.max_buckling_ratio)
+        buckling = (self.buckling_ratio if self.buckling_ratio is not None
+                    else np.zeros_like(self.t)) > self.settings.max_buckling_ratio
+        return validity_flags(self.settings, boom_length_m, self.rope_tension_N, self.swing_rad,
+                              self.node_deflection_m[:, -1], buckling, self.F_B_N)
 
     def to_dataframe(self, node_stations_m=None):
         """The history table; deflection columns are named by node and station
@@ -199,6 +200,7 @@ class SimulationResult:
             "t_s": self.t, "theta_deg": self.theta_deg, "radius_m": self.radius_m,
             "piston_force_N": self.piston_force_N, "F_A_N": self.F_A_N,
             "F_A_dalembert_N": self.F_A_dalembert_N,
+            **({"F_B_N": self.F_B_N} if self.F_B_N is not None else {}),
             "F_A0x_N": self.F_A0_N[:, 0], "F_A0y_N": self.F_A0_N[:, 1],
             "F_B0x_N": self.F_B0_N[:, 0], "F_B0y_N": self.F_B0_N[:, 1],
         }
@@ -219,18 +221,47 @@ class SimulationResult:
         return pd.DataFrame(cols)
 
 
+def validity_flags(settings: RunSettings, boom_length_m: float, rope_tension_N, swing_rad,
+                   tip_deflection_m, buckling, F_B_N=None) -> dict[str, np.ndarray]:
+    """The model-validity flags per output step (docs/model.md §7): slack rope, swing, tip
+    deflection, ``buckling`` (the steps above ``settings.max_buckling_ratio``) and, given the
+    front-jack reaction F_B (docs/standing.md), ``rear_tipping`` where F_B ≤ 0. (The chart's
+    validity runs leave F_B out: the unloaded run of each curve bounds the backward tipping of
+    every load, :mod:`~flexcrane_cli.charts.standing`.)"""
+    s = settings
+    out = dict(slack_rope=np.asarray(rope_tension_N) <= 0.0,
+               large_swing=np.abs(np.degrees(swing_rad)) > s.max_swing_deg,
+               large_deflection=np.abs(tip_deflection_m) > s.max_tip_deflection_fraction * boom_length_m,
+               buckling=np.asarray(buckling, bool))
+    if F_B_N is not None:
+        out["rear_tipping"] = np.asarray(F_B_N) <= 0.0
+    return out
+
+
+@dataclass
+class RunValidity:
+    """The validity flags of one run without the rest of its history (``simulate_batch(...,
+    validity_only=True)``): the output steps, θ(t) and the flags of :func:`validity_flags`."""
+
+    settings: RunSettings
+    t: np.ndarray
+    theta: np.ndarray
+    flags: dict
+
 def simulate(model: CraneModel, settings: RunSettings) -> SimulationResult:
     """Simulate one motion (docs/model.md §4, §5) and recover forces and F_A (§6)."""
     return simulate_batch(model, settings, [settings.load_kN])[0]
 
 
 def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only: bool = False,
-                   chassis_moments_about=None):
+                   chassis_moments_about=None, validity_only: bool = False):
     """The same motion for several hook loads, integrated together as one system.
 
     The loads share the prescribed drive; their equations are independent, so the batched
     Jacobian is block diagonal. One result per load (``settings.load_kN`` is replaced); with
-    ``jack_only`` just (t, θ(t), F_A (n_loads, nt)) from the invariant mass integrals.
+    ``jack_only`` just (t, θ(t), F_A (n_loads, nt)) from the invariant mass integrals; with
+    ``validity_only`` one :class:`RunValidity` per load (the flags of the full result, the
+    constraint-drift check included, without its forces and energies).
     """
     from dataclasses import replace
 
@@ -243,19 +274,22 @@ def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only
     per_batch = max(1, MAX_BATCH_STATE_VALUES // (len(t_out) * k))
     if len(loads_kN) > per_batch:  # bounded memory: split the batch
         parts = [simulate_batch(model, settings, loads_kN[i:i + per_batch], jack_only,
-                                chassis_moments_about)
+                                chassis_moments_about, validity_only)
                  for i in range(0, len(loads_kN), per_batch)]
         if jack_only or chassis_moments_about is not None:
             return parts[0][0], parts[0][1], np.concatenate([p[2] for p in parts])
         return [r for p in parts for r in p]
     mot, th0, _ = piston_motion(model, settings)
-    drive = Drive(model, mot, th0)
+    drive = Drive(model, mot, th0, settings.gust_rise_s if model.load_case.has_wind else 0.0)
     m_load = np.array(loads_kN) * KN / model.gravity
     eom = EquationsOfMotion(model, drive, m_load if len(m_load) > 1 else m_load[0])
     n = model.boom.n_modes
     k = 2 * (n + 1)
     x0 = np.zeros((len(m_load), k))
-    x0[:, :n] = static_equilibrium(model, th0, m_load)
+    w0 = float(drive.wind_factor(0.0)) if model.load_case.has_wind else 0.0
+    x0[:, :n] = static_equilibrium(model, th0, m_load, w0)  # w0: the wind at t = 0
+    if model.load_case.tilt_rad or w0:  # the rope along the load's weight and drag at rest
+        x0[:, n] = static_swing_rad(model, m_load, w0)
     nt = len(t_out)
     if len(loads_kN) == 1:
         what = replace(settings, load_kN=loads_kN[0]).label()
@@ -272,7 +306,7 @@ def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only
         H = _resultant_moments(model, eom, t_out, xs, m_load, chassis_moments_about)
         if chassis_moments_about is None:  # d'Alembert about the tipping edge (eq. 21)
             geo = model.geometry
-            FA = (model.chassis_weight_N * geo.arm_chassis_m - H[:, 0]) / geo.arm_jacks_m
+            FA = (model.chassis_moment_Nm - H[:, 0]) / geo.arm_jacks_m
             _check_finite(model, t_out, th, FA, what)
             return t_out, th, FA
         M = -H
@@ -283,6 +317,9 @@ def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only
                                              chassis_moments_about, kin) for j in range(len(m_load))])
         _check_finite(model, t_out, th, M.reshape(-1, len(t_out)), what)  # F_A follows from M
         return t_out, th, M
+    if validity_only:
+        return [run_validity(model, replace(settings, load_kN=w), eom, t_out, xs[:, j], m_load[j], kin)
+                for j, w in enumerate(loads_kN)]
     if jack_only:
         FA = np.array([jack_reaction_history(model, eom, t_out, xs[:, j], m_load[j], kin)
                        for j in range(len(m_load))])
@@ -305,7 +342,7 @@ def _resultant_moments(model: CraneModel, eom: EquationsOfMotion, t, xs, load_ma
     b = model.boom
     n = b.n_modes
     op = eom.polynomial_operator()
-    ptr, col, val, ia, ib, ic = sparse_operator(op)
+    ptr, col, val, ia, ib, ic = _sparse(model, op, sparse_operator)
     ng = len(b.fe.cloud_m)
     fs = b.fs_cloud if b.fs_cloud is not None else np.zeros((ng, n, n))
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
@@ -322,6 +359,35 @@ def _resultant_moments(model: CraneModel, eom: EquationsOfMotion, t, xs, load_ma
     F, H_O = R[..., :2], R[..., 2]  # (nt, loads, 2), (nt, loads)
     H = H_O[None] - (P[:, 0, None, None] * F[None, ..., 1] - P[:, 1, None, None] * F[None, ..., 0])
     return np.transpose(H, (2, 0, 1))  # (loads, points, nt)
+
+
+def _sparse(model: CraneModel, op, sparse_operator):
+    """The compiled engine's CSR form of the boom's operator, built once per operator."""
+    cache = model.boom.__dict__.setdefault("_operator_cache", {})
+    key = ("sparse", id(op))
+    if key not in cache or cache[key][0] is not op:
+        cache[key] = (op, sparse_operator(op))
+    return cache[key][1]
+
+
+def simulate_rows(model: CraneModel, rows, jack_only: bool = False, validity_only: bool = False):
+    """Runs of different settings, one hook load each (``settings.load_kN``), in the order of
+    ``rows``: the rows that share a motion are integrated together (:func:`simulate_batch`;
+    the compiled engine integrates every row on its own steps, so a row's result does not
+    depend on the others). Per row: a :class:`SimulationResult`, with ``jack_only`` the
+    tuple (t, θ(t), F_A(t)), with ``validity_only`` a :class:`RunValidity`."""
+    from dataclasses import replace
+
+    groups: dict = {}
+    for i, st in enumerate(rows):
+        groups.setdefault(replace(st, load_kN=1.0), []).append(i)
+    out = [None] * len(rows)
+    for st, idx in groups.items():
+        res = simulate_batch(model, st, [rows[i].load_kN for i in idx], jack_only=jack_only,
+                             validity_only=validity_only)
+        for k, i in enumerate(idx):
+            out[i] = (res[0], res[1], res[2][k]) if jack_only else res[k]
+    return out
 
 
 def _check_finite(model: CraneModel, t, theta, F_A, what: str) -> None:
@@ -351,7 +417,7 @@ def _integrate(eom: EquationsOfMotion, x0, breakpoints, t_out, settings: RunSett
 
 def _integrate_compiled(eom: EquationsOfMotion, x0, breakpoints, t_out, settings: RunSettings,
                         what: str):
-    """:func:`_integrate` with the compiled Radau IIA (README "Speed")."""
+    """:func:`_integrate` with the compiled Radau IIA (docs/speed.md)."""
     try:
         from .compiled import (OK, TOO_MANY_STEPS, TOO_SMALL_STEP, drive_parameters,
                                integrate_rows, sparse_operator, work_size)
@@ -362,7 +428,7 @@ def _integrate_compiled(eom: EquationsOfMotion, x0, breakpoints, t_out, settings
     model = eom.model
     n = model.boom.n_modes
     op = eom.polynomial_operator()
-    ptr, col, val, ia, ib, ic = sparse_operator(op)
+    ptr, col, val, ia, ib, ic = _sparse(model, op, sparse_operator)
     rows = len(eom.load_mass)
     X0 = np.ascontiguousarray(np.reshape(x0, (rows, 2 * (n + 1))), float)
     bp = np.array(sorted(set(float(b) for b in breakpoints)), float)
@@ -495,7 +561,12 @@ def jack_reaction_history(model: CraneModel, eom: EquationsOfMotion, t, xs, load
     p = k["parts"]
     return jack_rear_from_invariants(model, p["theta"], p["theta_dot"], p["theta_ddot"],
                                      k["q"][:, :n], k["qd"][:, :n], k["qdd"][:, :n], k["load_r"],
-                                     k["load_a"], float(load_mass))
+                                     k["load_a"], float(load_mass), _wind_at(eom, t))
+
+
+def _wind_at(eom: EquationsOfMotion, t):
+    """q(t)/q of the run's wind at the steps t, or None in still air."""
+    return eom.drive.wind_factor(np.asarray(t, float)) if eom.model.load_case.has_wind else None
 
 
 def chassis_moment_history(model: CraneModel, eom: EquationsOfMotion, t, xs, load_mass, points_m,
@@ -516,8 +587,43 @@ def chassis_moment_history(model: CraneModel, eom: EquationsOfMotion, t, xs, loa
         about = replace(model, geometry=geo, chassis_weight_N=0.0)
         out.append(1.0 * jack_rear_from_invariants(
             about, p["theta"], p["theta_dot"], p["theta_ddot"], k["q"][:, :n], k["qd"][:, :n],
-            k["qdd"][:, :n], k["load_r"], k["load_a"], float(load_mass)))
+            k["qdd"][:, :n], k["load_r"], k["load_a"], float(load_mass), _wind_at(eom, t)))
     return np.array(out)
+
+
+def run_validity(model: CraneModel, settings: RunSettings, eom: EquationsOfMotion, t, xs,
+                 load_mass: float, kin=None) -> RunValidity:
+    """The validity flags of :func:`postprocess` and its constraint-drift check, from the
+    states alone: swing φ, tip deflection Φ_C,y η, rope tension −m_L (p̈ + g ŷ)·e and the
+    buckling ratio of the rope's axial force (:func:`modal.buckling_exceeds`)."""
+    from .modal import buckling_exceeds
+
+    n = model.boom.n_modes
+    k = _solved_kinematics(model, eom, t, xs, load_mass, kin)
+    th, thd = k["parts"]["theta"], k["parts"]["theta_dot"]
+    F_rope = -float(load_mass) * (k["load_a"] + np.array([0.0, model.gravity]))
+    tension = (F_rope * k["e"]).sum(-1)
+    if not np.all(np.isfinite(tension)):
+        _check_finite(model, t, th, tension[None], settings.label())
+    _check_drift(model, settings, eom, t, th)
+    buckling = np.zeros(len(t), bool)
+    if not model.rigid:
+        axial = (F_rope * np.stack([np.cos(th), np.sin(th)], -1)).sum(-1)
+        buckling = buckling_exceeds(model, th, thd, axial, settings.max_buckling_ratio)
+    flags = validity_flags(settings, model.geometry.tip_station, tension, k["q"][:, n],
+                           k["q"][:, :n] @ model.boom.phi_nodes_y[-1], buckling)
+    return RunValidity(settings, t, th, flags)
+
+
+def _check_drift(model: CraneModel, settings: RunSettings, eom: EquationsOfMotion, t, th):
+    """Constraint drift: the linkage's stroke s(θ(t)) against the prescribed s(t) (eq. 19)."""
+    drift_t = np.abs(model.geometry.stroke_m(th) - eom.drive.motion(t)[0])
+    drift = float(drift_t.max())
+    if drift > settings.max_drift_m:
+        i = int(np.argmax(drift_t))
+        raise SimulationError(f"constraint drift {drift:.2e} m above solver.max_drift_m = "
+                              f"{settings.max_drift_m:g} m ({settings.label()}) at t = {t[i]:.3f} s, "
+                              f"theta = {np.degrees(th[i]):.2f} deg; try a smaller solver.rtol")
 
 
 def postprocess(model: CraneModel, settings: RunSettings, eom: EquationsOfMotion, t, xs,
@@ -534,14 +640,18 @@ def postprocess(model: CraneModel, settings: RunSettings, eom: EquationsOfMotion
     tip_r, e, load_r, load_v, load_a = k["tip_r"], k["e"], k["load_r"], k["load_v"], k["load_a"]
     m_load = float(load_mass)
     upper, cyl, load, lk = moving_masses(model, th, thd, thdd, q[:, :n], qd[:, :n], qdd[:, :n],
-                                         load_r, load_v, load_a, m_load, include_oil)
+                                         load_r, load_v, load_a, m_load, include_oil,
+                                         _wind_at(eom, t))
     jf = joint_forces(model, upper, cyl, load, lk, th, tip_r)
     F_A = jack_rear_eq21(model, jf["F_A0"], jf["F_B0"])
     F_A_dal = jack_rear_dalembert(model, upper, cyl, load)
-    tension = -m_load * ((load_a + np.array([0.0, model.gravity])) * e).sum(-1)
+    if load.f_ext is None and model.load_case.tilt_rad == 0.0:
+        tension = -m_load * ((load_a + np.array([0.0, model.gravity])) * e).sum(-1)
+    else:  # the rope carries the load's weight (tilted gravity), inertia and drag
+        tension = (jf["F_rope"] * e).sum(-1)
     # energy terms (the oil column is a variable mass: its energy is not a state function of
     # the mechanical system; the balance is exact with include_oil=False)
-    g = model.gravity
+    g = model.gravity_term
     kin = upper.kinetic_energy() + cyl.kinetic_energy() + load.kinetic_energy()
     pot = upper.potential_energy(g) + cyl.potential_energy(g) + load.potential_energy(g)
     elastic = 0.5 * np.einsum("ti,ij,tj->t", q[:, :n], b.stiffness_modal, q[:, :n])
@@ -551,6 +661,10 @@ def postprocess(model: CraneModel, settings: RunSettings, eom: EquationsOfMotion
     s_pres = eom.drive.motion(t)[0]
     drift_t = np.abs(lk["s"] - s_pres)
     drift = float(drift_t.max())
+    energy = dict(kinetic=kin, potential=pot, elastic=elastic, piston_power=p_piston,
+                  winch_power=p_winch, damping_power=p_damp)
+    if load.f_ext is not None or upper.f_ext is not None:  # the wind's power on load and boom
+        energy["wind_power"] = upper.external_power() + load.external_power()
     res = SimulationResult(
         settings=settings, model_name=model.name, rigid=model.rigid, t=t, theta=th,
         radius_m=geo.radius_m(th), piston_force_N=jf["piston_force"], F_A_N=F_A,
@@ -558,13 +672,13 @@ def postprocess(model: CraneModel, settings: RunSettings, eom: EquationsOfMotion
         node_deflection_m=q[:, :n] @ b.phi_nodes_y.T, node_stations_m=b.fe.s_nodes,
         swing_rad=q[:, n], rope_tension_N=tension,
         rope_length_m=ell, eta=q[:, :n],
-        energy=dict(kinetic=kin, potential=pot, elastic=elastic, piston_power=p_piston,
-                    winch_power=p_winch, damping_power=p_damp),
+        energy=energy,
         drift_m=drift, n_rhs=eom.n_eval, n_steps=eom.n_steps,
-        theory="second_order" if b.second_order else "linear")
+        theory="second_order" if b.second_order else "linear",
+        F_B_N=jack_front_eq21_mirror(model, jf["F_A0"], jf["F_B0"]))
     if not model.rigid:
         # the rope force's component along the boom axis (tension positive) and the frame's
-        # θ̇: the axial force state N(s, t) of the boom (README "Second-order boom")
+        # θ̇: the axial force state N(s, t) of the boom (docs/second_order.md)
         axis = np.stack([np.cos(th), np.sin(th)], -1)
         res.buckling_ratio = buckling_ratio_history(model, th, thd, (jf["F_rope"] * axis).sum(-1))
     if drift > settings.max_drift_m:
@@ -578,7 +692,9 @@ def postprocess(model: CraneModel, settings: RunSettings, eom: EquationsOfMotion
                        ("large_deflection", f"tip deflection above "
                                             f"{settings.max_tip_deflection_fraction:.0%} of the boom"),
                        ("buckling", f"axial force above {settings.max_buckling_ratio:g} of the "
-                                    f"boom's buckling load")):
+                                    f"boom's buckling load"),
+                       ("rear_tipping", "front jack reaction F_B <= 0 (the crane tips backwards "
+                                        "over its rear jack)")):
         flag = res.flags[name]
         if flag.any():
             i = int(np.argmax(flag))

@@ -9,7 +9,6 @@ from __future__ import annotations
 from typing import Any, Mapping, Sequence
 
 import re
-import textwrap
 
 import matplotlib
 import matplotlib.ticker
@@ -22,6 +21,8 @@ from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from scipy import signal as sp_signal  # noqa: E402
+
+from .layout import fit_suptitle, stamp, stamp_height_in, text_height_in, wrap_to_width  # noqa: E402
 
 __all__ = [
     "amplitude_spectrum",
@@ -44,7 +45,7 @@ HISTORY_FIGURE_NAMES = ("piston_force.png", "deflections.png", "tip_response.png
 _N_PER_KN = 1e3
 _MM_PER_M = 1e3
 _FFT_MAX_HZ = 10.0
-_CURVES = ("static", "dynamic", "envelope", "manufacturer")
+_CURVES = ("static", "dynamic", "envelope", "manufacturer", "slewing", "slewing_static")
 
 
 # ---------------------------------------------------------------------------
@@ -94,7 +95,7 @@ def amplitude_spectrum(
 
 
 def first_tipping_angle_deg(theta_deg: Sequence[float], F_A_N: Sequence[float]) -> float | None:
-    """Boom angle where the support force F_A first reaches zero, else None.
+    """Boom angle where the rear-jack reaction F_A first reaches zero, else None.
 
     Interpolates linearly between the last positive and first non-positive
     sample; returns the first angle if F_A starts non-positive.
@@ -144,6 +145,12 @@ def _deflection_column(history: pd.DataFrame, node: int) -> str:
     return cols[node][0]
 
 
+def plain_text(text) -> str:
+    """User text (a crane or station name) as literal figure text: a '$' is escaped, so that
+    matplotlib never parses '$...$' as mathtext (an unknown command would fail the figure)."""
+    return str(text).replace("$", r"\$")
+
+
 def _node_label(history: pd.DataFrame, node: int, meta: Mapping[str, Any]) -> str:
     """Legend text of a node, e.g. 'node 13, s = 19.50 m (tip)'."""
     s_m = deflection_columns(history)[node][1]
@@ -154,7 +161,7 @@ def _node_label(history: pd.DataFrame, node: int, meta: Mapping[str, Any]) -> st
         try:
             named = f" (nearest to {float(name):g} m)"
         except ValueError:
-            named = f" ({name})"
+            named = f" ({plain_text(name)})"
     return f"node {node}, s = {s_m:.2f} m{named}"
 
 
@@ -162,7 +169,7 @@ def _run_label(meta: Mapping[str, Any]) -> str:
     """One-line description of a run, e.g. 'Crane X, 100 kN, luffing up in 10 s, flexible boom'."""
     parts = []
     if meta.get("crane_name"):
-        parts.append(str(meta["crane_name"]))
+        parts.append(plain_text(meta["crane_name"]))
     if meta.get("load_kN") is not None:
         parts.append(f"{float(meta['load_kN']):g} kN")
     direction = meta.get("direction")
@@ -187,9 +194,11 @@ def _new_figure(nrows: int = 1, figsize_in: tuple[float, float] = (8.0, 5.0), **
 
 
 def _set_titles(fig: Figure, what: str, meta: Mapping[str, Any]) -> None:
-    """Figure title: what is shown, plus the run description on a second line."""
+    """Figure title: what is shown, plus the run description on a second line (wrapped to
+    the figure's width); the provenance stamp at the bottom (:func:`layout.stamp`)."""
     label = _run_label(meta)
-    fig.suptitle(f"{what}\n{label}" if label else what, fontsize=12)
+    fit_suptitle(fig, f"{what}\n{label}" if label else what)
+    stamp(fig, meta)
 
 
 # ---------------------------------------------------------------------------
@@ -292,7 +301,7 @@ def spectrogram_over_angle(t_s, theta_deg, signal, window_s: float):
 
 def tip_response_figure(history: pd.DataFrame, meta: Mapping[str, Any], node: int | None = None,
                         modes: pd.DataFrame | None = None) -> Figure:
-    """Response of a boom node (default: the tip, the last node), README "simulate plots".
+    """Response of a boom node (default: the tip, the last node), docs/simulate.md.
 
     (a) deflection [mm] vs time and its quasi-static part (the boom at rest at the same θ,
     column ``quasi_static_defl_…``); (b) amplitude spectrum of the dynamic part (deflection
@@ -402,7 +411,8 @@ def _mark_spectrum_peak(ax: Axes, freq_Hz: np.ndarray, amp: np.ndarray, min_Hz: 
 
 
 def tipping_figure(history: pd.DataFrame, meta: Mapping[str, Any]) -> Figure:
-    """Support force F_A [kN] vs boom angle θ with the tipping region F_A ≤ 0 shaded."""
+    """Rear-jack reaction F_A [kN] (paper eq. 21) vs boom angle θ, the tipping region F_A ≤ 0
+    shaded: the crane tips about the front jacks when the rear jacks lift off."""
     _require_columns(history, ("theta_deg", "F_A_N"), "history")
     theta_deg = history["theta_deg"].to_numpy(dtype=float)
     F_A_kN = history["F_A_N"].to_numpy(dtype=float) / _N_PER_KN
@@ -423,9 +433,9 @@ def tipping_figure(history: pd.DataFrame, meta: Mapping[str, Any]) -> Figure:
         ax.plot([tip_deg], [0.0], "x", color="red", ms=10, mew=2, label=f"tips at θ = {tip_deg:.1f}°")
 
     ax.set_xlabel("boom angle θ [deg]")
-    ax.set_ylabel("support force F_A [kN]")
+    ax.set_ylabel("rear-jack reaction F_A [kN]")
     ax.legend(loc="best")
-    _set_titles(fig, "Front support force (tipping criterion)", meta)
+    _set_titles(fig, "Rear-jack reaction F_A (the crane tips when it reaches 0)", meta)
     return fig
 
 
@@ -448,12 +458,19 @@ def history_figures(history: pd.DataFrame, meta: Mapping[str, Any], nodes: Seque
 # ---------------------------------------------------------------------------
 
 
+#: Line style, marker and legend name of each motion definition on the load chart (the full
+#: range: solid up, dash-dot down).
+_DEFINITION_STYLE = {"full": ("-", "o", "full range"), "from_radius": (":", "^", "start at R"),
+                     "to_radius": ((0, (4, 2)), "v", "stop at R"),
+                     "lmi_stop": ((0, (1, 1)), "x", "LMI stop")}
+
+
 def _dynamic_label(direction: str, motion_time_s: float) -> str:
     """Legend label of a dynamic curve, e.g. 'dynamic 10 s up'."""
     return f"dynamic {motion_time_s:g} s {direction}".rstrip()
 
 
-#: Marker style of each model-validity flag on the load chart (README, "Load charts").
+#: Marker style of each model-validity flag on the load chart (docs/reading_charts.md).
 _FLAG_STYLE = {
     "large_deflection": dict(marker="^", color="red", ms=10),
     "large_swing": dict(marker="o", color="magenta", ms=12),
@@ -488,18 +505,48 @@ def _curve_style(chart: pd.DataFrame):
     dynamic = chart[chart["curve"] == "dynamic"]
     times_s = sorted(dynamic["motion_time_s"].dropna().unique())
     cmap = matplotlib.colormaps["viridis"]
-    for (direction, time_s), group in dynamic.groupby(["direction", "motion_time_s"], sort=True):
+    motion = (dynamic["motion"].fillna("").astype(str).replace({"": "full", "nan": "full"})
+              if "motion" in dynamic else pd.Series("full", index=dynamic.index))
+    order = {m: i for i, m in enumerate(_DEFINITION_STYLE)}
+    groups = dynamic.assign(_m=motion.map(order).fillna(0)).groupby(["_m", "direction", "motion_time_s"], sort=True)
+    for (m_index, direction, time_s), group in groups:
+        kind = list(_DEFINITION_STYLE)[int(m_index)]
         shade = times_s.index(time_s) / max(len(times_s) - 1, 1)
-        out.append((group, dict(color=cmap(0.85 * shade), ls="-" if direction != "down" else "-.", lw=1.5,
-                                marker="o", ms=4, label=_dynamic_label(str(direction), float(time_s)),
-                                zorder=3)))
+        ls, marker, name = _DEFINITION_STYLE[kind]
+        if kind == "full":
+            ls = "-" if direction != "down" else "-."
+        label = _dynamic_label(str(direction), float(time_s))
+        if kind != "full" or motion.nunique() > 1:
+            label += f", {name}"
+        out.append((group, dict(color=cmap(0.85 * shade), ls=ls, lw=1.5, marker=marker, ms=4,
+                                label=label, zorder=3)))
+    out += _slewing_styles(chart)
     envelope = chart[chart["curve"] == "envelope"]
     if not envelope.empty:
         out.append((envelope, dict(color="darkred", ls="--", lw=2.0, marker="D", ms=4, label="envelope", zorder=4)))
     return out
 
 
-def _log_ticks(axis, lo: float, hi: float) -> None:
+def _slewing_styles(chart: pd.DataFrame):
+    """The slewing motion's curves (docs/slewing_motion.md): at rest over the slew range, and
+    one per slew time."""
+    out = []
+    rest = chart[chart["curve"] == "slewing_static"]
+    if not rest.empty:
+        out.append((rest, dict(color="dimgrey", lw=2.0, ls=":", marker="s", ms=3, zorder=2,
+                               label=f"at rest slewed over {rest['direction'].iloc[0]}")))
+    slewing = chart[chart["curve"] == "slewing"]
+    cmap = matplotlib.colormaps["autumn"]
+    times = sorted(slewing["motion_time_s"].dropna().unique(), reverse=True)
+    for k, time_s in enumerate(times):
+        group = slewing[slewing["motion_time_s"] == time_s]
+        out.append((group, dict(color=cmap(0.7 * k / max(len(times) - 1, 1)), lw=1.5, ls="--",
+                                marker="^", ms=4, zorder=3,
+                                label=f"slewing {group['direction'].iloc[0]} in {time_s:g} s")))
+    return out
+
+
+def plain_log_ticks(axis, lo: float, hi: float) -> None:
     """Ticks 1, 2, 3, 5 x 10^k between lo and hi, written as plain numbers."""
     ticks = [v * 10.0**k for k in range(-2, 6) for v in (1, 2, 3, 5) if lo <= v * 10.0**k <= hi]
     axis.set_major_locator(matplotlib.ticker.FixedLocator(ticks))
@@ -526,9 +573,12 @@ def load_chart_figure(chart: pd.DataFrame, meta: Mapping[str, Any], scale: str =
         raise ValueError(f"chart has unknown curve(s): {', '.join(map(str, unknown))}")
 
     chart = chart.sort_values("radius_m", kind="stable")
-    fig, (ax,) = _new_figure(figsize_in=(9.0, 6.5))
+    styles = _curve_style(chart)
+    # many curves (the operator motions): the legend goes below the axes, the figure grows
+    below = len(styles) > 8
+    fig, (ax,) = _new_figure(figsize_in=(9.0, 9.0 if below else 6.5))
 
-    for rows, style in _curve_style(chart):
+    for rows, style in styles:
         ax.plot(rows["radius_m"], rows["tipping_load_kN"], **style)
 
     envelope = chart[chart["curve"] == "envelope"]
@@ -564,7 +614,7 @@ def load_chart_figure(chart: pd.DataFrame, meta: Mapping[str, Any], scale: str =
         # a log axis keeps the working range readable
         ax.set_yscale("log")
         ax.set_ylim(values.min() / 1.3, values.max() * 1.3)
-        _log_ticks(ax.yaxis, *ax.get_ylim())
+        plain_log_ticks(ax.yaxis, *ax.get_ylim())
         ax.grid(True, which="minor", alpha=0.2)
     elif not values.empty:
         ax.set_ylim(0.0, values.max() * 1.08)
@@ -574,13 +624,33 @@ def load_chart_figure(chart: pd.DataFrame, meta: Mapping[str, Any], scale: str =
         sec.set_ylabel("capacity [t]")
         if use_log:
             lo, hi = ax.get_ylim()
-            _log_ticks(sec.yaxis, lo / g, hi / g)
-    if len(ax.lines) > 1:
+            plain_log_ticks(sec.yaxis, lo / g, hi / g)
+    if below:  # under the axes, inside the constrained layout: the stamp strip stays free
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.09), ncol=2, fontsize=8)
+    elif len(ax.lines) > 1:
         ax.legend(loc="upper right", fontsize=8)
-    title = f"{meta['crane_name']}: tipping-load chart" if meta.get("crane_name") else "Tipping-load chart"
+    title = f"{plain_text(meta['crane_name'])}: tipping-load chart" if meta.get("crane_name") else "Tipping-load chart"
+    title += _boom_note(meta)
     note = meta.get("rating_note")
-    fig.suptitle(f"{title}\n{note}" if note else title, fontsize=12)
+    fit_suptitle(fig, f"{title}\n{note}" if note else title)
+    stamp(fig, meta)
     return fig
+
+
+def _boom_note(meta: Mapping[str, Any]) -> str:
+    """' (rigid boom)' for a chart of the rigid boom, '' otherwise (flexible: the stamp says)."""
+    return " (rigid boom)" if meta.get("rigid") else ""
+
+
+_TITLE_PT, _TABLE_PT, _NOTE_PT = 11, 8, 7.5
+
+
+def _heading(description: str) -> str:
+    """Column heading of a rated-chart configuration: "luffing up" / "in 30 s" on two lines; a
+    short parenthesis stays ("static" / "(crane at rest)"), a long one is in the notes."""
+    head, _, rest = description.partition(" (")
+    head = head.replace(" in ", "\nin ")
+    return f"{head}\n({rest}" if rest and len(rest) <= 20 else head
 
 
 def rated_chart_figure(table: pd.DataFrame, meta: Mapping[str, Any]) -> Figure:
@@ -589,7 +659,9 @@ def rated_chart_figure(table: pd.DataFrame, meta: Mapping[str, Any]) -> Figure:
     shaded and marked '*' (explained in the note).
 
     ``table``: :func:`~flexcrane_cli.charts.chart.rated_chart`; ``meta``: ``crane_name``, ``rating_note``,
-    ``step_rule``, ``configurations`` (column stem -> heading), ``flag_notes``.
+    ``step_rule``, ``configurations`` (column stem -> description), ``flag_notes``; optional
+    ``coverage`` (lines: what the envelope covers), ``column_note``, ``capped_note`` (cells
+    capped at the static value are marked '†' and shaded grey).
     """
     _require_columns(table, ("radius_m", "validity_flags"), "rated chart")
     stems = [c[:-2] for c in table.columns if c.endswith("_t")]
@@ -597,44 +669,58 @@ def rated_chart_figure(table: pd.DataFrame, meta: Mapping[str, Any]) -> Figure:
     cells, colours = [], []
     for _, row in table.iterrows():
         flagged = {f.split(":")[0] for f in str(row["validity_flags"]).split("; ") if f and f != "nan"}
+        capped = set(str(row.get("capped_at_static", "")).split("; "))
         line, shade = [], []
         for stem in stems:
             t, kN = row[f"{stem}_t"], row[f"{stem}_kN"]
-            mark = " *" if stem in flagged else ""
+            mark = " *" if stem in flagged else (" †" if stem in capped else "")
             line.append("–" if not np.isfinite(t) else f"{t:.2f} t{mark}\n{kN:.1f} kN")
-            shade.append("#f6d3d3" if mark else "white")
+            shade.append({" *": "#f6d3d3", " †": "#e4e4e4"}.get(mark, "white"))
         cells.append(line)
         colours.append(shade)
     n_rows = len(cells)
     notes = meta.get("flag_notes") or {}
-    lines = [meta.get("rating_note") or "", meta.get("step_rule") or ""]
+    # what the columns hold, the envelope's coverage first (README, "Rated chart")
+    lines = [*(meta.get("coverage") or []), meta.get("column_note") or "",
+             meta.get("rating_note") or "", meta.get("step_rule") or "", meta.get("capped_note") or ""]
+    lines = [re.sub(r"(\d) s\b", "\\1\u00a0s", x) for x in lines]  # never wrap "0.3 s"
     if any(str(f) not in ("", "nan") for f in table["validity_flags"]):
         lines.append("* shaded: the chart point behind the value is outside the model's validity: "
                      + "; ".join(f"{k} = {v}" for k, v in notes.items()))
     width_in = 1.5 + 1.55 * len(stems)
-    wrap = int(width_in * 15)
-    text = "\n".join(textwrap.fill(x, wrap) for x in lines if x)
-    note_in = 0.16 * (text.count("\n") + 1) + 0.15
-    title_in, table_in = 0.5, 0.45 * (n_rows + 1.4)
-    height_in = title_in + table_in + note_in
+    col_in = (width_in - 0.9) / max(len(stems), 1)
+    text = "\n".join(wrap_to_width(x, width_in - 0.25, _NOTE_PT) for x in lines if x)
+    heads_text = [wrap_to_width(heads.get(s, s).replace(" (", "\n(").replace(" in ", "\nin "),
+                                col_in - 0.12, _TABLE_PT, "bold") for s in stems]
+    head_lines = max((h.count("\n") + 1 for h in heads_text), default=1)
+    title = (f"{plain_text(meta['crane_name'])}: rated loads" if meta.get("crane_name") else "Rated loads")
+    title = wrap_to_width(f"{title}{_boom_note(meta)} (radius from the slewing axis; 1 t = weight "
+                          f"of 1000 kg)", width_in - 0.3, _TITLE_PT)
+    stamp_in = stamp_height_in(meta, width_in)
+    note_in = text_height_in(text, _NOTE_PT) + 0.1
+    title_in = text_height_in(title, _TITLE_PT) + 0.2
+    row_in, head_in = 0.45, max(0.45, text_height_in("\n".join(["x"] * head_lines), _TABLE_PT) + 0.1)
+    table_in = row_in * n_rows + head_in
+    height_in = title_in + table_in + note_in + stamp_in
     fig = Figure(figsize=(width_in, height_in))
     FigureCanvasAgg(fig)
-    ax = fig.add_axes((0.8 / width_in, note_in / height_in, 1 - 0.9 / width_in, table_in / height_in))
+    ax = fig.add_axes((0.8 / width_in, (note_in + stamp_in) / height_in, 1 - 0.9 / width_in,
+                       table_in / height_in))
     ax.set_axis_off()
     tab = ax.table(cellText=cells, cellColours=colours,
-                   rowLabels=[f"{r:g} m" for r in table["radius_m"]],
-                   colLabels=[heads.get(s, s).replace(" (", "\n(").replace(" in ", "\nin ") for s in stems],
+                   rowLabels=[f"{r:g} m" for r in table["radius_m"]], colLabels=heads_text,
                    bbox=(0.0, 0.0, 1.0, 1.0), cellLoc="center")
     tab.auto_set_font_size(False)
-    tab.set_fontsize(8)
+    tab.set_fontsize(_TABLE_PT)
     for (r, c), cell in tab.get_celld().items():
+        cell.set_height(head_in if r == 0 else row_in)  # relative: the bbox scales them
         if r == 0:
             cell.set_text_props(weight="bold")
-        if c >= 0 and r > 0 and stems[c] == "all_motions":
+        if c >= 0 and r > 0 and stems[c] == "envelope":
             cell.set_text_props(weight="bold")
     tab.set_gid("rated_table")
-    fig.text(0.1 / width_in, 0.08 / height_in, text, fontsize=7.5, va="bottom", ha="left", gid="rated_notes")
-    title = f"{meta['crane_name']}: rated loads" if meta.get("crane_name") else "Rated loads"
-    fig.suptitle(f"{title} (radius from the slewing axis; 1 t = weight of 1000 kg)", fontsize=11,
-                 y=1 - 0.12 / height_in, va="top")
+    fig.text(0.1 / width_in, (stamp_in + 0.05) / height_in, text, fontsize=_NOTE_PT, va="bottom",
+             ha="left", gid="rated_notes")
+    fig.suptitle(title, fontsize=_TITLE_PT, y=1 - 0.1 / height_in, va="top")
+    stamp(fig, meta)
     return fig

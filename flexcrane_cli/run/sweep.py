@@ -7,9 +7,10 @@ an unreadable ``--check`` reference, a full disk) is reported by name; the other
 finish. Exit code 0 only if every chart was made (and, with --check, matches); 2 if no config
 could be started; 1 otherwise.
 
-Output (README, "Output: nothing wrong said, nothing lost"): the whole ``--out`` directory is
-locked against a second run before any work; each chart directory ``--out/<name>/`` is replaced
-as a whole (:class:`~flexcrane_cli.io.commit.ChartDirectoryUpdate`). The manifest holds the SHA-256 of the config
+Output (docs/robustness.md): the whole ``--out`` directory is locked against a second run
+before any work; each chart directory ``--out/<name>/`` is replaced as a whole by one holding
+this run's files only (:class:`~flexcrane_cli.io.commit.ChartDirectoryUpdate`; a foreign entry
+in it is refused before any work). The manifest holds the SHA-256 of the config
 bytes that were parsed (read once) and of every file of the set. ``--check DIR`` never writes
 into DIR: without ``--out`` it only compares; an ``--out`` that is DIR is refused.
 """
@@ -30,17 +31,20 @@ import pandas as pd
 
 from .._version import __version__
 from ..charts.chart import assemble_chart, compare_charts, rating_basis, with_overrides
+from ..charts.coverage import coverage_text
+from ..dynamics.motion import MOTION_KINDS
 from ..charts.curves import plan_curves, run_curve_safely
 from ..charts.plan import BuiltCrane
 from ..config.messages import ConfigError
 from ..config.reading import BUILTIN_NAME, check_output_name, load_config, read_config_bytes
-from .executor import ProcessExecutor, make_executor
+from .executor import ProcessExecutor, WorkerDied, make_executor
 from ..io.chart_files import RUN_LOG_NAME, chart_file_name, load_chart_plot, rated_chart_files
-from ..io.commit import ChartDirectoryUpdate, OutputError, OutputLock
+from ..io.chart_files import crane_description_sha256
+from ..io.commit import ChartDirectoryUpdate, OutputError, OutputLock, check_chart_folder
 from ..dynamics.simulate import SimulationError
 
 DEFAULT_OUT = Path("charts")
-CAPACITY_CURVES = ("static", "dynamic", "envelope")
+CAPACITY_CURVES = ("static", "dynamic", "envelope", "slewing", "slewing_static")
 REFERENCE_COLUMNS = ("curve", "direction", "motion_time_s", "radius_m", "tipping_load_kN",
                      "rated_load_kN")
 
@@ -170,43 +174,57 @@ _NOT_INTO_REFERENCE = ("--out: {out!r}: is (or is inside) the --check reference 
 
 def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None, jobs=None,
               rigid=False, out=None, check=None, quiet=False, echo=print, err=print,
-              chart_scale="auto", motion="full", lmi=False, safe_luffing=False, loads_kN=None,
-              report=False, slew=None, scheduler=None) -> int:
+              chart_scale="auto", motion=None, lmi=False, safe_luffing=False, loads_kN=None,
+              report=False, slew=None, scheduler=None, slew_motion=False, wind=None) -> int:
     out_dir = resolve_out(out, check)
     lock = OutputLock(out_dir) if out_dir is not None else contextlib.nullcontext()
     extras = dict(motion=motion, lmi=lmi, safe_luffing=safe_luffing, loads_kN=loads_kN,
-                  report=report)  # docs/operator_motions.md, lmi.md, safe_luffing.md, report.md
+                  report=report,  # docs/operator_motions.md, lmi.md, safe_luffing.md, report.md
+                  slew_motion=slew_motion,  # docs/slewing_motion.md
+                  wind=wind)  # docs/load_cases.md
     with lock:
-        return _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_dir,
-                           check, quiet, echo, err, chart_scale, extras, slew, scheduler)
+        try:
+            return _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_dir,
+                               check, quiet, echo, err, chart_scale, extras, slew, scheduler)
+        except _SweepStopped:
+            return 1
 
 
-def _prepare(inp, name, times, directions, radii, tolerance_kN, rigid, slew=None, motion="full"):
+def _prepare(inp, name, times, directions, radii, tolerance_kN, rigid, slew=None, motion=None,
+             slew_motion=False):
     """Read (once), validate, build (once) and preflight one config (or family member,
-    :mod:`~flexcrane_cli.config.family`), and plan its curves: (crane, tasks, sha256 of its bytes)."""
+    :mod:`~flexcrane_cli.config.family`), and plan its curves: (crane, tasks, source: the bytes
+    read once and the description before overrides, :class:`~flexcrane_cli.io.report.ConfigSource`)."""
     from ..charts.preflight import preflight
+    from ..io.report import ConfigSource
 
     path = inp.path
     for part in name.split("/"):  # a family member: <family>/<member>
         check_output_name(part, path)
     data = read_config_bytes(path)
-    cfg = load_config(path, data) if inp.family is None else inp.load()
-    cfg = with_overrides(cfg, times, directions, radii, tolerance_kN)
+    described = load_config(path, data) if inp.family is None else inp.load()
+    source = ConfigSource(str(path) if path is not None else f"<built-in {BUILTIN_NAME}>", data,
+                          described)
+    cfg = with_overrides(described, times, directions, radii, tolerance_kN)
     crane = BuiltCrane.build(cfg, rigid)
     try:
-        preflight(cfg, crane.run_model)
+        preflight(cfg, crane.run_model, motion)
     except ConfigError as exc:
-        if times is None:
-            raise
-        raise ConfigError([f"--times (overrides {p})" if p.startswith("motion.times_s") else p
-                           for p in exc.problems]) from None
-    return crane, plan_curves(crane, motion, slew), hashlib.sha256(data).hexdigest()
+        given = {"motion.times_s": ("--times", times), "chart.tolerance_kN": ("--tolerance-kN",
+                                                                              tolerance_kN)}
+        lines = []
+        for p in exc.problems:
+            opt = next((o for k, (o, v) in given.items() if v is not None and p.startswith(k)), None)
+            lines.append(f"{opt} (overrides {p})" if opt else p)
+        raise ConfigError(lines) from None
+    return crane, plan_curves(crane, motion, slew, slew_motion), source
 
 
 def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_dir, check,
                 quiet, echo, err, chart_scale="auto", extras=None, slew=None, scheduler=None) -> int:
-    extras = extras or dict(motion="full")
+    extras = extras or dict(motion=None)
     from ..charts import sectors as sector_chart
+    from ..charts import slew_chart
     from ..config import family
 
     t_start = time.perf_counter()
@@ -214,6 +232,8 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
     crane = []  # (name, path, cfg, tasks, sha256)
     names = set()
     inputs = family.sweep_inputs(paths)  # a family file: one input per member
+    if extras.get("wind"):  # --wind: every crane once per wind speed (docs/load_cases.md)
+        inputs = family.wind_inputs(inputs, extras["wind"])
     for inp in inputs:
         name, path = inp.name, inp.path
         try:
@@ -222,15 +242,14 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
             names.add(name)
             if inp.error is not None:  # a family file that cannot be expanded
                 raise inp.error
-            built, tasks, sha = _prepare(inp, name, times, directions, radii, tolerance_kN, rigid, slew,
-                                       extras["motion"])
+            built, tasks, source = _prepare(inp, name, times, directions, radii, tolerance_kN, rigid, slew,
+                                       extras["motion"], extras.get("slew_motion", False))
             if out_dir is not None and check is not None and (
                     _same_or_inside(out_dir / name, Path(check) / name)
                     or _same_or_inside(Path(check) / name, out_dir / name)):
                 raise ConfigError([_NOT_INTO_REFERENCE.format(out=str(out_dir), check=str(check))])
-            if out_dir is not None and (out_dir / name).exists() and not (out_dir / name).is_dir():
-                raise OutputError(f"output directory '{out_dir / name}' is not writable: it exists "
-                                  f"and is not a directory")
+            if out_dir is not None:  # replaceable as a whole: nothing foreign in it (before any work)
+                check_chart_folder(out_dir / name, "--out", within=out_dir)
         except (ConfigError, OutputError) as exc:
             _report(err, name, exc)
             ok = False
@@ -239,7 +258,7 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
             err(f"{name}: internal error: {type(exc).__name__}: {exc}")
             ok = False
             continue
-        crane.append((name, path, built, tasks, sha))
+        crane.append((name, path, built, tasks, source))
     if not crane:
         return 2
     flat = [(ci, t) for ci, c in enumerate(crane) for t in c[3]]
@@ -252,6 +271,8 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
         for name, _, _, tasks, _ in crane:
             echo(f"{name}: {len(tasks)} chart curves ({', '.join(t.label for t in tasks)}) on "
                  f"{min(n_workers, len(flat))} worker process(es)")
+    if scheduler is None:  # compile once here: forked workers inherit it (docs/install.md)
+        _warm_up(crane[0][2], None if quiet else echo)
     results = [None] * len(flat)
     # per-batch progress events need a queue the workers reach; not on a Dask cluster
     q, close_channel = (_progress_channel(executor, len(flat)) if not (quiet or scheduler)
@@ -262,7 +283,7 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
     try:
         todo = [replace(flat[i][1], tag=crane[flat[i][0]][0], progress_queue=q) for i in order]
         with contextlib.closing(executor.run(run_curve_safely, todo)) as it:
-            for k, res in it:
+            for k, res in _worker_deaths_named(it, todo, err):
                 i = order[k]
                 results[i] = res
                 name = crane[flat[i][0]][0]
@@ -280,10 +301,13 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
             pump.join(timeout=5)
         close_channel()
         progress.close()
-    charts = {}
-    for ci, (name, path, built, tasks, sha) in enumerate(crane):
+    from ..io.layout import provenance
+
+    charts, stamps = {}, {}
+    for ci, (name, path, built, tasks, source) in enumerate(crane):
         mine = [results[i] for i, (c, _) in enumerate(flat) if c == ci]
         mine, sectors = sector_chart.split(mine)
+        mine, slews = slew_chart.split(mine)
         failed = [r for r in mine if "error" in r]
         if failed:
             for r in failed:
@@ -292,12 +316,15 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
             continue
         try:
             stasks = [t for t in tasks if t.is_sector]
-            tasks = [t for t in tasks if not t.is_sector]
-            done, chart = _finish(name, path, built, tasks, sha, mine, out_dir, check, quiet,
+            mtasks = [t for t in tasks if t.is_slew]
+            tasks = [t for t in tasks if not (t.is_sector or t.is_slew)]
+            done, chart = _finish(name, path, built, tasks, source, mine, out_dir, check, quiet,
                                   echo, err, t_start, chart_scale, (stasks, sectors),
-                                  extras, jobs)
+                                  extras, jobs, (mtasks, slews))
             ok &= done
             charts[name] = (chart, built.cfg)
+            stamps[name] = provenance(path, hashlib.sha256(source.data).hexdigest(),
+                                      built.run_model.rigid, built.cfg.boom.theory)
         except (ConfigError, OutputError, SimulationError) as exc:
             _report(err, name, exc)
             ok = False
@@ -309,8 +336,31 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
     if out_dir is not None:
         from ..io.family_summary import write_family_summaries
 
-        ok = write_family_summaries(out_dir, inputs, charts, err) and ok
+        ok = write_family_summaries(out_dir, inputs, charts, err, stamps) and ok
     return 0 if ok else 1
+
+
+class _SweepStopped(Exception):
+    """The sweep cannot go on (a worker died); the message is already out."""
+
+
+def _worker_deaths_named(results, todo, err):
+    """The executor's results; a dead worker ends the sweep with one line naming its curve."""
+    try:
+        yield from results
+    except WorkerDied as exc:
+        task = todo[exc.index]
+        err(f"{task.tag}: {task.label}: {exc}")
+        raise _SweepStopped() from None
+
+
+def _warm_up(built: BuiltCrane, echo) -> None:
+    """Compile (or load) the solver in this process before any worker starts, saying so when
+    it really compiles; the models are the crane's and its rigid twin (the first guess)."""
+    from ..dynamics.warm_up import ensure_compiled
+
+    model = built.run_model
+    ensure_compiled([model] if model.rigid else [model, model.as_rigid()], built.cfg, echo)
 
 
 def _report(err, name, exc) -> None:
@@ -318,41 +368,64 @@ def _report(err, name, exc) -> None:
         err(f"{name}: {line}")
 
 
-def _finish(name, path, crane, tasks, sha, mine, out_dir, check, quiet, echo, err,
+def _finish(name, path, crane, tasks, source, mine, out_dir, check, quiet, echo, err,
             t_start, chart_scale="auto", sectors=((), ()), extras=None,
-            jobs=None) -> tuple[bool, pd.DataFrame]:
+            jobs=None, slews=((), ())) -> tuple[bool, pd.DataFrame]:
     """Assemble, verify, compare and write one config's chart; (False if it failed or differs,
     the chart). ``crane``: the :class:`~charts.plan.BuiltCrane` the tasks were planned for;
-    ``sectors``: (sector tasks, their results) for the slewing-sector chart."""
-    from ..charts.sectors import writer
+    ``source``: the description as read once (hashed into the manifest, embedded in a report);
+    ``sectors``: (sector tasks, their results) for the slewing-sector chart; ``slews``: (slew
+    tasks, their results) for the slewing-motion chart, whose rows join the envelope."""
+    from ..charts import slew_chart
+    from ..io.layout import provenance
+    from ..io.sector_figures import writer
+    from ..io.slew_figures import slew_chart_figure
 
     cfg, rigid = crane.cfg, crane.rigid
-    extras = extras or dict(motion="full")
+    sha = hashlib.sha256(source.data).hexdigest()
+    stamp = provenance(path, sha, crane.run_model.rigid, cfg.boom.theory)  # on every figure
+    extras = extras or dict(motion=None)
     motion = extras["motion"]
     rows = [row for r in mine for row in r["rows"]]
-    chart = assemble_chart(crane, rows)
+    slew_df, slew_rows = slew_chart.chart_parts(crane, *slews)  # docs/slewing_motion.md
+    chart = assemble_chart(crane, rows + slew_rows)
     verify_capacities(chart)
     n_sims = sum(r["n_simulations"] for r in mine)
     brackets = chart.loc[chart.curve == "dynamic", "bracket_kN"].astype(float)
+    from ..charts.coverage import definition_labels, left_out_text
+
+    coverage = coverage_text(chart, definition_labels(cfg))
     manifest = dict(
         config=str(path) if path is not None else f"<built-in {BUILTIN_NAME}>",
-        config_sha256=sha, crane=cfg.name, package_version=__version__,
+        config_sha256=sha, crane_sha256=crane_description_sha256(source.cfg), crane=cfg.name,
+        package_version=__version__,
         settings=dict(motion_times_s=sorted({t.motion_time_s for t in tasks}, reverse=True),
                       directions=sorted({t.direction for t in tasks}, reverse=True),
                       radii_m=list(tasks[0].radii_m), tolerance_kN=tasks[0].tolerance_kN,
-                      rigid=rigid, motion_definition=motion,
+                      rigid=rigid, motion_definition=motion or "covered_motions",
+                      motion_definitions=sorted({t.motion for t in tasks},
+                                                key=MOTION_KINDS.index),
+                      envelope_covers=coverage,
+                      not_covered=left_out_text(cfg) if motion is None else "",
                       safety_factor=cfg.chart.safety_factor,
                       stability_percent=cfg.chart.stability_percent,
                       structural_limit_kN=cfg.chart.structural_limit_kN,
                       solver=cfg.solver.model_dump()),
-        rating_basis={k: v for k, v in rating_basis(cfg.chart).items() if k != "envelope_label"},
+        rating_basis={k: v for k, v in rating_basis(cfg.chart, coverage, load_cases=cfg).items()
+                      if k != "envelope_label"},
+        **_load_case_entry(cfg),
         n_simulations=n_sims,
         largest_bracket_kN=float(brackets.max()) if len(brackets) else 0.0,
+        self_check=_self_check_summary(mine),
         tasks=[{k: r[k] for k in ("label", "n_simulations", "n_batches")} for r in mine])
-    # wall times change on every run: kept out of the tracked manifest (README, "Load charts")
+    if "/" in name:  # a family member <family>/<member>: the report expands it from the family
+        manifest["family"] = dict(zip(("name", "member"), name.split("/", 1)))
+    # wall times change on every run: kept out of the tracked manifest (docs/reading_charts.md)
     run_log = dict(crane=cfg.name, created_utc=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
                    wall_time_s=round(time.perf_counter() - t_start, 2),
-                   tasks=[dict(label=r["label"], wall_s=round(r["wall_s"], 2)) for r in mine])
+                   tasks=[dict(label=r["label"], wall_s=round(r["wall_s"], 2),
+                               self_check_s=round(r.get("self_check", {}).get("wall_s", 0.0), 2))
+                          for r in mine])
     ok = True
     if check is not None:
         ok = _check_against(name, chart, Path(check) / name / chart_file_name(motion, "csv"),
@@ -369,25 +442,41 @@ def _finish(name, path, crane, tasks, sha, mine, out_dir, check, quiet, echo, er
                                         extras["safe_luffing"], extras["loads_kN"], jobs)
             except ExtrasError as exc:
                 raise SimulationError(str(exc)) from None
+        slew_write = slew_chart.writer(crane, *slews, slew_df, manifest, slew_chart_figure)
+        report = source if extras.get("report") else None
         _write(target, chart, manifest, cfg, run_log, chart_scale, motion, tables,
-               writer(crane, *sectors, manifest))
+               writer(crane, *sectors, manifest, stamp), slew_write, stamp, report)
         files = [chart_file_name(motion, "csv"), chart_file_name(motion, "png"),
                  chart_file_name(motion, "csv", "rated_chart"),
                  chart_file_name(motion, "png", "rated_chart"),
                  chart_file_name(motion, "json", "manifest")]
         files += [f"{k}.{ext}" for k in tables for ext in ("csv", "png")]
+        files += ["slew_chart.csv", "slew_chart.png"] if slew_write is not None else []
+        files += ["report.html"] if report else []
         _print_chart(echo, name, chart, manifest, f"wrote {target}/{', '.join(files)} "
                      f"({RUN_LOG_NAME}: timings, untracked)", quiet, run_log)
-        if extras.get("report"):
-            from ..io.report import write_report
-
-            written = write_report(target, config_path=path)
-            if not quiet:
-                echo(f"  wrote {written}")
     else:
         _print_chart(echo, name, chart, manifest, "compared only (no --out: nothing written)", quiet,
                      run_log)
     return ok, chart
+
+
+def _load_case_entry(cfg) -> dict:
+    """The manifest's ``load_cases`` (docs/load_cases.md §5), for configs with a wind, ground or
+    hoist section (a manifest of a config without them stays as it was)."""
+    if all(getattr(cfg, k, None) is None for k in ("wind", "ground", "hoist")):
+        return {}
+    from ..charts.load_case_basis import load_case_values
+
+    return {"load_cases": load_case_values(cfg)}
+
+
+def _self_check_summary(results) -> dict:
+    """What the curves' self-checks re-ran (docs/numerics.md): simulations at halved solver
+    tolerances (included in n_simulations) and the largest move of a checked tipping load."""
+    checks = [r["self_check"] for r in results if r.get("self_check")]
+    return dict(n_simulations=sum(c["n_simulations"] for c in checks),
+                largest_shift_kN=round(max((c["largest_shift_kN"] for c in checks), default=0.0), 6))
 
 
 def verify_capacities(chart: pd.DataFrame) -> None:
@@ -408,10 +497,19 @@ def verify_capacities(chart: pd.DataFrame) -> None:
 
 def read_reference(path: Path) -> pd.DataFrame:
     """A stored load chart for --check; OutputError (one line) if it is not one."""
-    try:
-        df = pd.read_csv(path, keep_default_na=False, na_values=[""])
+    from io import BytesIO
+
+    from ..io.atomic import UnsafeFileError, read_regular_file
+    from ..io.verify import MAX_CHART_FILE_BYTES
+
+    try:  # a regular file of bounded size: a FIFO or a link to anywhere never hangs or leaks
+        df = pd.read_csv(BytesIO(read_regular_file(path, MAX_CHART_FILE_BYTES)),
+                         keep_default_na=False, na_values=[""])
     except FileNotFoundError:
         raise OutputError(f"--check: no stored chart at {path}", exit_code=1) from None
+    except UnsafeFileError as exc:
+        raise OutputError(f"--check: {path}: is {exc.why}; a stored chart is a regular file",
+                          exit_code=1) from None
     except (OSError, UnicodeDecodeError, ValueError, pd.errors.ParserError,
             pd.errors.EmptyDataError) as exc:
         reason = " ".join(str(exc).split())[:100] or type(exc).__name__
@@ -438,10 +536,12 @@ def _check_against(name, chart, stored_path, tolerance_kN, echo, err, rel_tol=0.
 
 
 def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg, run_log: dict,
-           chart_scale: str = "auto", motion: str = "full", tables: dict | None = None,
-           extra=None) -> None:
-    rated_text, rated_fig = rated_chart_files(cfg, chart, motion)
-    fig = load_chart_plot(cfg, chart, motion, chart_scale)
+           chart_scale: str = "auto", motion: str | None = None, tables: dict | None = None,
+           extra=None, slew_extra=None, stamp: dict | None = None, report=None) -> None:
+    """Publish one chart folder as a whole; with ``report`` (the config source) the report is
+    built from the staged, complete set and published with it (docs/report.md)."""
+    rated_text, rated_fig = rated_chart_files(cfg, chart, motion, stamp)
+    fig = load_chart_plot(cfg, chart, motion, chart_scale, stamp)
     with ChartDirectoryUpdate(target) as stage:
         stage.write_csv(chart_file_name(motion, "csv"), chart, float_format="%.6g")
         stage.save_figure(chart_file_name(motion, "png"), fig)
@@ -450,20 +550,27 @@ def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg, run_log: dict
         if tables:
             from .extras import stage_extras
 
-            stage_extras(stage, tables)
+            stage_extras(stage, tables, stamp)
         if extra is not None:  # e.g. the slewing-sector chart, published with the others
             extra(stage)
+        if slew_extra is not None:  # the slewing-motion chart (docs/slewing_motion.md)
+            slew_extra(stage)
         stage.write_json(chart_file_name(motion, "json", "manifest"),
                          manifest | {"files_sha256": stage.staged_sha256()})
         # after the manifest: its timings are not among the hashed, tracked files
         stage.write_json(RUN_LOG_NAME, run_log)
+        if report is not None:  # from the staged files and the bytes read once: it verifies
+            from ..io.report import REPORT_NAME, build_report
+
+            stage.write_text(REPORT_NAME, build_report(stage.staging_dir, source=report))
 
 
 def _print_chart(echo, name, chart, manifest, wrote, quiet, run_log):
     if quiet:
         return
     env = chart[chart.curve == "envelope"]
-    echo(f"{name}: {manifest['crane']}: envelope tipping and rated loads")
+    echo(f"{name}: {manifest['crane']}: envelope tipping and rated loads (envelope = lowest of "
+         f"{manifest['settings']['envelope_covers']})")
     echo("  radius_m  tipping_kN  rated_kN  governing")
     for _, r in env.iterrows():
         echo(f"  {r.radius_m:8.2f}  {r.tipping_load_kN:10.2f}  {r.rated_load_kN:8.2f}  {r.governing_curve}")
