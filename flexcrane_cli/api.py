@@ -435,7 +435,7 @@ class SlewSimulation:
         from .io.slew_figures import slew_history_figure
 
         r, s = self.result, self.result.settings
-        meta = dict(crane_name=self.crane.name, slew_from_deg=_m.degrees(s.slew_from_rad),
+        meta = dict(self.crane.provenance, crane_name=self.crane.name, slew_from_deg=_m.degrees(s.slew_from_rad),
                     slew_to_deg=_m.degrees(s.slew_to_rad), slew_time_s=s.slew_time_s,
                     radius_m=s.radius_m, theta_deg=_m.degrees(r.crane.theta_rad),
                     load_kN=s.load_kN, rigid=self.crane.model.rigid)
@@ -488,7 +488,7 @@ class LiftOff:
         from .io.lift_off_figures import lift_off_chart_figure, lift_off_history_figure
 
         r, cfg = self.result, self.crane.cfg
-        meta = dict(crane_name=cfg.name, load_kN=r.load_kN, radius_m=r.radius_m,
+        meta = dict(self.crane.provenance, crane_name=cfg.name, load_kN=r.load_kN, radius_m=r.radius_m,
                     hook_speed_m_s=r.hoist.hook_speed_m_s, rigid=self.crane.model.rigid,
                     phi=r.dynamic_factor, lift_time_s=r.lift_time_s,
                     en_phi2=en13001_phi2(r.hoist.hook_speed_m_s))

@@ -211,6 +211,11 @@ def simulate(
     from .cli_simulate import (SIMULATE_OPTIONS, default_simulate_dir, print_summary,
                                simulate_lift_off, simulate_slew)
 
+    from .dynamics.motion import MOTION_KINDS
+
+    simulate_motions = MOTION_KINDS + ("slew", "lift_off")
+    if motion not in simulate_motions:
+        _bad("--motion", motion, "allowed: " + ", ".join(simulate_motions))
     if motion == "slew":
         return simulate_slew(config, time, load, rigid, ramp, out, no_plots, radius, slew_from,
                               slew_to, profile)

@@ -245,3 +245,54 @@ def test_lmi_figure_fits(n_radii, motions):
 
     meta = dict(STAMP, crane_name=NAME, bore_mm=200.0)
     assert_fits(lmi_figure(lmi_of(n_radii, motions), meta))
+
+
+@pytest.mark.parametrize("duration_s", [2.0, 600.0], ids=["short", "long"])
+def test_slew_history_figure_fits(duration_s):
+    from flexcrane_cli.io.slew_figures import EDGES, slew_history_figure
+
+    t = np.linspace(0.0, duration_s, 400)
+    history = pd.DataFrame(dict(t_s=t, psi_deg=90 * t / duration_s, psi_rate_deg_s=90 / duration_s,
+                                swing_radial_deg=10 * np.sin(t), swing_tangential_deg=np.cos(t),
+                                **{f"margin_{e}_Nm": 4e5 * (1 + k) + 1e5 * np.sin(t)
+                                   for k, e in enumerate(EDGES)}))
+    meta = dict(STAMP, crane_name=NAME, slew_from_deg=-180.0, slew_to_deg=180.0,
+                slew_time_s=duration_s, radius_m=11.96, theta_deg=45.0, load_kN=30.0)
+    assert_fits(slew_history_figure(history, meta))
+
+
+@pytest.mark.parametrize("n_radii, times", [(1, [10.0]), (30, [60.0, 30.0, 20.0, 10.0, 5.0])],
+                         ids=["narrowest", "widest"])
+def test_slew_chart_figure_fits(n_radii, times):
+    from flexcrane_cli.io.slew_figures import slew_chart_figure
+
+    radius = np.linspace(4.0, 17.0, n_radii) if n_radii > 1 else np.array([10.0])
+    rows = [dict(curve=c, radius_m=r, tipping_load_kN=f * 600 / r, rated_load_kN=f * 400 / r)
+            for c, f in (("static_slew_range", 1.0), ("static_360", 0.9)) for r in radius]
+    rows += [dict(curve="dynamic", radius_m=r, slew_time_s=T, boom="flexible",
+                  tipping_load_kN=0.8 * 600 / r, rated_load_kN=0.8 * 400 / r,
+                  ratio_to_static=0.8, validity="large_swing" if i == 0 else "ok")
+             for T in times for i, r in enumerate(radius)]
+    df = pd.DataFrame(rows).assign(slew_from_deg=0.0, slew_to_deg=90.0)
+    assert_fits(slew_chart_figure(df, NAME, META["rating_note"], STAMP))
+
+
+@pytest.mark.parametrize("n_radii", [1, 30], ids=["narrowest", "widest"])
+def test_lift_off_figures_fit(n_radii):
+    from flexcrane_cli.io.lift_off_figures import lift_off_chart_figure, lift_off_history_figure
+
+    t = np.linspace(0.0, 1.2, 300)
+    history = pd.DataFrame(dict(t_s=t, rope_force_N=3e4 * (1 + np.sin(20 * t)),
+                                F_A_N=8e4 + 4e4 * np.sin(20 * t)))
+    phi2 = dict(HC1=1.14, HC2=1.27, HC3=1.4, HC4=1.54)
+    meta = dict(STAMP, crane_name=NAME, load_kN=30.0, radius_m=10.0, hook_speed_m_s=0.5,
+                phi=1.86, lift_time_s=0.1, en_phi2=phi2, rated_label="rated = lifting off / 1.5")
+    assert_fits(lift_off_history_figure(history, meta))
+    radius = np.linspace(4.0, 17.0, n_radii) if n_radii > 1 else np.array([10.0])
+    chart = pd.DataFrame(dict(radius_m=radius, static_tipping_load_kN=600 / radius,
+                              static_sagged_tipping_load_kN=560 / radius,
+                              lift_off_tipping_load_kN=300 / radius, rated_load_kN=200 / radius))
+    phi = pd.DataFrame([dict(radius_m=r, load_kN=f * 400 / r, phi=1.5 + f, phi_series=1.9,
+                             **{f"phi2_{k}": v for k, v in phi2.items()})
+                        for r in radius for f in (0.25, 0.5, 1.0)])
+    assert_fits(lift_off_chart_figure(chart, phi, meta))

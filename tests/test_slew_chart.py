@@ -227,3 +227,12 @@ def test_bad_slewing_section_is_one_line(tmp_path):
     assert res.exit_code == 2, res.output
     assert ("slewing.times_s[0]: 2: must be longer than its two ramps of slewing.ramp_s = 1.5 s"
             in res.output) and "Traceback" not in res.output
+
+
+def test_simulate_names_every_motion_it_accepts(tmp_path):
+    res = runner.invoke(app, ["simulate", "configs/coles930.yaml", "--motion", "sideways",
+                              "--time", "10", "--out", str(tmp_path / "x")])
+    assert res.exit_code == 2
+    assert ("--motion: 'sideways': allowed: full, from_radius, to_radius, lmi_stop, slew, "
+            "lift_off") in res.output
+    assert not (tmp_path / "x").exists()

@@ -6,18 +6,19 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 from .figures import plain_text
+from .layout import stamp
 
 
 _EN_STYLES = ((0, (1, 1)), (0, (3, 2)), (0, (6, 2)), (0, (8, 2, 1, 2)))
 
 
 def _figure(size):
-    import matplotlib
-
-    matplotlib.use("Agg")
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    return Figure(figsize=size)
+    fig = Figure(figsize=size)
+    FigureCanvasAgg(fig)
+    return fig
 
 
 def lift_off_history_figure(history: pd.DataFrame, meta: dict):
@@ -51,7 +52,8 @@ def lift_off_history_figure(history: pd.DataFrame, meta: dict):
     fig.suptitle(f"{plain_text(meta['crane_name'])}: lifting {meta['load_kN']:g} kN off the ground at "
                  f"R = {meta['radius_m']:g} m, hook speed {meta['hook_speed_m_s']:g} m/s"
                  f"{' (rigid boom)' if meta.get('rigid') else ''}", fontsize=11)
-    fig.tight_layout(rect=(0, 0, 1, 0.96))
+    strip = stamp(fig, meta) / fig.get_size_inches()[1]
+    fig.tight_layout(rect=(0, strip, 1, 0.96))
     return fig
 
 
@@ -88,5 +90,6 @@ def lift_off_chart_figure(chart: pd.DataFrame, phi: pd.DataFrame, meta: dict):
         ax.grid(True, which="both", alpha=0.3)
     fig.suptitle(f"{plain_text(meta['crane_name'])}: lifting the load off the ground"
                  f"{' (rigid boom)' if meta.get('rigid') else ''}", fontsize=11)
-    fig.tight_layout(rect=(0, 0, 1, 0.95))
+    strip = stamp(fig, meta) / fig.get_size_inches()[1]
+    fig.tight_layout(rect=(0, strip, 1, 0.95))
     return fig

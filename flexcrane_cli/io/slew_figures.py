@@ -9,6 +9,7 @@ import numpy as np
 import pandas as pd
 
 from .figures import _new_figure, plain_log_ticks, plain_text
+from .layout import stamp
 
 EDGES = ("front", "left", "rear", "right")
 _EDGE_COLOURS = {"front": "C0", "left": "C3", "rear": "C2", "right": "C1"}
@@ -50,13 +51,16 @@ def slew_history_figure(history: pd.DataFrame, meta: Mapping[str, Any]):
     sub = (f"R = {meta['radius_m']:g} m (θ = {meta['theta_deg']:.1f}°), hook load "
            f"{meta['load_kN']:g} kN, {'rigid' if meta.get('rigid') else 'flexible'} boom")
     fig.suptitle(f"{title}\n{sub}", fontsize=12)
+    stamp(fig, meta)
     return fig
 
 
-def slew_chart_figure(df: pd.DataFrame, crane_name: str, rating_note: str):
+def slew_chart_figure(df: pd.DataFrame, crane_name: str, rating_note: str,
+                      meta: Mapping[str, Any] | None = None):
     """Top: the dynamic tipping load of each slew time and the static ones over the slew range
     and 360° vs radius (log axis), with the rated load of the lowest. Bottom: the dynamic ones
-    as a fraction of the static value over the slew range."""
+    as a fraction of the static value over the slew range. ``meta``: the provenance stamp's
+    (:func:`~flexcrane_cli.io.layout.stamp`)."""
     fig, (ax, ratio) = _new_figure(2, figsize_in=(9.0, 8.0), sharex=True,
                                    gridspec_kw=dict(height_ratios=[2.2, 1.0]))
     d = df.replace([np.inf, -np.inf], np.nan)
@@ -103,4 +107,5 @@ def slew_chart_figure(df: pd.DataFrame, crane_name: str, rating_note: str):
     ratio.legend(fontsize=8, title="slew time", title_fontsize=8, loc="lower right")
     fig.suptitle(f"{plain_text(crane_name)}: tipping load while slewing with the load swinging\n{rating_note}",
                  fontsize=12)
+    stamp(fig, meta or {})
     return fig

@@ -17,6 +17,7 @@ into DIR: without ``--out`` it only compares; an ``--out`` that is DIR is refuse
 from __future__ import annotations
 
 import contextlib
+import functools
 import hashlib
 import os
 import queue
@@ -442,7 +443,8 @@ def _finish(name, path, crane, tasks, source, mine, out_dir, check, quiet, echo,
                                         extras["safe_luffing"], extras["loads_kN"], jobs)
             except ExtrasError as exc:
                 raise SimulationError(str(exc)) from None
-        slew_write = slew_chart.writer(crane, *slews, slew_df, manifest, slew_chart_figure)
+        slew_write = slew_chart.writer(crane, *slews, slew_df, manifest,
+                                       functools.partial(slew_chart_figure, meta=stamp))
         report = source if extras.get("report") else None
         _write(target, chart, manifest, cfg, run_log, chart_scale, motion, tables,
                writer(crane, *sectors, manifest, stamp), slew_write, stamp, report)
