@@ -120,3 +120,23 @@ def test_the_sweep_compiles_before_its_workers_start(monkeypatch, tmp_path):
     first_start = next(i for i, ln in enumerate(lines) if ln.endswith(": started"))
     compiling = next(i for i, ln in enumerate(lines) if ln.startswith("compiling the solver once"))
     assert code == 0 and compiling < first_start, lines
+
+
+def test_every_compiled_function_caches_in_the_users_directory():
+    """Every module that compiles with numba takes ``njit`` from ``dynamics.numba_cache`` (which
+    sets the cache directory before numba is imported), never from numba itself: a slew run once
+    wrote its cache into the installed package that way."""
+    import ast
+
+    direct = []
+    for path in PACKAGE.rglob("*.py"):
+        if path.name == "numba_cache.py":
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.module == "numba" and node.level == 0:
+                direct += [f"{path.relative_to(PACKAGE)}: from numba import "
+                           f"{', '.join(a.name for a in node.names)}"]
+            elif isinstance(node, ast.Attribute) and node.attr in ("njit", "jit") \
+                    and isinstance(node.value, ast.Name) and node.value.id == "numba":
+                direct += [f"{path.relative_to(PACKAGE)}: numba.{node.attr}"]
+    assert not direct, direct
