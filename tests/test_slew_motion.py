@@ -10,8 +10,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from flexcrane_cli.dynamics.simulate import RunSettings, settings_from_config, simulate
-from flexcrane_cli.dynamics.slew_motion import (Z_HAT, build_slew_crane, slew_profile,
+from flexcrane_cli.dynamics.simulate import settings_from_config, simulate
+from flexcrane_cli.dynamics.slew_motion import (build_slew_crane, slew_profile,
                                                 slew_settings_from_config)
 from flexcrane_cli.dynamics.slew_simulate import simulate_slew
 from flexcrane_cli.geometry.footprint import footprint_from_config, support_edges

@@ -7,9 +7,14 @@ actually computed (the rows of the chart), so they cannot claim a motion that wa
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ..dynamics.motion import MOTION_DIRECTION, MOTION_KINDS
+
+if TYPE_CHECKING:  # pandas is imported only where a table is made (validate stays light)
+    import pandas as pd
 
 #: Short names of the definitions in labels (the LMI stop adds its ramp, :func:`definition_labels`).
 DEFINITION_LABEL = {"full": "full range", "from_radius": "start at R", "to_radius": "stop at R",
