@@ -59,6 +59,8 @@ NOT_INDEPENDENT = {
     "tests/test_compiled_engine.py::test_batch_rows_are_independent": ("identity", set()),
     "tests/test_compiled_engine.py::test_reference_runs_do_their_recorded_work":
         ("recorded: the work of reference runs", set()),
+    "tests/test_compiled_engine.py::test_max_steps_ends_a_runaway_run_with_one_clear_error":
+        ("recorded: the 10 s run within 1000 steps (it needs 912)", set()),
     "tests/test_dynamics.py::test_jack_reaction_eq21_equals_dalembert":
         ("identity: two balances of the same mass points", set()),
     "tests/test_dynamics.py::test_batched_loads_equal_single": ("identity", set()),
