@@ -376,6 +376,7 @@ def sweep(
     slew_motion: bool = typer.Option(False, "--slew-motion", help="Also the slewing chart slew_chart.csv/png (the slewing section's slew with the load swinging); its curves join the envelope and the rated chart (docs/slewing_motion.md)."),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", envvar="FLEXCRANE_SCHEDULER", help="Dask scheduler address, e.g. tcp://HOST:8786 (default: local process pool)."),
     wind: Optional[str] = typer.Option(None, "--wind", help="Wind speeds in m/s, e.g. 0,9.8,13.9: one chart per speed (the config's wind section gives areas and drag coefficients) and their family summary with the envelope over the speeds (docs/load_cases.md)."),
+    outriggers: bool = typer.Option(False, "--outriggers", help="Also write outrigger_loads.csv/png: the largest pad force and ground pressure per radius, sector (--slew, default front,left,rear,right,360) and curve at the rated load; needs a footprint (docs/lift_planning.md)."),
 ):
     """Tipping-load charts: static, dynamic (per motion definition, time and direction), envelope, rated.
 
@@ -396,7 +397,8 @@ def sweep(
       load_chart.png      capacity [kN, t] vs radius [m], flagged points marked
       rated_chart.csv     manufacturers' form: radius rows x configurations, t and kN,
                           step rule; '#' header lines give the basis (read with comment='#')
-      rated_chart.png     the same as a printed table
+      rated_chart.png     the same as a printed table (rows: radius, boom angle, hook height)
+      range_diagram.png   hook height vs radius, the boom at every chart radius, rated loads
       manifest.json       config hash, settings, rating basis, simulation counts
       run_log.json        wall times (ignored by git: the tracked files stay reproducible)
     The folder is replaced as a whole and holds this run's files only: an earlier run's
@@ -437,7 +439,7 @@ def sweep(
                          motion=motion, lmi=lmi, safe_luffing=safe_luffing,
                          loads_kN=_extra_loads(loads), report=report,
                          slew=slew, scheduler=scheduler or None, slew_motion=slew_motion,
-                         wind=_wind_speeds(wind))
+                         wind=_wind_speeds(wind), outriggers=outriggers)
     except ExecutorError as exc:
         _err(str(exc))
         raise typer.Exit(EXIT_FAILED)

@@ -238,6 +238,9 @@ def rating_basis(chart_cfg, coverage: str | None = None, load_cases=None) -> dic
         text = f"rated load = tipping load / {value:g}"
     label = (f"rated = envelope / {value:g}" if rule == "safety_factor"
              else f"rated = {value:g} % of the envelope")
+    from ..config.lift_planning import preset_words
+
+    text += preset_words(ch)  # a standard's preset names its source (docs/lift_planning.md §4)
     cap = ch.structural_limit_kN
     if cap is not None:
         text += f", at most {cap:g} kN (structural limit)"
@@ -247,6 +250,8 @@ def rating_basis(chart_cfg, coverage: str | None = None, load_cases=None) -> dic
 
         text += basis_clause(load_cases)
     out = dict(rule=rule, value=value, structural_limit_kN=cap, text=text, envelope_label=label)
+    if getattr(ch, "rating_preset", None):
+        out["preset"] = ch.rating_preset
     if coverage is not None:
         out.update(covers=coverage, text=f"{text}; envelope = lowest of {coverage}")
     return out

@@ -358,6 +358,9 @@ def _check_crane(cfg) -> list[str]:
     out.extend(_check_counterweight(cfg))
     if cfg.footprint is not None:
         out.extend(_check_footprint(cfg))
+    from .lift_planning import crane_pads_problems
+
+    out.extend(crane_pads_problems(cfg))
     out.extend(_check_tilt(cfg))
     return out
 

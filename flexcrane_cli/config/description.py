@@ -16,6 +16,7 @@ from .checks import (_check_boom, _check_covered_motions, _check_crane, _check_c
                      _check_motion, _check_piston, _check_plots, _check_points,
                      _check_rating_basis, _check_safe_luffing, _check_slewing, _check_wind,
                      _raise_problems)
+from .lift_planning import RATING_PRESETS, Pads, apply_rating_preset
 from .values import (Count, Flag, NonNegative, Number, PlotStation, Point, Positive,
                      PositiveCount, Text, _choice, _Kind)
 
@@ -273,6 +274,10 @@ class Chart(_Model):
     stability_percent: Optional[Number] = Field(
         None, gt=0, le=100, description="rating basis (give this or safety_factor): rated load = "
                                         "tipping load x stability_percent / 100")
+    rating_preset: Optional[_choice(*RATING_PRESETS)] = Field(
+        None, description="rating basis from a standard instead of safety_factor or "
+                          "stability_percent (docs/lift_planning.md): asme_b30_5_outriggers "
+                          "(85 %), asme_b30_5_crawler (75 %), paper_manufacturer_1_5 (/ 1.5)")
     structural_limit_kN: Optional[Positive] = Field(
         None, description="cap of every rated load (the crane's structural rating), kN")
     manufacturer_kN: Optional[dict[Positive, Positive]] = Field(
@@ -284,6 +289,11 @@ class Chart(_Model):
                     "paper's full-range luffing), from_radius (start from rest at R), to_radius "
                     "(stop at R), lmi_stop (LMI cut-off at R); every motion time of "
                     "motion.times_s; the envelope and every rated column hold for all of them")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _rating_preset(cls, data):
+        return apply_rating_preset(data)
 
     @model_validator(mode="after")
     def _single_rating_basis(self):
@@ -397,6 +407,7 @@ class CraneConfig(_Model):
     wind: Optional[Wind] = None
     ground: Optional[Ground] = None
     hoist: Optional[Hoist] = None
+    pads: Optional[Pads] = None
 
     @model_validator(mode="after")
     def _consistent(self):

@@ -114,7 +114,8 @@ def rated_chart_files(cfg, chart: pd.DataFrame, motion: str | None = None,
     notes = flag_notes(cfg)
     labels = definition_labels(cfg)
     plotted = chart.replace([np.inf, -np.inf], np.nan)
-    table = rated_chart(plotted, cfg.gravity_m_s2, cfg.chart.structural_limit_kN, labels)
+    table = with_boom_positions(rated_chart(plotted, cfg.gravity_m_s2,
+                                            cfg.chart.structural_limit_kN, labels), cfg)
     heads = {stem: text for stem, text, _ in rated_configurations(plotted, labels)}
     covers = coverage_lines(cfg, chart, motion)
     capped = [CAPPED_NOTE] if any(table["capped_at_static"].astype(str).str.len() > 0) else []
@@ -123,11 +124,12 @@ def rated_chart_files(cfg, chart: pd.DataFrame, motion: str | None = None,
                                          rating_note=basis["text"], step_rule=STEP_RULE,
                                          configurations=heads, flag_notes=notes,
                                          coverage=covers, column_note=column_note(heads),
-                                         capped_note=capped[0] if capped else ""))
+                                         capped_note=capped[0] if capped else "",
+                                         boom_note=BOOM_POSITION_NOTE))
     header = [f"{cfg.name}: rated loads per radius (m) and configuration, in t (the mass whose "
               f"weight is the rated load, g = {cfg.gravity_m_s2:g} m/s^2) and kN",
               f"boom: {boom_text(cfg, prov.get('rigid', False))}",
-              f"rating basis: {basis['text']}", *covers, STEP_RULE,
+              f"rating basis: {basis['text']}", *covers, STEP_RULE, BOOM_POSITION_NOTE,
               "configurations: " + "; ".join(f"{k} = {v}" for k, v in heads.items()),
               *capped,
               "flags: model-validity flags of the chart points behind the values: "
@@ -135,3 +137,23 @@ def rated_chart_files(cfg, chart: pd.DataFrame, motion: str | None = None,
     text = "".join(f"# {line}\n" for line in header)
     text += table.to_csv(index=False, float_format="%.6g", lineterminator="\n")
     return text, fig
+
+
+#: What the boom columns of rated_chart.csv/png are (docs/lift_planning.md §5).
+BOOM_POSITION_NOTE = ("boom_angle_deg, hook_height_m: the boom's angle at R and the height of the "
+                      "boom head above the ground (jack contacts), undeformed boom: the hook hangs "
+                      "below it by the hook block and the rope")
+
+
+def with_boom_positions(table, cfg):
+    """The rated chart ``table`` (radius rows) with ``boom_angle_deg`` and ``hook_height_m``
+    after the radii (a manufacturer's table prints them beside every value)."""
+    from ..geometry.boom_positions import boom_positions
+    from ..geometry.linkage import CraneGeometry
+
+    pos = boom_positions(CraneGeometry.from_config(cfg), table["radius_m"].to_numpy(float))
+    out = table.copy()
+    at = list(out.columns).index("from_radius_m") + 1 if "from_radius_m" in out else 1
+    out.insert(at, "boom_angle_deg", pos["boom_angle_deg"])
+    out.insert(at + 1, "hook_height_m", pos["hook_height_m"])
+    return out

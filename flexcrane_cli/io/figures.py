@@ -683,12 +683,17 @@ def rated_chart_figure(table: pd.DataFrame, meta: Mapping[str, Any]) -> Figure:
     # what the columns hold, the envelope's coverage first (README, "Rated chart")
     lines = [*(meta.get("coverage") or []), meta.get("column_note") or "",
              meta.get("rating_note") or "", meta.get("step_rule") or "", meta.get("capped_note") or ""]
+    boom = "boom_angle_deg" in table and "hook_height_m" in table  # docs/lift_planning.md §5
+    if boom:
+        lines.append("rows: radius; boom angle, hook height (boom head above the ground, "
+                     "undeformed boom)")
     lines = [re.sub(r"(\d) s\b", "\\1\u00a0s", x) for x in lines]  # never wrap "0.3 s"
     if any(str(f) not in ("", "nan") for f in table["validity_flags"]):
         lines.append("* shaded: the chart point behind the value is outside the model's validity: "
                      + "; ".join(f"{k} = {v}" for k, v in notes.items()))
-    width_in = 1.5 + 1.55 * len(stems)
-    col_in = (width_in - 0.9) / max(len(stems), 1)
+    label_in = 1.15 if boom else 0.8  # the row labels' column
+    width_in = 1.5 + (label_in - 0.8) + 1.55 * len(stems)
+    col_in = (width_in - label_in - 0.1) / max(len(stems), 1)
     text = "\n".join(wrap_to_width(x, width_in - 0.25, _NOTE_PT) for x in lines if x)
     heads_text = [wrap_to_width(heads.get(s, s).replace(" (", "\n(").replace(" in ", "\nin "),
                                 col_in - 0.12, _TABLE_PT, "bold") for s in stems]
@@ -704,11 +709,15 @@ def rated_chart_figure(table: pd.DataFrame, meta: Mapping[str, Any]) -> Figure:
     height_in = title_in + table_in + note_in + stamp_in
     fig = Figure(figsize=(width_in, height_in))
     FigureCanvasAgg(fig)
-    ax = fig.add_axes((0.8 / width_in, (note_in + stamp_in) / height_in, 1 - 0.9 / width_in,
-                       table_in / height_in))
+    ax = fig.add_axes((label_in / width_in, (note_in + stamp_in) / height_in,
+                       1 - (label_in + 0.1) / width_in, table_in / height_in))
     ax.set_axis_off()
     tab = ax.table(cellText=cells, cellColours=colours,
-                   rowLabels=[f"{r:g} m" for r in table["radius_m"]], colLabels=heads_text,
+                   rowLabels=[f"{r:g} m\n{a:.1f}°, {h:.1f} m" if boom else f"{r:g} m"
+                              for r, a, h in zip(table["radius_m"],
+                                                 table.get("boom_angle_deg", table["radius_m"]),
+                                                 table.get("hook_height_m", table["radius_m"]))],
+                   colLabels=heads_text,
                    bbox=(0.0, 0.0, 1.0, 1.0), cellLoc="center")
     tab.auto_set_font_size(False)
     tab.set_fontsize(_TABLE_PT)

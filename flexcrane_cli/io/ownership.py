@@ -34,7 +34,8 @@ CHART_FILE_RE = re.compile(
     r"(?:load_chart|rated_chart)(?:_[a-z][a-z0-9_]*)?\.(?:csv|png)"
     r"|manifest(?:_[a-z][a-z0-9_]*)?\.json"
     r"|run_log\.json|report\.html"
-    r"|(?:lmi_table|safe_luffing_time|sector_chart|slew_chart)\.(?:csv|png)")
+    r"|(?:lmi_table|safe_luffing_time|sector_chart|slew_chart|outrigger_loads)\.(?:csv|png)"
+    r"|range_diagram(?:_[a-z][a-z0-9_]*)?\.png")
 #: File-browser caches, recreated on demand: dropped with the old chart folder.
 OS_METADATA = frozenset({".DS_Store", "Thumbs.db", "desktop.ini"})
 

@@ -95,12 +95,28 @@ def lmi_outputs(crane, chart, motion=None) -> pd.DataFrame:
         raise ExtrasError(f"LMI table: {exc}") from None
 
 
+def outrigger_outputs(crane, chart, slew=None) -> tuple[pd.DataFrame, dict]:
+    """``outrigger_loads.csv`` and its figure's data at the published rated loads
+    (docs/lift_planning.md)."""
+    from ..charts.outrigger_table import figure_meta, outrigger_table
+
+    radii, rated = published_rated_kN(crane.cfg, chart)
+    try:
+        df = outrigger_table(crane, chart, radii, rated, slew)
+    except SimulationError as exc:
+        raise ExtrasError(f"outrigger loads: {exc}") from None
+    return df, figure_meta(crane, df)
+
+
 def compute_extras(crane, chart, motion=None, lmi=False, safe_luffing=False,
-                   loads_kN=None, jobs=None) -> dict:
+                   loads_kN=None, jobs=None, outriggers=False, slew=None) -> dict:
     """The extra tables with their figure functions and figure metadata, by file stem.
     Everything that can fail numerically happens here, before anything is written."""
     cfg = crane.cfg
     tables = {}
+    if outriggers:
+        df, meta = outrigger_outputs(crane, chart, slew)
+        tables["outrigger_loads"] = (df, "outriggers", meta)
     if lmi:
         tables["lmi_table"] = (lmi_outputs(crane, chart, motion), "lmi",
                                dict(crane_name=cfg.name, bore_mm=1e3 * cfg.cylinder.inner_diameter_m))
@@ -117,8 +133,10 @@ def stage_extras(stage, tables: dict, stamp: dict | None = None) -> list[str]:
     """Stage the computed extras (CSV + figure each) in an open output stage; ``stamp``: the
     figures' provenance (:func:`~flexcrane_cli.io.layout.provenance`)."""
     from ..io.operator_figures import lmi_figure, safe_luffing_figure
+    from ..io.outrigger_figures import outrigger_figure
 
-    figure = {"lmi": lmi_figure, "safe_luffing": safe_luffing_figure}
+    figure = {"lmi": lmi_figure, "safe_luffing": safe_luffing_figure,
+              "outriggers": outrigger_figure}
     written = []
     for stem, (df, kind, meta) in tables.items():
         stage.write_csv(f"{stem}.csv", df, float_format="%.6g")

@@ -175,13 +175,15 @@ _NOT_INTO_REFERENCE = ("--out: {out!r}: is (or is inside) the --check reference 
 def run_sweep(paths, times=None, directions=None, radii=None, tolerance_kN=None, jobs=None,
               rigid=False, out=None, check=None, quiet=False, echo=print, err=print,
               chart_scale="auto", motion=None, lmi=False, safe_luffing=False, loads_kN=None,
-              report=False, slew=None, scheduler=None, slew_motion=False, wind=None) -> int:
+              report=False, slew=None, scheduler=None, slew_motion=False, wind=None,
+              outriggers=False) -> int:
     out_dir = resolve_out(out, check)
     lock = OutputLock(out_dir) if out_dir is not None else contextlib.nullcontext()
     extras = dict(motion=motion, lmi=lmi, safe_luffing=safe_luffing, loads_kN=loads_kN,
                   report=report,  # docs/operator_motions.md, lmi.md, safe_luffing.md, report.md
                   slew_motion=slew_motion,  # docs/slewing_motion.md
-                  wind=wind)  # docs/load_cases.md
+                  wind=wind,  # docs/load_cases.md
+                  outriggers=outriggers, slew=slew)  # docs/lift_planning.md
     with lock:
         try:
             return _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_dir,
@@ -244,6 +246,11 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
                 raise inp.error
             built, tasks, source = _prepare(inp, name, times, directions, radii, tolerance_kN, rigid, slew,
                                        extras["motion"], extras.get("slew_motion", False))
+            if extras.get("outriggers"):  # docs/lift_planning.md: refused before any work
+                from ..charts.outrigger_table import outrigger_problems
+
+                if outrigger_problems(built.cfg):
+                    raise ConfigError(outrigger_problems(built.cfg))
             if out_dir is not None and check is not None and (
                     _same_or_inside(out_dir / name, Path(check) / name)
                     or _same_or_inside(Path(check) / name, out_dir / name)):
@@ -434,14 +441,19 @@ def _finish(name, path, crane, tasks, source, mine, out_dir, check, quiet, echo,
     if out_dir is not None:
         target = out_dir / name
         tables = {}
-        if extras.get("lmi") or extras.get("safe_luffing"):  # computed before anything is written
-            from .extras import ExtrasError, compute_extras
+        if extras.get("lmi") or extras.get("safe_luffing") or extras.get("outriggers"):
+            from .extras import ExtrasError, compute_extras  # before anything is written
 
             try:
                 tables = compute_extras(crane, chart, motion, extras["lmi"],
-                                        extras["safe_luffing"], extras["loads_kN"], jobs)
+                                        extras["safe_luffing"], extras["loads_kN"], jobs,
+                                        extras.get("outriggers", False), extras.get("slew"))
             except ExtrasError as exc:
                 raise SimulationError(str(exc)) from None
+            if "outrigger_loads" in tables:
+                from ..charts.outrigger_table import manifest_entry
+
+                manifest["outrigger_loads"] = manifest_entry(crane.cfg, tables["outrigger_loads"][0])
         slew_write = slew_chart.writer(crane, *slews, slew_df, manifest, slew_chart_figure)
         report = source if extras.get("report") else None
         _write(target, chart, manifest, cfg, run_log, chart_scale, motion, tables,
@@ -449,6 +461,7 @@ def _finish(name, path, crane, tasks, source, mine, out_dir, check, quiet, echo,
         files = [chart_file_name(motion, "csv"), chart_file_name(motion, "png"),
                  chart_file_name(motion, "csv", "rated_chart"),
                  chart_file_name(motion, "png", "rated_chart"),
+                 chart_file_name(motion, "png", "range_diagram"),
                  chart_file_name(motion, "json", "manifest")]
         files += [f"{k}.{ext}" for k in tables for ext in ("csv", "png")]
         files += ["slew_chart.csv", "slew_chart.png"] if slew_write is not None else []
@@ -542,11 +555,15 @@ def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg, run_log: dict
     built from the staged, complete set and published with it (docs/report.md)."""
     rated_text, rated_fig = rated_chart_files(cfg, chart, motion, stamp)
     fig = load_chart_plot(cfg, chart, motion, chart_scale, stamp)
+    from ..io.range_diagram import range_diagram_figure  # docs/lift_planning.md §5
+
+    range_fig = range_diagram_figure(cfg, chart, motion, stamp)
     with ChartDirectoryUpdate(target) as stage:
         stage.write_csv(chart_file_name(motion, "csv"), chart, float_format="%.6g")
         stage.save_figure(chart_file_name(motion, "png"), fig)
         stage.write_text(chart_file_name(motion, "csv", "rated_chart"), rated_text)
         stage.save_figure(chart_file_name(motion, "png", "rated_chart"), rated_fig)
+        stage.save_figure(chart_file_name(motion, "png", "range_diagram"), range_fig)
         if tables:
             from .extras import stage_extras
 
