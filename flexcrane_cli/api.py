@@ -74,6 +74,18 @@ def _boom_holds(crane: "Crane", load_kN: float, name: str) -> None:
         raise ConfigError(problems)
 
 
+def check_slew_angle(value, name: str = "slew_angle_deg") -> float:
+    """A slew angle in degrees (the pad forces of a luffing run): a finite number."""
+    try:
+        angle = float(value)
+    except (TypeError, ValueError):
+        angle = math.nan
+    if not math.isfinite(angle) or abs(angle) > 720:
+        raise ConfigError([f"{name}: {value!r}: a slew angle in degrees, -720 to 720 (0: the "
+                           f"boom over the front, positive towards the left)"])
+    return angle
+
+
 def check_motion_kind(motion: str, name: str = "motion") -> None:
     from .dynamics.motion import MOTION_KINDS
 
@@ -273,7 +285,8 @@ class Crane:
 
     def simulate(self, time_s: float = 10.0, load_kN: float | None = None, direction: str = "up",
                  *, motion: str = "full", radius_m: float | None = None,
-                 ramp_s: float | None = None, profile: str | None = None) -> "Simulation":
+                 ramp_s: float | None = None, profile: str | None = None,
+                 slew_angle_deg: float = 0.0) -> "Simulation":
         """One luffing motion (docs/model.md §4): the full working range up or down in
         ``time_s`` seconds, or an operator ``motion`` (from_radius, to_radius, lmi_stop) at
         ``radius_m`` (docs/operator_motions.md). Defaults: the config's hook load, ramp rule
@@ -282,7 +295,8 @@ class Crane:
 
         settings = run_settings(self, time_s, load_kN, direction, ramp_s, profile, motion,
                                 radius_m)
-        return Simulation(self, simulate(self.model, settings), motion, radius_m)
+        angle = check_slew_angle(slew_angle_deg)
+        return Simulation(self, simulate(self.model, settings), motion, radius_m, angle)
 
     def slew(self, radius_m: float, time_s: float = 10.0, load_kN: float | None = None, *,
              slew_from_deg: float | None = None, slew_to_deg: float | None = None,
@@ -380,12 +394,30 @@ class Simulation:
     result: object
     motion: str = "full"
     radius_m: float | None = None
+    slew_angle_deg: float = 0.0  # where the boom luffs: the pad forces (docs/lift_planning.md)
 
     def to_dataframe(self):
-        """The table of ``history.csv`` (one row per output step; docs/simulate.md, history.csv)."""
+        """The table of ``history.csv`` (one row per output step; docs/simulate.md, history.csv);
+        with a footprint the four pad forces at ``slew_angle_deg`` (docs/lift_planning.md)."""
+        import pandas as pd
+
+        from .charts.outriggers import pad_history_columns
         from .dynamics.response import history_table
 
-        return history_table(self.result, self.crane.model)
+        df = history_table(self.result, self.crane.model)
+        pads = pad_history_columns(self.crane.cfg, self.pad_forces_N)
+        return pd.concat([df, pd.DataFrame(pads, index=df.index)], axis=1) if pads else df
+
+    @property
+    def pad_forces_N(self):
+        """The four pad forces (nt, 4) over the run at ``slew_angle_deg`` (None without a
+        footprint or on a slope): from the joint forces at A0 and B0 (eq. (21)'s)."""
+        from .charts.outriggers import pad_history_N, planar_slew_axis_loads
+
+        if self.crane.cfg.footprint is None:
+            return None
+        V, M = planar_slew_axis_loads(self.crane.model, self.result.F_A0_N, self.result.F_B0_N)
+        return pad_history_N(self.crane.cfg, math.radians(self.slew_angle_deg), V, M)
 
     def plot(self) -> dict:
         """The figures ``crane-chart simulate`` writes, by PNG file name (matplotlib Figures)."""
@@ -425,8 +457,22 @@ class SlewSimulation:
     result: object
 
     def to_dataframe(self):
-        """The table of the slew's ``history.csv`` (docs/slewing_motion.md §6)."""
-        return self.result.to_dataframe()
+        """The table of the slew's ``history.csv`` (docs/slewing_motion.md §6), with the four
+        pad forces over the slew (docs/lift_planning.md)."""
+        import pandas as pd
+
+        from .charts.outriggers import pad_history_columns
+
+        df = self.result.to_dataframe()
+        pads = pad_history_columns(self.crane.cfg, self.pad_forces_N)
+        return pd.concat([df, pd.DataFrame(pads, index=df.index)], axis=1) if pads else df
+
+    @property
+    def pad_forces_N(self):
+        """The four pad forces (nt, 4) over the slew, from its edge moments."""
+        from .charts.outriggers import pad_history_N
+
+        return pad_history_N(self.crane.cfg, None, edge_moments_Nm=self.result.margins_Nm)
 
     def plot(self) -> dict:
         """The figure ``crane-chart simulate --motion slew`` writes, by PNG file name."""

@@ -156,6 +156,7 @@ def simulate(
     radius: Optional[float] = typer.Option(None, "--radius", help="Chart radius in m where an operator motion starts or stops, where the boom stands while slewing, or where the load is lifted off."),
     slew_from: Optional[float] = typer.Option(None, "--slew-from", help="--motion slew: first slew angle in deg (0: over the front; default slewing.from_to_deg)."),
     slew_to: Optional[float] = typer.Option(None, "--slew-to", help="--motion slew: last slew angle in deg (positive towards the left; default slewing.from_to_deg)."),
+    slew_angle: float = typer.Option(0.0, "--slew-angle", help="Luffing: the slew angle in deg of the boom plane, for the four pad forces of history.csv (needs a footprint; docs/lift_planning.md)."),
 ):
     """Simulate one luffing motion of the crane with a hook load, one slew (--motion slew), or
     lifting the load off the ground (--motion lift_off).
@@ -170,7 +171,9 @@ def simulate(
                           radius_m, piston_force_N, F_A_N, F_B_N (front jack: tips
                           backwards when <= 0), defl_node<j>_s<s>m_m (transverse
                           deflection of node j at s m from A0), quasi_static_defl_...,
-                          swing_deg, rope_tension_N, eta<k>, flag_<validity limit>
+                          swing_deg, rope_tension_N, eta<k>, flag_<validity limit>,
+                          pad_<jack>_N (with a footprint: the four pad forces at
+                          --slew-angle; pad_<jack>_kPa with pads.bearing_size_m)
       piston_force.png    piston force [kN] vs boom angle
       deflections.png     deflections [mm] at the config's plots.stations
       tip_response.png    tip deflection, its spectrum and spectrogram (dynamic part) with the
@@ -223,6 +226,9 @@ def simulate(
     from .geometry.stations import boom_points
     from .io.commit import OutputLock, StagedOutput, ensure_writable_dir
 
+    from .api import check_slew_angle
+
+    check_slew_angle(slew_angle, "--slew-angle")
     crane = load_crane(config, rigid=rigid)
     cfg, model = crane.cfg, crane.model
     if motion == "lift_off":
@@ -235,7 +241,7 @@ def simulate(
     points = boom_points(cfg.plots.stations, cfg.station_names_m(), model.boom.fe.s_nodes)
     with OutputLock(out):  # one writer per --out, taken before any work
         ensure_compiled([model], cfg, typer.echo)  # says so when numba compiles
-        sim = Simulation(crane, run(model, settings), motion, radius)
+        sim = Simulation(crane, run(model, settings), motion, radius, slew_angle)
         res = sim.result
         with StagedOutput(out) as stage:
             stage.write_csv("history.csv", sim.to_dataframe())
@@ -247,7 +253,7 @@ def simulate(
 
                 for name in HISTORY_FIGURE_NAMES:
                     stage.remove(name)
-    print_summary(res, out, cfg, plots=not no_plots, points=points)
+    print_summary(res, out, cfg, plots=not no_plots, points=points, pads=sim.pad_forces_N)
 
 
 @app.command()

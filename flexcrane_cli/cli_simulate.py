@@ -57,6 +57,7 @@ def simulate_slew(config, time, load, rigid, ramp, out, no_plots, radius, slew_f
         i = int(np.argmin(m))
         echo(f"  {name:5s} edge: lowest stabilising moment {m[i] / 1e3:10.1f} kN m at t = "
              f"{res.t[i]:.2f} s (psi = {math.degrees(res.psi[i]):.1f} deg)")
+    print_pads(sim.pad_forces_N, res.t)
     tips = res.margins_Nm.min(1) <= 0
     if tips.any():
         i = int(np.argmax(tips))
@@ -125,7 +126,7 @@ def default_simulate_dir(config: Optional[Path], direction: str, time_s: float, 
     return Path("out") / f"{config_name(config)}-{direction}-{time_s:g}s{'-rigid' if rigid else ''}"
 
 
-def print_summary(res, out: Path, cfg, plots: bool = True, points=()) -> None:
+def print_summary(res, out: Path, cfg, plots: bool = True, points=(), pads=None) -> None:
     import numpy as np
 
     s = res.settings
@@ -148,7 +149,27 @@ def print_summary(res, out: Path, cfg, plots: bool = True, points=()) -> None:
         echo("  plotted boom points: " + ", ".join(f"node {p.node} (s = {p.node_m:.2f} m, {p.station})"
                                                 for p in points))
     echo(f"  load swing         {np.degrees(np.abs(res.swing_rad)).max():10.2f} deg (max)")
+    if pads is not None:
+        print_pads(pads, res.t)
     echo(f"  {res.n_rhs} right-hand-side evaluations")
     for w in res.warnings:
         echo(f"  warning: {w}")
     echo(f"  wrote {out}/history.csv" + (" and plots" if plots else ""))
+
+
+def print_pads(forces_N, t) -> None:
+    """The largest and smallest pad force of a run (docs/lift_planning.md)."""
+    import numpy as np
+
+    from .model.pads import PAD_NAMES
+
+    if forces_N is None:
+        return
+    F = np.where(np.isfinite(forces_N), forces_N, np.nan)
+    if not np.isfinite(F).any():
+        typer.echo("  pad forces         none: the crane tips over its footprint throughout")
+        return
+    i, k = np.unravel_index(int(np.nanargmax(F)), F.shape)
+    j, m = np.unravel_index(int(np.nanargmin(F)), F.shape)
+    typer.echo(f"  largest pad force  {F[i, k] / 1e3:10.1f} kN ({PAD_NAMES[k].replace('_', ' ')}, "
+               f"t = {t[i]:.2f} s); smallest {F[j, m] / 1e3:.1f} kN ({PAD_NAMES[m].replace('_', ' ')})")

@@ -201,3 +201,50 @@ def static_pad_forces_N(model, fp, sup: PadSupport, theta_rad: float, load_kN: f
 
 def pad_name(i) -> str:
     return PAD_NAMES[int(i)]
+
+
+def pad_history_N(cfg, psi_rad, V_N=None, M_S_Nm=None, edge_moments_Nm=None) -> np.ndarray | None:
+    """The four pad forces over a run, (nt, 4) in N (NaN where it tips): from the moving
+    bodies' V and M_S (nt,) at the slew angle(s) ``psi_rad`` (a luffing run), or from the
+    edge moments (nt, 4) of a slew (:func:`~flexcrane_cli.dynamics.slew_simulate.edge_margins`).
+    None without a footprint, or for a luffing run on a slope (its plane is the boom's at
+    ψ = 0 only; docs/lift_planning.md)."""
+    from ..model.pads import carrier_load_from_edges, pad_support_from_config
+    from .slewing import footprint_from_config
+
+    if cfg.footprint is None:
+        return None
+    fp, sup = footprint_from_config(cfg), pad_support_from_config(cfg)
+    if edge_moments_Nm is not None:
+        P, Q = carrier_load_from_edges(fp.jacks_xy_m, edge_moments_Nm)
+    else:
+        gr = getattr(cfg, "ground", None)
+        if gr is not None and gr.tilt_percent > 0:
+            return None
+        load = carrier_load(fp, np.asarray(V_N, float)[None], np.asarray(M_S_Nm, float)[None])
+        psi = np.broadcast_to(np.asarray(psi_rad, float), load.X0.shape[1:2])
+        X = load.X0[0] + load.X1[0] * np.cos(psi)[:, None] + load.X2[0] * np.sin(psi)[:, None]
+        P, Q = X[:, 0], X[:, 1:]
+    return pad_forces_N(sup, P, Q)[0]
+
+
+def pad_history_columns(cfg, forces_N) -> dict[str, np.ndarray]:
+    """``pad_<name>_N`` per pad and, with the pads' bearing size, ``pad_<name>_kPa``."""
+    from ..model.pads import bearing_areas_m2
+
+    if forces_N is None:
+        return {}
+    cols = {f"pad_{n}_N": forces_N[:, i] for i, n in enumerate(PAD_NAMES)}
+    areas = bearing_areas_m2(cfg)
+    if areas is not None:
+        cols.update({f"pad_{n}_kPa": forces_N[:, i] / areas[i] / 1e3 for i, n in enumerate(PAD_NAMES)})
+    return cols
+
+
+def planar_slew_axis_loads(model, F_A0_N, F_B0_N):
+    """V and M_S (about the slew axis at ground height) of the moving bodies' forces on the
+    chassis at A0 and B0 (a luffing run's joint forces, eq. (21)'s), (nt,) each."""
+    geo = model.geometry
+    S = np.array([geo.slew_axis_x, geo.jack_front[1]])
+    cross = lambda r, F: (r[0] - S[0]) * F[:, 1] - (r[1] - S[1]) * F[:, 0]  # noqa: E731
+    return F_A0_N[:, 1] + F_B0_N[:, 1], cross(geo.A0, F_A0_N) + cross(geo.B0, F_B0_N)

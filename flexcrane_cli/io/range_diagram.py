@@ -42,7 +42,7 @@ def range_diagram_figure(cfg, chart: pd.DataFrame, motion: str | None = None,
     for (x, y), r, a, t in zip(heads, table.radius_m, pos["boom_angle_deg"], table.envelope_t):
         ax.plot([foot[0], x], [foot[1], y], color="tab:blue", lw=1.2, gid=f"boom_{r:g}m")
         ax.plot([x], [y], "o", color="tab:blue", ms=3)
-        text = f"{r:g} m: {t:.2f} t" if np.isfinite(t) else f"{r:g} m: not rated"
+        text = f"{r:g} m, {a:.1f}°: " + (f"{t:.2f} t" if np.isfinite(t) else "not rated")
         k = 0.62
         ax.text(foot[0] + k * (x - foot[0]), foot[1] + k * (y - foot[1]), text, rotation=a,
                 rotation_mode="anchor", ha="center", va="bottom", fontsize=7,
@@ -52,7 +52,11 @@ def range_diagram_figure(cfg, chart: pd.DataFrame, motion: str | None = None,
     jacks = [geo.jack_front[0] - geo.slew_axis_x, geo.jack_rear[0] - geo.slew_axis_x]
     ax.plot(jacks, [0.0, 0.0], "^", color="k", ms=7, label="jacks (boom plane)")
     ax.plot([foot[0]], [foot[1]], "s", color="k", ms=5, label="boom foot A0")
-    ax.set_aspect("equal", adjustable="datalim")
+    x_lo = min(foot[0], *jacks) - 1.5
+    x_hi = max(float(np.max(foot[0] + L * np.cos(arc))), float(heads[:, 0].max())) + 1.5
+    ax.set_xlim(x_lo, x_hi)
+    ax.set_ylim(-1.0, max(float(np.max(foot[1] + L * np.sin(arc))), 0.0) + 2.5)
+    ax.set_aspect("equal", adjustable="box")
     ax.set_xlabel("radius from the slew axis [m]")
     ax.set_ylabel("hook height: boom head above the ground [m]")
     ax.grid(True, alpha=0.3)
@@ -61,9 +65,10 @@ def range_diagram_figure(cfg, chart: pd.DataFrame, motion: str | None = None,
     title = f"{plain_text(_crane_title(cfg, motion))}: range diagram"
     if _provenance(chart, provenance).get("rigid"):
         title += " (rigid boom)"
-    fit_suptitle(fig, f"{title}\nrated loads along the boom (rated_chart.csv, envelope; "
-                      f"{basis}); undeformed boom", fontsize=11)
-    ax.set_title(wrap_to_width("boom angle and hook height per radius: rated_chart.csv "
-                               "columns boom_angle_deg, hook_height_m", 8.0, 8), fontsize=8)
+    fit_suptitle(fig, title, fontsize=12)
+    ax.set_title(wrap_to_width(f"along each boom: radius, boom angle and the rated load "
+                               f"(rated_chart.csv, envelope; {basis}); undeformed boom; hook "
+                               f"height and boom angle per radius: rated_chart.csv columns "
+                               f"hook_height_m, boom_angle_deg", 8.6, 8), fontsize=8)
     stamp(fig, _provenance(chart, provenance))
     return fig
