@@ -324,6 +324,28 @@ class Crane:
         radius_m, load_kN, hoist = lift_off_inputs(self, radius_m, load_kN)
         return LiftOff(self, simulate_lift_off(self.model, radius_m, load_kN, hoist))
 
+    def lift_check(self, load_kN: float | None = None, *, hook_block_kN: float = 0.0,
+                   slings_kN: float = 0.0, rigging_kN: float = 0.0, radius_m=None, slew=None,
+                   luffing_time_s=None, slew_time_s: float | None = None, description: str = "",
+                   names: dict | None = None):
+        """One lift checked against the crane's rating (docs/lift_planning.md §3): the load
+        with its hook block, slings and rigging, at ``radius_m`` (a radius or a path
+        (from, to)), over the slew range ``slew`` (front, 360, 90, "0:90"; default: the boom
+        over the front), at the operator's luffing time(s) (default motion.times_s) and, with
+        ``slew_time_s``, slewing through the range. Returns a
+        :class:`~flexcrane_cli.charts.lift_check.LiftCheck`: ``verdict`` GO / NO-GO,
+        ``utilisation``, ``governing``, ``stability_margin``, ``largest_pad``, ``flags``,
+        ``to_dict()``."""
+        from .charts.lift_check import check_lift, lift_plan
+
+        if isinstance(radius_m, (tuple, list)) and len(radius_m) == 2:
+            radius_m = f"{radius_m[0]}:{radius_m[1]}"
+        data = dict(load_kN=load_kN, hook_block_kN=hook_block_kN, slings_kN=slings_kN,
+                    rigging_kN=rigging_kN, radius_m=radius_m, slew=slew,
+                    luffing_time_s=luffing_time_s, slew_time_s=slew_time_s, description=description)
+        plan = lift_plan(self.cfg, {k: v for k, v in data.items() if v is not None}, names)
+        return check_lift(self.built, plan)
+
     def modes(self, load_kN: float | None = None, angles_deg=None) -> "Modes":
         """Natural frequencies of the boom alone (full FE vs the reduced set) and of the loaded
         crane at rest over the boom angle, with the boom's buckling load factor (as

@@ -559,6 +559,44 @@ def luffing_time(
     typer.echo(f"wrote {out}/safe_luffing_time.csv and safe_luffing_time.png")
 
 
+@app.command("lift-check")
+@guarded
+def lift_check(
+    config: Optional[Path] = typer.Argument(None, help="Crane YAML (default: built-in COLES 930)."),
+    lift: Optional[Path] = typer.Option(None, "--lift", help="Lift file (YAML): load_kN, hook_block_kN, slings_kN, rigging_kN, radius_m, slew, luffing_time_s, slew_time_s, description; options override it."),
+    load: Optional[float] = typer.Option(None, "--load", help="The load in kN (without hook block and rigging)."),
+    hook_block: Optional[float] = typer.Option(None, "--hook-block", help="Hook block weight in kN (default 0)."),
+    slings: Optional[float] = typer.Option(None, "--slings", help="Slings weight in kN (default 0)."),
+    rigging: Optional[float] = typer.Option(None, "--rigging", help="Other rigging (shackles, spreader) in kN (default 0)."),
+    radius: Optional[str] = typer.Option(None, "--radius", help="Radius in m, or a path FROM:TO (8:12)."),
+    slew: Optional[str] = typer.Option(None, "--slew", help="Slew range: front, left, rear, right, 360, an angle (90) or FROM:TO in deg (default: the boom over the front)."),
+    luffing_time: Optional[str] = typer.Option(None, "--luffing-time", help="Full-range luffing time(s) in s the operator's speed corresponds to, e.g. 30 or 30,10 (default: motion.times_s)."),
+    slew_time: Optional[float] = typer.Option(None, "--slew-time", help="Also the slew through the slew range in this time (s), the load swinging."),
+    rigid: bool = typer.Option(False, "--rigid", help="Rigid boom."),
+    as_json: bool = typer.Option(False, "--json", help="Print the check as JSON (for other tools)."),
+):
+    """Check one lift: GO or NO-GO against the crane's rating (docs/lift_planning.md).
+
+    The load counts with its hook block, slings and rigging. At every radius of the path and
+    for every case the chart covers (at rest over the slew range; each luffing motion of
+    chart.covered_motions at the luffing time(s); with --slew-time the slew itself): the
+    tipping load, the rated load by the chart's rating basis and the utilisation. Printed:
+    the verdict, the utilisation and governing case, the stability margin, the largest pad
+    force and ground pressure, the validity flags (--json: the same as JSON).
+
+    \b
+    Exit codes: 0 GO; 3 NO-GO (a utilisation above 100 %, a validity flag at the lift's
+    load, or a ground pressure above pads.allowed_pressure_kPa); 2 bad input; 1 failure.
+    Example:
+      crane-chart lift-check configs/coles930.yaml --load 38 --hook-block 2 --radius 10 --slew 0:90
+    """
+    from .cli_lift_check import run_lift_check
+
+    options = dict(load_kN=load, hook_block_kN=hook_block, slings_kN=slings, rigging_kN=rigging,
+                   radius_m=radius, slew=slew, luffing_time_s=luffing_time, slew_time_s=slew_time)
+    raise typer.Exit(run_lift_check(config, lift, options, rigid, as_json))
+
+
 @app.command()
 @guarded
 def report(
