@@ -147,3 +147,10 @@ slewing:
   times_s: [20.0, 10.0]               # chart slew times for from_to_deg
   from_to_deg: [0.0, 90.0]            # from over the front to over the left side
   lateral_modes: 2                    # out-of-plane bending modes of the boom (flexible model)
+
+# Outrigger pads (crane-chart sweep --outriggers, lift-check; docs/lift_planning.md): how the
+# four pads share the load and what they press into the ground.
+pads:
+  support: equal_stiffness            # rigid carrier on four elastic pads of equal stiffness
+  bearing_size_m: [0.50, 0.50]        # assumed: the float under each jack (m x m)
+  allowed_pressure_kPa: 200.0         # assumed site value (firm ground): the mat size needed is reported

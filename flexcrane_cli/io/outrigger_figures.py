@@ -10,6 +10,10 @@ import pandas as pd
 
 from .figures import plain_text
 
+#: The columns of outrigger_loads.csv the report shows (its envelope rows).
+REPORT_COLUMNS = ("sector", "radius_m", "load_kN", "load_basis", "max_pad_force_kN", "max_pad",
+                  "psi_at_max_deg", "min_pad_force_kN", "max_pressure_kPa", "allowed_pressure_kPa",
+                  "required_mat_side_m", "ground", "status", "governing_curve")
 _PAD_STYLE = {"front_right": "-", "front_left": "--", "rear_left": "-.", "rear_right": ":"}
 
 

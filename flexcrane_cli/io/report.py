@@ -324,6 +324,15 @@ def build_report(folder: Path, config_path=None, run_checks: bool = True,
         table = verified.table(f"{stem}.csv")
         if table is not None:
             parts.append(f"<h2>{title}</h2>" + table_html(table, stem.replace("_", "-")))
+    pads = verified.table("outrigger_loads.csv")
+    if pads is not None:  # docs/lift_planning.md: the envelope rows (the CSV has every curve)
+        from .outrigger_figures import REPORT_COLUMNS
+
+        env = pads[pads.curve == "envelope"]
+        parts.append("<h2>Outrigger pad forces and ground pressure</h2>" + table_html(
+            env[[c for c in REPORT_COLUMNS if c in env]], "outrigger-loads",
+            "largest pad force per sector and radius over every curve at the load of the row "
+            "(outrigger_loads.csv holds each curve; docs/lift_planning.md)"))
     parts.append("<h2>Verification</h2>")
     if run_checks and cfg is not None:
         rows = [(n, "passed" if ok else "FAILED", d) for n, ok, d in self_checks(

@@ -157,7 +157,7 @@ def verify_chart_folder(folder: Path, key: str = "FOLDER") -> VerifiedFolder:
                               "another run; re-run crane-chart sweep (it removes what it did not "
                               "make)")
     for motion, chart, _ in out.charts():
-        _check_capacities(f"load_chart{'' if motion == 'full' else '_' + motion}.csv", chart,
+        _check_capacities(f"load_chart{'' if motion is None else '_' + motion}.csv", chart,
                           folder, key)
     if "run_log.json" in product:  # untracked timings: shown, never trusted beyond their form
         try:
