@@ -327,12 +327,15 @@ class Crane:
     def lift_check(self, load_kN: float | None = None, *, hook_block_kN: float = 0.0,
                    slings_kN: float = 0.0, rigging_kN: float = 0.0, radius_m=None, slew=None,
                    luffing_time_s=None, slew_time_s: float | None = None, description: str = "",
+                   mat_size_m=None, allowed_pressure_kPa: float | None = None,
                    names: dict | None = None):
         """One lift checked against the crane's rating (docs/lift_planning.md §3): the load
         with its hook block, slings and rigging, at ``radius_m`` (a radius or a path
         (from, to)), over the slew range ``slew`` (front, 360, 90, "0:90"; default: the boom
         over the front), at the operator's luffing time(s) (default motion.times_s) and, with
-        ``slew_time_s``, slewing through the range. Returns a
+        ``slew_time_s``, slewing through the range; ``mat_size_m`` (a side, or (length,
+        width)) and ``allowed_pressure_kPa``: this lift's mats and ground (default: the
+        config's pads section). Returns a
         :class:`~flexcrane_cli.charts.lift_check.LiftCheck`: ``verdict`` GO / NO-GO,
         ``utilisation``, ``governing``, ``stability_margin``, ``largest_pad``, ``flags``,
         ``to_dict()``."""
@@ -342,7 +345,8 @@ class Crane:
             radius_m = f"{radius_m[0]}:{radius_m[1]}"
         data = dict(load_kN=load_kN, hook_block_kN=hook_block_kN, slings_kN=slings_kN,
                     rigging_kN=rigging_kN, radius_m=radius_m, slew=slew,
-                    luffing_time_s=luffing_time_s, slew_time_s=slew_time_s, description=description)
+                    luffing_time_s=luffing_time_s, slew_time_s=slew_time_s, description=description,
+                    mat_size_m=mat_size_m, allowed_pressure_kPa=allowed_pressure_kPa)
         plan = lift_plan(self.cfg, {k: v for k, v in data.items() if v is not None}, names)
         return check_lift(self.built, plan)
 

@@ -572,6 +572,8 @@ def lift_check(
     slew: Optional[str] = typer.Option(None, "--slew", help="Slew range: front, left, rear, right, 360, an angle (90) or FROM:TO in deg (default: the boom over the front)."),
     luffing_time: Optional[str] = typer.Option(None, "--luffing-time", help="Full-range luffing time(s) in s the operator's speed corresponds to, e.g. 30 or 30,10 (default: motion.times_s)."),
     slew_time: Optional[float] = typer.Option(None, "--slew-time", help="Also the slew through the slew range in this time (s), the load swinging."),
+    mat_size: Optional[str] = typer.Option(None, "--mat-size", help="The mat under every pad for this lift: a side in m (1.2) or LxW (1.2x0.9) (default: pads.bearing_size_m)."),
+    allowed_pressure: Optional[float] = typer.Option(None, "--allowed-pressure", help="The site's allowed ground bearing pressure in kPa (default: pads.allowed_pressure_kPa)."),
     rigid: bool = typer.Option(False, "--rigid", help="Rigid boom."),
     as_json: bool = typer.Option(False, "--json", help="Print the check as JSON (for other tools)."),
 ):
@@ -593,7 +595,8 @@ def lift_check(
     from .cli_lift_check import run_lift_check
 
     options = dict(load_kN=load, hook_block_kN=hook_block, slings_kN=slings, rigging_kN=rigging,
-                   radius_m=radius, slew=slew, luffing_time_s=luffing_time, slew_time_s=slew_time)
+                   radius_m=radius, slew=slew, luffing_time_s=luffing_time, slew_time_s=slew_time,
+                   mat_size_m=mat_size, allowed_pressure_kPa=allowed_pressure)
     raise typer.Exit(run_lift_check(config, lift, options, rigid, as_json))
 
 

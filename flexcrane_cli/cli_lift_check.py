@@ -11,7 +11,8 @@ import typer
 #: How the options of ``lift-check`` are named in its messages.
 LIFT_OPTIONS = {"load_kN": "--load", "hook_block_kN": "--hook-block", "slings_kN": "--slings",
                 "rigging_kN": "--rigging", "radius_m": "--radius", "slew": "--slew",
-                "luffing_time_s": "--luffing-time", "slew_time_s": "--slew-time"}
+                "luffing_time_s": "--luffing-time", "slew_time_s": "--slew-time",
+                "mat_size_m": "--mat-size", "allowed_pressure_kPa": "--allowed-pressure"}
 
 
 def read_lift_file(path) -> dict:
@@ -40,6 +41,13 @@ def run_lift_check(config, lift, options: dict, rigid: bool, as_json: bool) -> i
 
     crane = load_crane(config, rigid=rigid)
     data = read_lift_file(lift) if lift is not None else {}
+    from .charts.lift_check import LIFT_KEYS
+    from .config.messages import ConfigError
+
+    unknown = [k for k in data if k not in LIFT_KEYS]
+    if unknown:
+        raise ConfigError([f"--lift: {unknown[0]}: unknown key of a lift; allowed: "
+                           f"{', '.join(LIFT_KEYS)} (docs/lift_planning.md)"], str(lift))
     given = {k: v for k, v in options.items() if v is not None}
     names = {k: (LIFT_OPTIONS[k] if k in given or lift is None else f"{k} (--lift)")
              for k in LIFT_OPTIONS}

@@ -20,6 +20,7 @@ LAYERS = ("base", "geometry", "config", "model", "dynamics", "charts", "io", "ru
           "front")
 #: Modules of the top level that are not a subpackage: their layer.
 TOP_LEVEL = {"_version": "base", "data": "base", "api": "front", "cli": "front",
+             "cli_lift_check": "front",
              "cli_simulate": "front", "__init__": "front"}
 
 

@@ -58,6 +58,8 @@ class LiftPlan:
     luffing_times_s: tuple = ()
     slew_time_s: float | None = None
     description: str = ""
+    mat_size_m: tuple | None = None  # the mat under every pad for this lift (else pads.bearing_*)
+    allowed_pressure_kPa: float | None = None  # the site's (else pads.allowed_pressure_kPa)
 
     @property
     def total_kN(self) -> float:
@@ -69,6 +71,7 @@ class LiftPlan:
 LIFT_KEYS = {"load_kN": "--load", "hook_block_kN": "--hook-block", "slings_kN": "--slings",
              "rigging_kN": "--rigging", "radius_m": "--radius", "slew": "--slew",
              "luffing_time_s": "--luffing-time", "slew_time_s": "--slew-time",
+             "mat_size_m": "--mat-size", "allowed_pressure_kPa": "--allowed-pressure",
              "description": None}
 
 
@@ -156,13 +159,34 @@ def lift_plan(cfg, data: dict, names: dict | None = None):
                             ("front", "left", "rear", "right", "360")):
             problems.append(f"{name('slew_time_s')}: {slew_time:g}: a slew needs a slew range "
                             f"({name('slew')} FROM:TO in deg, or a sector name)")
+    mat = None
+    if data.get("mat_size_m") is not None:
+        mat = _mat_size(data["mat_size_m"], name("mat_size_m"), problems)
+    allowed = (None if data.get("allowed_pressure_kPa") is None else
+               _number(data["allowed_pressure_kPa"], name("allowed_pressure_kPa"), problems, True))
+    if (mat is not None or allowed is not None) and cfg.footprint is None:
+        problems.append(f"{name('mat_size_m' if mat is not None else 'allowed_pressure_kPa')}: the "
+                        f"config has no footprint section: no pad forces without the jacks in plan")
     if problems:
         raise ConfigError(problems)
     if path is not None:
         _check_radii(cfg, path, name("radius_m"))
     return LiftPlan(load, parts["hook_block_kN"], parts["slings_kN"], parts["rigging_kN"],
                     path[0], path[1], None if slew is None else str(slew), luffing, slew_time,
-                    str(data.get("description") or ""))
+                    str(data.get("description") or ""), mat, allowed)
+
+
+def _mat_size(value, key: str, problems: list):
+    """``1.2`` (square), ``1.2x0.9`` or [1.2, 0.9] (m) -> (length, width)."""
+    parts = (list(value) if isinstance(value, (list, tuple)) else
+             str(value).lower().replace("x", " ").replace(",", " ").split())
+    vals = [_number(p, key, problems, positive=True) for p in parts] if 1 <= len(parts) <= 2 else None
+    if vals is None:
+        problems.append(f"{key}: {value!r}: a mat's side in m (1.2) or LENGTHxWIDTH (1.2x0.9)")
+        return None
+    if any(v is None for v in vals):
+        return None
+    return (vals[0], vals[-1])
 
 
 def _check_radii(cfg, path, key: str) -> None:
@@ -315,6 +339,8 @@ def check_lift(crane, plan: LiftPlan) -> LiftCheck:
     fp = footprint_from_config(cfg) if cfg.footprint is not None else None
     sup = pad_support_from_config(cfg) if fp is not None else None
     areas = bearing_areas_m2(cfg) if fp is not None else None
+    if plan.mat_size_m is not None:  # the lift's mats under every pad
+        areas = np.full(4, plan.mat_size_m[0] * plan.mat_size_m[1])
     sector = lift_sector(cfg, plan)
     W = plan.total_kN
     radii = path_radii(plan, ch.radii_m)
@@ -371,7 +397,7 @@ def check_lift(crane, plan: LiftPlan) -> LiftCheck:
         reasons.append("at the lift's load " + "; ".join(physical) + " (a slack rope snatches the "
                        "load; F_B <= 0 tips the crane backwards; docs/model.md §7)")
     pads = getattr(cfg, "pads", None)
-    allowed = pads.allowed_pressure_kPa if pads is not None else None
+    allowed = plan.allowed_pressure_kPa or (pads.allowed_pressure_kPa if pads is not None else None)
     out.allowed_pressure_kPa = allowed
     big = out.largest_pad
     if allowed is not None and big is not None:

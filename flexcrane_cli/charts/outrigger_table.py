@@ -236,6 +236,8 @@ def figure_meta(crane, df: pd.DataFrame, psi_step_deg: float = 1.0) -> dict:
     areas = bearing_areas_m2(cfg)
     if pads is not None and pads.allowed_pressure_kPa is not None and areas is not None:
         meta["allowed_force_kN"] = float(pads.allowed_pressure_kPa * areas.min())
+    if areas is not None and np.allclose(areas, areas[0]):
+        meta["bearing_area_m2"] = float(areas[0])
     return meta
 
 

@@ -32,7 +32,7 @@ def outrigger_figure(df: pd.DataFrame, meta: Mapping[str, Any]):
     from .layout import fit_suptitle, stamp, text_height_in, wrap_to_width
 
     width_in = 12.0
-    notes = wrap_to_width("\n".join(meta.get("notes") or []), width_in - 0.4, 8)
+    notes = wrap_to_width("\n".join(meta.get("notes") or []), width_in - 1.2, 8)
     fig = Figure(figsize=(width_in, 5.2 + text_height_in(notes, 8)), layout="constrained")
     FigureCanvasAgg(fig)
     grid = fig.add_gridspec(2, 2, height_ratios=[5.0, max(text_height_in(notes, 8), 0.1)])
@@ -67,6 +67,10 @@ def outrigger_figure(df: pd.DataFrame, meta: Mapping[str, Any]):
     if meta.get("allowed_force_kN"):
         ax1.axhline(meta["allowed_force_kN"], color="k", lw=1.2, ls=":",
                     label=f"allowed pressure × bearing area ({meta['allowed_force_kN']:.0f} kN)")
+    area = meta.get("bearing_area_m2")
+    if area:  # the same bearing area under every pad: its pressure on the right
+        sec = ax1.secondary_yaxis("right", functions=(lambda kN: kN / area, lambda kPa: kPa * area))
+        sec.set_ylabel(f"pressure under a {area:g} m² pad [kPa]")
     ax1.set_xlabel("radius from the slew axis R [m]")
     ax1.set_ylabel("largest pad force [kN]")
     ax1.set_ylim(bottom=0)
