@@ -92,7 +92,7 @@ def test_installed_console_script(tmp_path):
                     "tipping.png", "[default: 10.0]", "in s", "in kN", "Exit codes", "Example"]),
     (["modes"], ["boom_modes.csv", "loaded_modes.csv", "[Hz]", "Exit codes", "Example"]),
     (["sweep"], ["load_chart.csv", "load_chart.png", "rated_chart.csv", "rated_chart.png",
-                 "manifest.json", "run_log.json", "default: charts", "Exit codes", "Example"]),
+                 "range_diagram.png", "manifest.json", "run_log.json", "default: charts", "Exit codes", "Example"]),
     (["validate"], ["Exit codes", "Example"]),
     (["schema"], ["Exit codes", "Example"]),
     (["luffing-time"], ["safe_luffing_time.csv", "safe_luffing_time.png", "[s]", "Defaults",

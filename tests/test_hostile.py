@@ -327,8 +327,8 @@ def test_6_stale_staging_of_dead_runs_removed(out):
     assert ".staging-mine" in res.output and "left alone" in res.output
     assert sorted(p.name for p in out.iterdir()) == [".staging-mine", "coles930"]
     assert sorted(p.name for p in (out / "coles930").iterdir()) == \
-        ["load_chart.csv", "load_chart.png", "manifest.json", "rated_chart.csv", "rated_chart.png",
-         "run_log.json"]
+        ["load_chart.csv", "load_chart.png", "manifest.json", "range_diagram.png", "rated_chart.csv",
+         "rated_chart.png", "run_log.json"]
 
 
 # ---------------------------------------------------------------------------------------------

@@ -30,7 +30,7 @@ REPO = Path(__file__).resolve().parents[1]
 CONFIG = REPO / "configs" / "coles930.yaml"
 FAST = ["--times", "10", "--directions", "up", "--radii", "12", "--rigid", "--jobs", "1", "--quiet"]
 ONE_RUN = {"load_chart.csv", "load_chart.png", "rated_chart.csv", "rated_chart.png",
-           "manifest.json", "run_log.json"}
+           "range_diagram.png", "manifest.json", "run_log.json"}
 
 
 def cli(*args):

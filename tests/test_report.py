@@ -139,7 +139,8 @@ def test_report_content(chart_dir):
         "static; luffing up in 10 s: full range, start at R")
     # every figure of the folder, embedded and decodable
     pngs = sorted(f.name for f in chart_dir.glob("*.png"))
-    assert pngs == ["lmi_table.png", "load_chart.png", "rated_chart.png", "safe_luffing_time.png"]
+    assert pngs == ["lmi_table.png", "load_chart.png", "range_diagram.png", "rated_chart.png",
+                    "safe_luffing_time.png"]
     assert sorted(i["alt"] for i in p.images) == pngs
     for img in p.images:
         assert img["src"].startswith("data:image/png;base64,")
