@@ -474,28 +474,20 @@ def dynamic_tipping_kN(crane, settings, radius_m: float, radius_eval_m: float, f
 def _slew_case(crane, fp, sup, areas, sector, slew_time_s, r, W, rated) -> Case:
     """The slew through the lift's slew range at one radius (docs/slewing_motion.md): its
     dynamic tipping load, and its run at the lift's load."""
-    from ..dynamics.slew_motion import build_slew_crane, slew_settings_from_config
-    from ..dynamics.slew_simulate import simulate_slew
-    from ..model.pads import PAD_NAMES, carrier_load_from_edges, pad_forces_N
+    from ..model.pads import PAD_NAMES
+    from .outriggers import run_extremes, slew_pad_forces_N
     from .slew_chart import slew_point
 
-    cfg, model = crane.cfg, crane.run_model
     lo, hi = sector.lo_rad, sector.hi_rad
-    point = slew_point(crane, r, slew_time_s, (lo, hi), cfg.chart.tolerance_kN)
+    point = slew_point(crane, r, slew_time_s, (lo, hi), crane.cfg.chart.tolerance_kN)
     w_tip = float(point["tipping_load_kN"])
-    sl = getattr(cfg, "slewing", None)
-    cr = build_slew_crane(model, fp, r, cfg, sl.lateral_modes if sl is not None and not model.rigid else 0)
-    st = slew_settings_from_config(cfg, r, slew_time_s, load_kN=W, slew_from_rad=lo, slew_to_rad=hi)
-    st = replace(st, dwell_s=max(st.dwell_s, 2 * math.pi * math.sqrt(cr.rope_length_m / cr.gravity)))
-    res = simulate_slew(cr, st)
+    _, psi, F, flags = slew_pad_forces_N(crane, fp, sup, r, slew_time_s, lo, hi, W)
     case = Case(f"slewing {math.degrees(lo):g} to {math.degrees(hi):g} deg in {slew_time_s:g} s", r,
-                w_tip, rated(w_tip), W, [k for k, v in res.flags.items() if np.asarray(v).any()])
-    P, Q = carrier_load_from_edges(fp.jacks_xy_m, res.margins_Nm)
-    F, _ = pad_forces_N(sup, P, Q)
-    if np.isfinite(F).all():
-        i, k = np.unravel_index(int(np.argmax(F)), F.shape)
-        case.max_pad_force_kN, case.max_pad = float(F[i, k]) / 1e3, PAD_NAMES[k]
-        case.psi_at_max_deg = math.degrees(float(res.psi[i]))
-        if areas is not None:
-            case.max_pressure_kPa = float(np.max(F / areas)) / 1e3
+                w_tip, rated(w_tip), W, flags)
+    ex = run_extremes(F, psi, areas)
+    if np.isfinite(ex.max_N[0]):
+        case.max_pad_force_kN, case.max_pad = float(ex.max_N[0]) / 1e3, PAD_NAMES[int(ex.max_pad[0])]
+        case.psi_at_max_deg = math.degrees(float(ex.max_psi_rad[0]))
+        if ex.max_kPa is not None:
+            case.max_pressure_kPa = float(ex.max_kPa[0])
     return case

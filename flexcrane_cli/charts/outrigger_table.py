@@ -13,6 +13,8 @@ left, rear, right, 360 or the ``--slew`` list) and curve:
   dynamics do not depend on ψ on a level stand, docs/slewing.md). A full-range run counts at
   the steps with θ ≥ θ_R (the part of the motion the chart point at R stands for, as the
   chart's own criterion); an operator motion (start / stop / LMI stop at R) over the whole run;
+* with ``--slew-motion``: the slew through ``slewing.from_to_deg`` per slew time (its own
+  sector), its pad forces at the slew angle of each instant;
 * ``envelope``: the largest of them, the governing curve named.
 
 Where that load tips the crane somewhere in a sector in a motion (the planar chart rates the
@@ -170,6 +172,7 @@ def outrigger_table(crane, chart: pd.DataFrame, radii_m, loads_kN, slew: str | N
             ex = _stack([pad_extremes(sup, fp, load, s, areas, steps) for _, load, steps in got])
             rows += _rows(s, ex, base, radii, theta, loads, basis,
                           lambda i, k: float(got[i][0][k]), **opts)
+    rows += _slewing_rows(crane, chart, fp, sup, radii, theta, rated, opts)
     df = pd.DataFrame(rows)
     df = pd.concat([df, _envelope(df)], ignore_index=True)
     for c in OUTRIGGER_COLUMNS:
@@ -178,6 +181,27 @@ def outrigger_table(crane, chart: pd.DataFrame, radii_m, loads_kN, slew: str | N
     df = df.sort_values("sector", key=lambda c: c.map({s.name: k for k, s in enumerate(sectors)}),
                         kind="stable")
     return df[OUTRIGGER_COLUMNS].reset_index(drop=True)
+
+
+def _slewing_rows(crane, chart, fp, sup, radii, theta, rated, opts) -> list[dict]:
+    """The slewing motion's rows (``sweep --slew-motion``, docs/slewing_motion.md): per slew time
+    and radius the slew at the load of its slew range (its own sector) over its run."""
+    from .outriggers import run_extremes, slew_pad_forces_N
+
+    slews = chart[chart.curve == "slewing"]
+    if not len(slews) or getattr(crane.cfg, "slewing", None) is None:
+        return []
+    a, b = (math.radians(x) for x in crane.cfg.slewing.from_to_deg)
+    s = Sector(f"slew {math.degrees(a):g}-{math.degrees(b):g}deg", min(a, b), max(a, b))
+    loads, basis = sector_loads(crane, fp, s, theta, rated)
+    rows = []
+    for T in sorted({float(t) for t in slews.motion_time_s}, reverse=True):
+        runs = [slew_pad_forces_N(crane, fp, sup, r, T, a, b, w) for r, w in zip(radii, loads)]
+        ex = _stack([run_extremes(F, psi, opts["areas"]) for _, psi, F, _ in runs])
+        rows += _rows(s, ex, dict(curve="slewing", motion="slew", direction=s.name[len("slew "):],
+                                  motion_time_s=T), radii, theta, loads, basis,
+                      lambda i, k: float(runs[i][0][k]), **opts)
+    return rows
 
 
 def _stack(exts):
@@ -212,6 +236,8 @@ def _envelope(df: pd.DataFrame) -> pd.DataFrame:
 def _curve_name(row) -> str:
     if row.curve == "static":
         return "static"
+    if row.curve == "slewing":
+        return f"slewing {row.direction} in {float(row.motion_time_s):g} s"
     return f"dynamic {float(row.motion_time_s):g} s {row.direction}, {row.motion}"
 
 

@@ -248,3 +248,49 @@ def planar_slew_axis_loads(model, F_A0_N, F_B0_N):
     S = np.array([geo.slew_axis_x, geo.jack_front[1]])
     cross = lambda r, F: (r[0] - S[0]) * F[:, 1] - (r[1] - S[1]) * F[:, 0]  # noqa: E731
     return F_A0_N[:, 1] + F_B0_N[:, 1], cross(geo.A0, F_A0_N) + cross(geo.B0, F_B0_N)
+
+
+def slew_pad_forces_N(crane, fp, sup, radius_m: float, slew_time_s: float, lo_rad: float,
+                      hi_rad: float, load_kN: float):
+    """One slew at a load (docs/slewing_motion.md; at rest after it for at least one swing
+    period, as :func:`~flexcrane_cli.charts.slew_chart.slew_point`): (t, ψ(t), the pad forces
+    (nt, 4) from its edge moments, its validity flags that fired)."""
+    from dataclasses import replace
+
+    from ..dynamics.slew_motion import build_slew_crane, slew_settings_from_config
+    from ..dynamics.slew_simulate import simulate_slew
+    from ..model.pads import carrier_load_from_edges
+
+    cfg, model = crane.cfg, crane.run_model
+    sl = getattr(cfg, "slewing", None)
+    lateral = sl.lateral_modes if sl is not None and not model.rigid else 0
+    cr = build_slew_crane(model, fp, radius_m, cfg, lateral)
+    st = slew_settings_from_config(cfg, radius_m, slew_time_s, load_kN=load_kN,
+                                   slew_from_rad=lo_rad, slew_to_rad=hi_rad)
+    st = replace(st, dwell_s=max(st.dwell_s, 2 * math.pi * math.sqrt(cr.rope_length_m / cr.gravity)))
+    res = simulate_slew(cr, st)
+    P, Q = carrier_load_from_edges(fp.jacks_xy_m, res.margins_Nm)
+    return res.t, res.psi, pad_forces_N(sup, P, Q)[0], [k for k, v in res.flags.items() if np.asarray(v).any()]
+
+
+def run_extremes(F_N, psi_rad, areas_m2=None) -> PadExtremes:
+    """:class:`PadExtremes` (one entry) of pad forces over a run (nt, 4) at its own slew angles
+    (a slew); it tips where a force is not defined."""
+    F = np.asarray(F_N, float)
+    tips = not bool(np.isfinite(F).all())
+    if tips:
+        nan = np.array([np.nan])
+        z = np.array([0])
+        return PadExtremes(nan, z, nan, z, nan, z, nan, np.array([False]), np.array([True]),
+                           None if areas_m2 is None else nan, None if areas_m2 is None else z)
+    i, k = np.unravel_index(int(np.argmax(F)), F.shape)
+    j, m = np.unravel_index(int(np.argmin(F)), F.shape)
+    out = dict(max_N=np.array([F[i, k]]), max_pad=np.array([k]), max_psi_rad=np.array([psi_rad[i]]),
+               max_step=np.array([i]), min_N=np.array([F[j, m]]), min_pad=np.array([m]),
+               min_psi_rad=np.array([psi_rad[j]]),
+               lifts=np.array([F[j, m] <= 1e-9 * F[i, k]]), tips=np.array([False]))
+    if areas_m2 is not None:
+        p = F / np.asarray(areas_m2, float)
+        a, b = np.unravel_index(int(np.argmax(p)), p.shape)
+        out.update(max_kPa=np.array([p[a, b] / 1e3]), max_kPa_pad=np.array([b]))
+    return PadExtremes(**out)
