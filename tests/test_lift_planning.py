@@ -178,10 +178,17 @@ def test_lift_file_and_bad_input(rated_at_10m, tmp_path):
     for args, words in ((["--load", "-3", "--radius", "10"], "--load"),
                         (["--load", "10", "--radius", "40"], "--radius"),
                         (["--load", "10", "--radius", "10", "--slew", "front,rear"], "--slew"),
-                        (["--load", "10", "--radius", "10", "--slew-time", "10"], "--slew-time")):
+                        (["--load", "10", "--radius", "10", "--slew-time", "10"], "--slew-time"),
+                        (["--load", "10", "--radius", "10", "--mat-size", "0"], "--mat-size"),
+                        (["--load", "10", "--radius", "10", "--mat-size", "1x2x3"], "--mat-size"),
+                        (["--load", "10", "--radius", "10", "--allowed-pressure", "-5"],
+                         "--allowed-pressure"),
+                        (["--load", "10", "--radius", "10", "--hook-block", "x"], "--hook-block"),
+                        (["--load", "10", "--radius", "10", "--luffing-time", "0"], "--luffing-time")):
         res = runner.invoke(app, ["lift-check", str(path), *args])
         lines = [ln for ln in res.output.splitlines() if ln.strip()]
         assert res.exit_code == 2 and len(lines) == 1 and words in lines[0], res.output
+        assert lines[0].startswith("error: ") and "Traceback" not in res.output
     lift.write_text("load_kN: 10\nradius: 10\n")
     res = runner.invoke(app, ["lift-check", str(path), "--lift", str(lift)])
     assert res.exit_code == 2 and "radius: unknown key of a lift" in res.output, res.output
@@ -276,3 +283,52 @@ def test_new_figures_fit(swept):
     df = pd.read_csv(swept / "outrigger_loads.csv", keep_default_na=False, na_values=[""])
     crane = fc.load_crane(swept.parent.parent / "lp.yaml", rigid=True)
     assert_fits(outrigger_figure(df, dict(STAMP, **figure_meta(crane.built, df))))
+
+
+@pytest.mark.parametrize("pads, key", [
+    (dict(bearing_size_m=[0.5, 0.0]), "pads.bearing_size_m"),
+    (dict(bearing_size_m=None, bearing_sizes_m=[[0.5, 0.5]] * 3), "pads.bearing_sizes_m"),
+    (dict(allowed_pressure_kPa=0), "pads.allowed_pressure_kPa"),
+    (dict(allowed_pressure_kPa="firm"), "pads.allowed_pressure_kPa"),
+    (dict(support="given_stiffness"), "pads.stiffness_N_per_m"),
+    (dict(support="on_sand"), "pads.support")])
+def test_bad_pads_section(tmp_path, pads, key):
+    """A bad mat size, allowed pressure or support in the config: one line naming the key, exit 2."""
+    data = yaml.safe_load(COLES.read_text())
+    data["pads"] = {k: v for k, v in dict(data["pads"], **pads).items() if v is not None}
+    path = tmp_path / "badpads.yaml"
+    path.write_text(yaml.safe_dump(data))
+    res = runner.invoke(app, ["validate", str(path)])
+    lines = [ln for ln in res.output.splitlines() if ln.strip()]
+    assert res.exit_code == 2 and "Traceback" not in res.output, res.output
+    (line,) = [ln for ln in lines if "error" in ln]
+    assert key in line, res.output
+
+
+def test_outrigger_table_slewing_rows(tmp_path):
+    """``sweep --slew-motion --outriggers``: the slew's rows (its own sector, per slew time) are
+    the largest pad force over the slew at the sector's load. Bookkeeping against the Python
+    front door's slew at the same load, range and time (the same edge-moment path; with a dwell
+    longer than the swing period both runs are the same run); the slew's pad-force physics is
+    tests/test_pad_forces.py::test_slew_run_pads_balance_its_resultant."""
+    from flexcrane_cli.charts.outrigger_table import outrigger_table
+
+    data = yaml.safe_load(_config(tmp_path).read_text())
+    data["operator_motions"] = dict(data.get("operator_motions") or {}, dwell_s=20.0)
+    path = tmp_path / "slewpads.yaml"
+    path.write_text(yaml.safe_dump(data))
+    crane = fc.load_crane(path, rigid=True)
+    chart = pd.DataFrame(dict(curve=["slewing"], motion=["slew"], direction=["0-90deg"],
+                              motion_time_s=[10.0], radius_m=[10.0]))
+    df = outrigger_table(crane.built, chart, [10.0], [20.0], slew="front")
+    slew = df[df.curve == "slewing"]
+    (row,) = [r for _, r in slew.iterrows()]
+    assert row.sector == "slew 0-90deg" and row.motion_time_s == 10.0 and row.status == "ok"
+    sim = crane.slew(10.0, 10.0, float(row.load_kN), slew_from_deg=0.0, slew_to_deg=90.0)
+    F = sim.pad_forces_N
+    i, k = np.unravel_index(int(np.argmax(F)), F.shape)
+    assert row.max_pad_force_kN == pytest.approx(F[i, k] / 1e3, rel=1e-9)
+    assert row.max_pad == ("front_right", "front_left", "rear_left", "rear_right")[k]
+    assert row.psi_at_max_deg == pytest.approx(math.degrees(sim.result.psi[i]), abs=1e-9)
+    env = df[(df.curve == "envelope") & (df.sector == "slew 0-90deg")].iloc[0]
+    assert env.governing_curve == "slewing 0-90deg in 10 s"

@@ -100,7 +100,8 @@ def family_table_figure(family: str, table: pd.DataFrame, members, meta: dict | 
                                "the ground, undeformed boom); – : outside the member's chart"
                                if boom else ""))
     note = wrap_to_width(note, width_in - 0.3, 7.5)
-    title = wrap_to_width(f"{family}: rated loads per radius and "
+    base = members[0][3].name.rsplit(" (", 1)[0] if members[0][1] else members[0][3].name  # the crane
+    title = wrap_to_width(f"{base}, {family}: rated loads per radius and "
                           f"{'boom length' if boom else 'member'}", width_in - 0.3, 11)
     row_in = 0.45 if boom else 0.28
     head_in = text_height_in("\n".join(["x"] * max(h.count("\n") + 1 for h in heads)), 8) + 0.1

@@ -60,7 +60,7 @@ def range_diagram_figure(cfg, chart: pd.DataFrame, motion: str | None = None,
     ax.set_xlabel("radius from the slew axis [m]")
     ax.set_ylabel("hook height: boom head above the ground [m]")
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8, loc="upper right")
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.09), ncol=2)  # frees the booms
     basis = rating_basis(cfg.chart)["text"]
     title = f"{plain_text(_crane_title(cfg, motion))}: range diagram"
     if _provenance(chart, provenance).get("rigid"):
