@@ -317,7 +317,7 @@ def test_13_crane_that_tips_backwards_in_a_motion_is_not_charted(tmp_path):
     """Chassis centre 0.4 m ahead of the rear jack, 5 s up: the stop at 75 deg throws the
     unloaded crane backwards (F_B < 0): exit 1 naming the motion, nothing written."""
     path = crane_file(tmp_path, "light", lambda d: (d["points"].update(chassis_cg_x_m=-0.5),
-                                                    d.pop("footprint")))
+                                                    d.pop("footprint"), d.pop("pads", None)))
     assert cli("validate", path).exit_code == 0  # it stands at rest
     res = cli("sweep", path, "--times", "5", "--directions", "up", "--radii", "12", "--rigid",
               "--jobs", "1", "--quiet", "--out", tmp_path / "o")
@@ -338,6 +338,7 @@ def test_13_safe_luffing_time_counts_tipping_backwards():
     d = copy.deepcopy(BASE)
     d["points"]["chassis_cg_x_m"] = -0.5
     d.pop("footprint")
+    d.pop("pads", None)  # the pads need the jacks in plan
     d["safe_luffing"] = {"ramp_s": 0.4}
     cfg = parse_config(d)
     model = build_model(cfg, rigid=True)
@@ -421,6 +422,7 @@ def test_8_dollar_in_a_crane_name_is_text_in_every_figure(tmp_path):
     from flexcrane_cli.charts.plan import BuiltCrane
     from flexcrane_cli.config.reading import load_config
     from flexcrane_cli.io.chart_files import load_chart_plot, rated_chart_files
+    from flexcrane_cli.io.range_diagram import range_diagram_figure
 
     def named(d):
         d["name"] = r"crane $\notacommand$ x"
@@ -434,10 +436,11 @@ def test_8_dollar_in_a_crane_name_is_text_in_every_figure(tmp_path):
     assert res.exit_code == 0, res.output
     pngs = sorted(p.name for p in (tmp_path / "o" / "dollar").glob("*.png")) + sorted(
         p.name for p in (tmp_path / "s").glob("*.png"))
-    assert len(pngs) == 4 + 4, pngs
+    assert len(pngs) == 5 + 4, pngs  # + range_diagram.png (docs/lift_planning.md §5)
     cfg = load_config(path)
     chart = assemble_chart(BuiltCrane.build(cfg, True), [])
-    for fig in (load_chart_plot(cfg, chart), rated_chart_files(cfg, chart)[1]):
+    for fig in (load_chart_plot(cfg, chart), rated_chart_files(cfg, chart)[1],
+                range_diagram_figure(cfg, chart)):
         texts = [t.get_text() for t in fig.findobj(matplotlib.text.Text)]
         shown = [t for t in texts if "notacommand" in t]
         assert shown and not any(cbook.is_math_text(t) for t in shown)

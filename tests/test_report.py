@@ -92,6 +92,7 @@ def test_operator_motion_report(operator_dir):
     assert [float(r[op_header.index("rated_kN")]) for r in op_rows] == list(op_published.envelope_kN)
     assert "rated-chart" not in p.tables
     assert sorted(i["alt"] for i in p.images) == ["load_chart_to_radius.png",
+                                                  "range_diagram_to_radius.png",
                                                   "rated_chart_to_radius.png"]
 
 

@@ -214,6 +214,7 @@ def test_bad_slew_option(tmp_path, args, text):
 def test_slew_needs_footprint(tmp_path):
     data = yaml.safe_load((REPO / "configs/coles930.yaml").read_text())
     del data["footprint"]
+    data.pop("pads", None)  # the pads need the jacks in plan
     p = tmp_path / "planar.yaml"
     p.write_text(yaml.safe_dump(data))
     res = runner.invoke(app, ["sweep", str(p), "--slew", "front", "--out", str(tmp_path / "o")])

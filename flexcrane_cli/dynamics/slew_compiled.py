@@ -15,7 +15,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from .numba_cache import njit  # numba's njit, its cache in the user's cache directory (not the package)
 
 TWO_PI = 2.0 * math.pi
 

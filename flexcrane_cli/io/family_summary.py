@@ -59,7 +59,8 @@ def family_summary(members: list[tuple[str, dict, pd.DataFrame, object]]):
 def varies_boom(members) -> bool:
     """Whether the members' booms differ (a boom length or another boom dimension): the family
     table is then radius x boom with the boom angle and hook height beside each value."""
-    return len({str(cfg.boom.model_dump(mode="json")) for *_, cfg in members}) > 1
+    booms = [getattr(cfg, "boom", None) for *_, cfg in members]
+    return all(b is not None for b in booms) and len({str(b.model_dump(mode="json")) for b in booms}) > 1
 
 
 def rated_columns(table: pd.DataFrame, members) -> dict[str, str]:
