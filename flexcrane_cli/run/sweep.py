@@ -17,6 +17,7 @@ into DIR: without ``--out`` it only compares; an ``--out`` that is DIR is refuse
 from __future__ import annotations
 
 import contextlib
+import functools
 import hashlib
 import os
 import queue
@@ -454,7 +455,8 @@ def _finish(name, path, crane, tasks, source, mine, out_dir, check, quiet, echo,
                 from ..charts.outrigger_table import manifest_entry
 
                 manifest["outrigger_loads"] = manifest_entry(crane.cfg, tables["outrigger_loads"][0])
-        slew_write = slew_chart.writer(crane, *slews, slew_df, manifest, slew_chart_figure)
+        slew_write = slew_chart.writer(crane, *slews, slew_df, manifest,
+                                       functools.partial(slew_chart_figure, meta=stamp))
         report = source if extras.get("report") else None
         _write(target, chart, manifest, cfg, run_log, chart_scale, motion, tables,
                writer(crane, *sectors, manifest, stamp), slew_write, stamp, report)
