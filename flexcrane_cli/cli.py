@@ -156,6 +156,7 @@ def simulate(
     radius: Optional[float] = typer.Option(None, "--radius", help="Chart radius in m where an operator motion starts or stops, where the boom stands while slewing, or where the load is lifted off."),
     slew_from: Optional[float] = typer.Option(None, "--slew-from", help="--motion slew: first slew angle in deg (0: over the front; default slewing.from_to_deg)."),
     slew_to: Optional[float] = typer.Option(None, "--slew-to", help="--motion slew: last slew angle in deg (positive towards the left; default slewing.from_to_deg)."),
+    slew_angle: float = typer.Option(0.0, "--slew-angle", help="Luffing: the slew angle in deg of the boom plane, for the four pad forces of history.csv (needs a footprint; docs/lift_planning.md)."),
 ):
     """Simulate one luffing motion of the crane with a hook load, one slew (--motion slew), or
     lifting the load off the ground (--motion lift_off).
@@ -170,7 +171,9 @@ def simulate(
                           radius_m, piston_force_N, F_A_N, F_B_N (front jack: tips
                           backwards when <= 0), defl_node<j>_s<s>m_m (transverse
                           deflection of node j at s m from A0), quasi_static_defl_...,
-                          swing_deg, rope_tension_N, eta<k>, flag_<validity limit>
+                          swing_deg, rope_tension_N, eta<k>, flag_<validity limit>,
+                          pad_<jack>_N (with a footprint: the four pad forces at
+                          --slew-angle; pad_<jack>_kPa with pads.bearing_size_m)
       piston_force.png    piston force [kN] vs boom angle
       deflections.png     deflections [mm] at the config's plots.stations
       tip_response.png    tip deflection, its spectrum and spectrogram (dynamic part) with the
@@ -228,6 +231,9 @@ def simulate(
     from .geometry.stations import boom_points
     from .io.commit import OutputLock, StagedOutput, ensure_writable_dir
 
+    from .api import check_slew_angle
+
+    check_slew_angle(slew_angle, "--slew-angle")
     crane = load_crane(config, rigid=rigid)
     cfg, model = crane.cfg, crane.model
     if motion == "lift_off":
@@ -240,7 +246,7 @@ def simulate(
     points = boom_points(cfg.plots.stations, cfg.station_names_m(), model.boom.fe.s_nodes)
     with OutputLock(out):  # one writer per --out, taken before any work
         ensure_compiled([model], cfg, typer.echo)  # says so when numba compiles
-        sim = Simulation(crane, run(model, settings), motion, radius)
+        sim = Simulation(crane, run(model, settings), motion, radius, slew_angle)
         res = sim.result
         with StagedOutput(out) as stage:
             stage.write_csv("history.csv", sim.to_dataframe())
@@ -252,7 +258,7 @@ def simulate(
 
                 for name in HISTORY_FIGURE_NAMES:
                     stage.remove(name)
-    print_summary(res, out, cfg, plots=not no_plots, points=points)
+    print_summary(res, out, cfg, plots=not no_plots, points=points, pads=sim.pad_forces_N)
 
 
 @app.command()
@@ -381,6 +387,7 @@ def sweep(
     slew_motion: bool = typer.Option(False, "--slew-motion", help="Also the slewing chart slew_chart.csv/png (the slewing section's slew with the load swinging); its curves join the envelope and the rated chart (docs/slewing_motion.md)."),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", envvar="FLEXCRANE_SCHEDULER", help="Dask scheduler address, e.g. tcp://HOST:8786 (default: local process pool)."),
     wind: Optional[str] = typer.Option(None, "--wind", help="Wind speeds in m/s, e.g. 0,9.8,13.9: one chart per speed (the config's wind section gives areas and drag coefficients) and their family summary with the envelope over the speeds (docs/load_cases.md)."),
+    outriggers: bool = typer.Option(False, "--outriggers", help="Also write outrigger_loads.csv/png: the largest pad force and ground pressure per radius, sector (--slew, default front,left,rear,right,360) and curve at the rated load; needs a footprint (docs/lift_planning.md)."),
 ):
     """Tipping-load charts: static, dynamic (per motion definition, time and direction), envelope, rated.
 
@@ -401,7 +408,8 @@ def sweep(
       load_chart.png      capacity [kN, t] vs radius [m], flagged points marked
       rated_chart.csv     manufacturers' form: radius rows x configurations, t and kN,
                           step rule; '#' header lines give the basis (read with comment='#')
-      rated_chart.png     the same as a printed table
+      rated_chart.png     the same as a printed table (rows: radius, boom angle, hook height)
+      range_diagram.png   hook height vs radius, the boom at every chart radius, rated loads
       manifest.json       config hash, settings, rating basis, simulation counts
       run_log.json        wall times (ignored by git: the tracked files stay reproducible)
     The folder is replaced as a whole and holds this run's files only: an earlier run's
@@ -442,7 +450,7 @@ def sweep(
                          motion=motion, lmi=lmi, safe_luffing=safe_luffing,
                          loads_kN=_extra_loads(loads), report=report,
                          slew=slew, scheduler=scheduler or None, slew_motion=slew_motion,
-                         wind=_wind_speeds(wind))
+                         wind=_wind_speeds(wind), outriggers=outriggers)
     except ExecutorError as exc:
         _err(str(exc))
         raise typer.Exit(EXIT_FAILED)
@@ -554,6 +562,47 @@ def luffing_time(
         typer.echo(f"  {r.motion:11s} {r.direction:4s} R = {r.radius_m:5.2f} m  W = {r.load_kN:8.2f} kN"
                    f"  T >= {r.shortest_time_s:8.3g} s  {r.status}")
     typer.echo(f"wrote {out}/safe_luffing_time.csv and safe_luffing_time.png")
+
+
+@app.command("lift-check")
+@guarded
+def lift_check(
+    config: Optional[Path] = typer.Argument(None, help="Crane YAML (default: built-in COLES 930)."),
+    lift: Optional[Path] = typer.Option(None, "--lift", help="Lift file (YAML): load_kN, hook_block_kN, slings_kN, rigging_kN, radius_m, slew, luffing_time_s, slew_time_s, description; options override it."),
+    load: Optional[str] = typer.Option(None, "--load", help="The load in kN (without hook block and rigging)."),
+    hook_block: Optional[str] = typer.Option(None, "--hook-block", help="Hook block weight in kN (default 0)."),
+    slings: Optional[str] = typer.Option(None, "--slings", help="Slings weight in kN (default 0)."),
+    rigging: Optional[str] = typer.Option(None, "--rigging", help="Other rigging (shackles, spreader) in kN (default 0)."),
+    radius: Optional[str] = typer.Option(None, "--radius", help="Radius in m, or a path FROM:TO (8:12)."),
+    slew: Optional[str] = typer.Option(None, "--slew", help="Slew range: front, left, rear, right, 360, an angle (90) or FROM:TO in deg (default: the boom over the front)."),
+    luffing_time: Optional[str] = typer.Option(None, "--luffing-time", help="Full-range luffing time(s) in s the operator's speed corresponds to, e.g. 30 or 30,10 (default: motion.times_s)."),
+    slew_time: Optional[str] = typer.Option(None, "--slew-time", help="Also the slew through the slew range in this time (s), the load swinging."),
+    mat_size: Optional[str] = typer.Option(None, "--mat-size", help="The mat under every pad for this lift: a side in m (1.2) or LxW (1.2x0.9) (default: pads.bearing_size_m)."),
+    allowed_pressure: Optional[str] = typer.Option(None, "--allowed-pressure", help="The site's allowed ground bearing pressure in kPa (default: pads.allowed_pressure_kPa)."),
+    rigid: bool = typer.Option(False, "--rigid", help="Rigid boom."),
+    as_json: bool = typer.Option(False, "--json", help="Print the check as JSON (for other tools)."),
+):
+    """Check one lift: GO or NO-GO against the crane's rating (docs/lift_planning.md).
+
+    The load counts with its hook block, slings and rigging. At every radius of the path and
+    for every case the chart covers (at rest over the slew range; each luffing motion of
+    chart.covered_motions at the luffing time(s); with --slew-time the slew itself): the
+    tipping load, the rated load by the chart's rating basis and the utilisation. Printed:
+    the verdict, the utilisation and governing case, the stability margin, the largest pad
+    force and ground pressure, the validity flags (--json: the same as JSON).
+
+    \b
+    Exit codes: 0 GO; 3 NO-GO (a utilisation above 100 %, a validity flag at the lift's
+    load, or a ground pressure above pads.allowed_pressure_kPa); 2 bad input; 1 failure.
+    Example:
+      crane-chart lift-check configs/coles930.yaml --load 38 --hook-block 2 --radius 10 --slew 0:90
+    """
+    from .cli_lift_check import run_lift_check
+
+    options = dict(load_kN=load, hook_block_kN=hook_block, slings_kN=slings, rigging_kN=rigging,
+                   radius_m=radius, slew=slew, luffing_time_s=luffing_time, slew_time_s=slew_time,
+                   mat_size_m=mat_size, allowed_pressure_kPa=allowed_pressure)
+    raise typer.Exit(run_lift_check(config, lift, options, rigid, as_json))
 
 
 @app.command()
