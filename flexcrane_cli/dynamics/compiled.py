@@ -43,7 +43,8 @@ import numpy as np
 from .numba_cache import njit  # numba's njit, its cache in the user's cache directory
 
 from .compiled_inputs import (DP_BOOM, DP_LOAD, DP_TILT, DP_WIND, PROFILE_CODE,  # noqa: F401
-                              drive_parameters, geometry_parameters, sparse_operator, work_size)
+                              cloud_invariants, drive_parameters, geometry_parameters,
+                              sparse_operator, work_size)
 
 TWO_PI = 2.0 * math.pi
 
@@ -114,51 +115,79 @@ def wind_factor(t, rise):
     return f * f
 
 
+#: Length of a drive state (:func:`drive_state`).
+N_DRIVE = 9
+
+
+@njit(cache=True)
+def drive_state(t, dp, ds):
+    """The state-independent part of the right-hand side at time t, into ``ds``: θ, θ̇, θ̈, ℓ,
+    ℓ̇, ℓ̈ (:func:`drive_at`), sin(θ − α), cos(θ − α) (gravity of a tilted stand) and the wind's
+    q(t) (0 in still air). The integrator computes it once per time and reuses it for every
+    state evaluated there (the Newton iterations at a stage, the Jacobian's columns)."""
+    th, thd, thdd, ell, elld, elldd = drive_at(t, dp)
+    ds[0] = th
+    ds[1] = thd
+    ds[2] = thdd
+    ds[3] = ell
+    ds[4] = elld
+    ds[5] = elldd
+    ds[6] = math.sin(th - dp[13])
+    ds[7] = math.cos(th - dp[13])
+    ds[8] = dp[14] * wind_factor(t, dp[15]) if dp[14] != 0.0 else 0.0
+
+
 @njit(cache=True)
 def rhs(t, x, out, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n, gravity, m_load, work):
-    """ẋ = (q̇, q̈) of one hook load, x = (η, φ, η̇, φ̇), into ``out``.
+    """ẋ = (q̇, q̈) of one hook load, x = (η, φ, η̇, φ̇), into ``out`` (:func:`drive_state`
+    and :func:`rhs_at`).
 
     ``work``: scratch of length ≥ nz + rows + 3 n² + 8 n + 8 (see :func:`work_size`)."""
-    th, thd, thdd, ell, elld, elldd = drive_at(t, dp)
+    ds = np.empty(N_DRIVE)
+    drive_state(t, dp, ds)
+    rhs_at(ds, x, out, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n, gravity, m_load, work)
+
+
+@njit(cache=True)
+def rhs_at(ds, x, out, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n, gravity, m_load, work):
+    """:func:`rhs` at the drive state ``ds`` of its time. The index arrays are unsigned (no
+    negative-index wrap-around in the gathers); the scratch is addressed by offsets (no array
+    views made per call)."""
+    th, thd, thdd, ell, elld, elldd = ds[0], ds[1], ds[2], ds[3], ds[4], ds[5]
+    sth, cth = ds[6], ds[7]  # θ − α: gravity of a tilted stand
     m = n + 1
     nv = 2 * n + 1
     nz = len(ia)
     nrow = len(W_ptr) - 1
-    # work layout
-    v = work[0:nv]
-    z = work[nv:nv + nz]
-    o = nv + nz
-    Y = work[o:o + nrow]
-    o += nrow
-    A = work[o:o + n * n]
-    o += n * n
-    bx = work[o:o + n]
-    o += n
-    fe = work[o:o + n]
-    o += n
-    cp = work[o:o + n]
-    o += n
+    # work layout: v, z, Y, A (n²), bx, fe, cp
+    oz = nv
+    oy = nv + nz
+    oa = oy + nrow
+    ob = oa + n * n
+    of = ob + n
+    op = of + n
     for i in range(n):
-        v[i] = x[i]
-        v[n + i] = x[m + i]
-    v[2 * n] = 1.0
+        work[i] = x[i]
+        work[n + i] = x[m + i]
+    work[2 * n] = 1.0
     for k in range(nz):
-        z[k] = v[ia[k]] * v[ib[k]] * v[ic[k]]
+        work[oz + k] = work[ia[k]] * work[ib[k]] * work[ic[k]]
+    uz = np.uint64(oz)  # unsigned offset + unsigned index: no wrap-around check
     for r_ in range(nrow):
         acc = 0.0
         for p in range(W_ptr[r_], W_ptr[r_ + 1]):
-            acc += W_val[p] * z[W_col[p]]
-        Y[r_] = acc
-    sth, cth = math.sin(th - dp[13]), math.cos(th - dp[13])  # θ − α: gravity of a tilted stand
+            acc += W_val[p] * work[uz + W_col[p]]
+        work[oy + r_] = acc
     thd2 = thd * thd
     c0, c1, c2, c3, c4, c5 = 1.0, thd, thdd, thd2, gravity * sth, gravity * cth
     for i in range(n):
-        fe[i] = (c0 * Y[i] + c1 * Y[n + i] + c2 * Y[2 * n + i] + c3 * Y[3 * n + i]
-                 + c4 * Y[4 * n + i] + c5 * Y[5 * n + i])
+        work[of + i] = (c0 * work[oy + i] + c1 * work[oy + n + i] + c2 * work[oy + 2 * n + i]
+                        + c3 * work[oy + 3 * n + i] + c4 * work[oy + 4 * n + i]
+                        + c5 * work[oy + 5 * n + i])
     nf = 6 * n
-    oc = nf + n * n
-    qCx, qCy = Y[oc + n], Y[oc + n + 1]
-    vCx, vCy, cC = Y[oc + n + 2], Y[oc + n + 3], Y[oc + n + 4]
+    oc = oy + nf + n * n
+    qCx, qCy = work[oc + n], work[oc + n + 1]
+    vCx, vCy, cC = work[oc + n + 2], work[oc + n + 3], work[oc + n + 4]
     phi, phid = x[n], x[m + n]
     sr, cr = math.sin(phi - th), math.cos(phi - th)
     ph2 = ell * phid * phid
@@ -167,7 +196,7 @@ def rhs(t, x, out, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n, gravity, m_l
     wy = (2 * thd * vCx + thdd * qCx - thd2 * qCy - elldd * cr
           + 2 * elld * phid * sr + ph2 * cr + gravity * cth)
     if dp[14] != 0.0:  # wind: drag on the load (in w) and on the boom (docs/load_cases.md)
-        q = dp[14] * wind_factor(t, dp[15])
+        q = ds[8]
         fL = q * (dp[16] + dp[17] / m_load)
         wx -= fL * cth
         wy += fL * sth
@@ -176,55 +205,57 @@ def rhs(t, x, out, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n, gravity, m_l
             fx = dp[19 + i]
             for j in range(n):
                 fx -= dp[19 + 2 * n + i * n + j] * x[j]
-            fe[i] += Fb * (cth * fx - sth * dp[19 + n + i])
+            work[of + i] += Fb * (cth * fx - sth * dp[19 + n + i])
     mle = m_load * ell
     for i in range(n):
-        bx[i] = phi_tip[0, i] - Y[oc + i]
+        work[ob + i] = phi_tip[0, i] - work[oc + i]
     for i in range(n):
         py_i = phi_tip[1, i]
+        bx_i = work[ob + i]
         for j in range(n):
-            A[i * n + j] = Y[nf + i * n + j] + m_load * (bx[i] * bx[j] + py_i * phi_tip[1, j])
-        fe[i] -= m_load * (wx * bx[i] + wy * py_i)
-        cp[i] = mle * (cr * bx[i] + sr * py_i)
+            work[oa + i * n + j] = (work[oy + nf + i * n + j]
+                                    + m_load * (bx_i * work[ob + j] + py_i * phi_tip[1, j]))
+        work[of + i] -= m_load * (wx * bx_i + wy * py_i)
+        work[op + i] = mle * (cr * bx_i + sr * py_i)
     f_phi = -mle * (cr * wx + sr * wy)
     # Cholesky of A (in place, lower), then y1 = A⁻¹ f_eta, u = A⁻¹ coup
     for j in range(n):
-        s = A[j * n + j]
+        s = work[oa + j * n + j]
         for k in range(j):
-            s -= A[j * n + k] * A[j * n + k]
+            s -= work[oa + j * n + k] * work[oa + j * n + k]
         if s <= 0.0:
             s = math.nan
         d = math.sqrt(s)
-        A[j * n + j] = d
+        work[oa + j * n + j] = d
         for i in range(j + 1, n):
-            s2 = A[i * n + j]
+            s2 = work[oa + i * n + j]
             for k in range(j):
-                s2 -= A[i * n + k] * A[j * n + k]
-            A[i * n + j] = s2 / d
+                s2 -= work[oa + i * n + k] * work[oa + j * n + k]
+            work[oa + i * n + j] = s2 / d
     for i in range(n):  # forward
-        s1, s2 = fe[i], cp[i]
+        s1, s2 = work[of + i], work[op + i]
         for k in range(i):
-            s1 -= A[i * n + k] * fe[k]
-            s2 -= A[i * n + k] * bx[k]
-        fe[i] = s1 / A[i * n + i]
-        bx[i] = s2 / A[i * n + i]  # bx reused for u
+            s1 -= work[oa + i * n + k] * work[of + k]
+            s2 -= work[oa + i * n + k] * work[ob + k]
+        work[of + i] = s1 / work[oa + i * n + i]
+        work[ob + i] = s2 / work[oa + i * n + i]  # bx reused for u
     for i in range(n - 1, -1, -1):  # backward
-        s1, s2 = fe[i], bx[i]
+        s1, s2 = work[of + i], work[ob + i]
         for k in range(i + 1, n):
-            s1 -= A[k * n + i] * fe[k]
-            s2 -= A[k * n + i] * bx[k]
-        fe[i] = s1 / A[i * n + i]
-        bx[i] = s2 / A[i * n + i]
+            s1 -= work[oa + k * n + i] * work[of + k]
+            s2 -= work[oa + k * n + i] * work[ob + k]
+        work[of + i] = s1 / work[oa + i * n + i]
+        work[ob + i] = s2 / work[oa + i * n + i]
     cy = 0.0
     cu = 0.0
     for i in range(n):
-        cy += cp[i] * fe[i]
-        cu += cp[i] * bx[i]
+        cy += work[op + i] * work[of + i]
+        cu += work[op + i] * work[ob + i]
     phidd = (f_phi - cy) / (mle * ell - cu)
     for i in range(m):
         out[i] = x[m + i]
     for i in range(n):
-        out[m + i] = fe[i] - bx[i] * phidd
+        out[m + i] = work[of + i] - work[ob + i] * phidd
     out[m + n] = phidd
 
 
@@ -247,22 +278,169 @@ def _add_force(acc, rx, ry, fx, fy):
 
 
 @njit(cache=True)
+def _boom_resultants(ci, x, xd, n, w, wd, c, s, A0x, A0y, gx, gy, Fb, wcx, wcy, dp, acc, P, ED):
+    """acc += the boom's (Σ m(a + γ), Σ r × m(a + γ)) less its drag, from the contracted sums
+    ``ci`` (:func:`~.compiled_inputs.cloud_invariants`) instead of a loop over its cloud.
+
+    In n¹, q = (s + Φ_xη + u, Φ_yη), u = −½ηᵀGη, and a¹ = q̈ + 2θ̇ J q̇ + θ̈ J q − θ̇² q:
+    Σ m a¹ = S_q̈ + 2θ̇ J S_q̇ + θ̈ J S_q − θ̇² S_q with S_• = Σ m •, and (r = A0 + R q)
+    Σ m r × (a + γ) = A0 × F + Σ m q × q̈ + 2θ̇ Σ m q·q̇ + θ̈ Σ m |q|² + (R S_q) × γ,
+    each sum a polynomial in (η, η̇, η̈) of degree ≤ 4 (foreshortening) with the sums of
+    ``ci`` as coefficients. P, ED: scratch (n²)."""
+    m = n + 1
+    nn = n * n
+    o1 = 5
+    o2 = o1 + n
+    o3 = o2 + n
+    o4 = o3 + n
+    o5 = o4 + n
+    o6 = o5 + nn
+    o7 = o6 + nn
+    o8 = o7 + nn
+    o9 = o8 + nn
+    o10 = o9 + nn
+    o11 = o10 + nn * n
+    o12 = o11 + nn * n
+    pxe = pxd = pxa = pye = pyd = pya = pxse = pxsd = pysa = 0.0
+    for i in range(n):
+        e, d, a = x[i], x[m + i], xd[m + i]
+        pxe += ci[o1 + i] * e
+        pxd += ci[o1 + i] * d
+        pxa += ci[o1 + i] * a
+        pye += ci[o2 + i] * e
+        pyd += ci[o2 + i] * d
+        pya += ci[o2 + i] * a
+        pxse += ci[o3 + i] * e
+        pxsd += ci[o3 + i] * d
+        pysa += ci[o4 + i] * a
+    Gee = Ged = Gea = Gdd = Gsee = Gsed = Cxxee = Cxxed = Cyyee = Cyyed = Cxyea = Cxyae = 0.0
+    for i in range(n):
+        ei, di, ai = x[i], x[m + i], xd[m + i]
+        for j in range(n):
+            ej, dj, aj = x[j], x[m + j], xd[m + j]
+            k = i * n + j
+            P[k] = ei * ej
+            ED[k] = ei * dj
+            g = ci[o5 + k]
+            Gee += g * ei * ej
+            Ged += g * ei * dj
+            Gea += g * ei * aj
+            Gdd += g * di * dj
+            g = ci[o6 + k]
+            Gsee += g * ei * ej
+            Gsed += g * ei * dj
+            g = ci[o7 + k]
+            Cxxee += g * ei * ej
+            Cxxed += g * ei * dj
+            g = ci[o8 + k]
+            Cyyee += g * ei * ej
+            Cyyed += g * ei * dj
+            g = ci[o9 + k]
+            Cxyea += g * ei * aj
+            Cxyae += g * ai * ej
+    # cubic sums: T_x, T_y (symmetric in j, k) contracted with η⊗η first
+    S1 = S2 = S3 = S4 = S5 = S6 = 0.0
+    for i in range(n):
+        ei, di, ai = x[i], x[m + i], xd[m + i]
+        txp = typ = tyd = 0.0  # Σ_jk T_ijk η_jη_k, Σ_jk T_y,ijk η_jη_k, Σ_jk T_y,ijk η̇_jη̇_k
+        for j in range(n):
+            dj = x[m + j]
+            for k in range(n):
+                tx = ci[o10 + i * nn + j * n + k]
+                ty = ci[o11 + i * nn + j * n + k]
+                pjk = P[j * n + k]
+                txp += tx * pjk
+                typ += ty * pjk
+                tyd += ty * (dj * x[m + k])
+        S1 += ei * txp  # Σ T_x,ijk η_iη_jη_k
+        S2 += di * txp  # Σ T_x,ijk η̇_iη_jη_k
+        S3 += ai * typ  # Σ T_y,ijk η̈_iη_jη_k
+        S6 += ei * tyd  # Σ T_y,ijk η_iη̇_jη̇_k
+    for k in range(n):
+        txk = tyk = 0.0  # Σ_ij T_ijk η_iη_j
+        for ij in range(nn):
+            txk += ci[o10 + ij * n + k] * P[ij]
+            tyk += ci[o11 + ij * n + k] * P[ij]
+        S4 += x[m + k] * txk  # Σ T_x,ijk η_iη_jη̇_k
+        S5 += xd[m + k] * tyk  # Σ T_y,ijk η_iη_jη̈_k
+    # quartic sums: Q (packed on the pairs i ≤ j, k ≤ l) against η⊗η and η⊗η̇; P, ED are
+    # folded onto the pairs: Σ_kl Q_ijkl P_kl = Σ_{k≤l} Q_ij,kl P'_kl, P'_kl = P_kl + P_lk (k < l)
+    npair = (n * (n + 1)) // 2
+    o = 0
+    for i in range(n):
+        for j in range(i, n):
+            if i == j:
+                P[o] = x[i] * x[i]
+                ED[o] = x[i] * x[m + i]
+            else:
+                P[o] = 2.0 * x[i] * x[j]
+                ED[o] = x[i] * x[m + j] + x[j] * x[m + i]
+            o += 1
+    S7 = S8 = 0.0
+    for a_ in range(npair):
+        r1 = 0.0
+        r2 = 0.0
+        for b_ in range(npair):
+            qv = ci[o12 + a_ * npair + b_]
+            r1 += qv * P[b_]
+            r2 += qv * ED[b_]
+        S7 += P[a_] * r1  # Σ m (ηᵀGη)²
+        S8 += P[a_] * r2  # Σ m (ηᵀGη)(ηᵀGη̇)
+    Sqx = ci[1] + pxe - 0.5 * Gee
+    Sqy = pye
+    Svx = pxd - Ged
+    Svy = pyd
+    Sax = pxa - Gea - Gdd
+    Say = pya
+    X1 = pysa + Cxyea - 0.5 * S3 - Cxyae + S5 + S6  # Σ m q × q̈
+    X2 = pxsd - Gsed + Cxxed - S4 - 0.5 * S2 + 0.5 * S8 + Cyyed  # Σ m q · q̇
+    X3 = ci[2] + 2 * pxse - Gsee + Cxxee - S1 + 0.25 * S7 + Cyyee  # Σ m |q|²
+    a1x = Sax - 2 * w * Svy - wd * Sqy - w * w * Sqx
+    a1y = Say + 2 * w * Svx + wd * Sqx - w * w * Sqy
+    M = ci[0]
+    Fx = c * a1x - s * a1y + M * gx
+    Fy = s * a1x + c * a1y + M * gy
+    Rqx = c * Sqx - s * Sqy
+    Rqy = s * Sqx + c * Sqy
+    acc[0] += Fx
+    acc[1] += Fy
+    acc[2] += A0x * Fy - A0y * Fx + X1 + 2 * w * X2 + wd * X3 + Rqx * gy - Rqy * gx
+    if Fb != 0.0:  # the drag F_b λ_g X̂ at every point: Σλ r = Σλ A0 + R Σλ q
+        lqx = ci[4]
+        lqy = 0.0
+        for i in range(n):
+            lqx += dp[19 + i] * x[i]
+            lqy += dp[19 + n + i] * x[i]
+            for j in range(n):
+                lqx -= 0.5 * dp[19 + 2 * n + i * n + j] * x[i] * x[j]
+        lam = ci[3]
+        rx = lam * A0x + c * lqx - s * lqy
+        ry = lam * A0y + s * lqx + c * lqy
+        acc[0] -= Fb * lam * wcx
+        acc[1] -= Fb * lam * wcy
+        acc[2] -= Fb * (rx * wcy - ry * wcx)
+
+
+@njit(cache=True, nogil=True)  # threads run it in parallel (run/executor.py)
 def load_resultants(xs, t_out, m_load, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n,
-                    gravity, work, gp, cloud_s, cloud_m, phi_cloud, fs_cloud):
+                    gravity, work, gp, ci):
     """Inertia-plus-weight resultants of all moving bodies at every output step and row:
     (Σ m(a + gŷ) (2), Σ r × m(a + gŷ) + Σ J α) about the world origin, (nt, rows, 3); on a
     tilted stand γ = (−g sin α, g cos α) for gŷ, less the wind's forces (docs/load_cases.md).
 
     The same mass points as :func:`forces.jack_rear_from_invariants` (the boom's quadrature
-    cloud with its foreshortening, bracket, piston, cylinder tube, oil column, hook load);
+    cloud with its foreshortening, its sums ``ci`` of :func:`~.compiled_inputs.cloud_invariants`;
+    bracket, piston, cylinder tube, oil column, hook load);
     the moment about any point P is H_P = H_O − P × F, and d'Alembert about the tipping
     edge gives F_A (docs/model.md §6, :func:`forces.jack_rear_dalembert`)."""
     nt, rows, N = xs.shape
     m = n + 1
     out = np.empty((nt, rows, 3))
     xd = np.empty(N)
+    ds = np.empty(N_DRIVE)
     acc = np.zeros(3)
-    ng = len(cloud_m)
+    P = np.empty(n * n)
+    ED = np.empty(n * n)
     nv = 2 * n + 1
     oY = nv + len(ia)
     nf = 6 * n
@@ -270,53 +448,21 @@ def load_resultants(xs, t_out, m_load, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_
     A0x, A0y, B0x, B0y, dx, dy = gp[0], gp[1], gp[2], gp[3], gp[4], gp[5]
     gx, gy = -gravity * math.sin(dp[13]), gravity * math.cos(dp[13])
     wcx, wcy = math.cos(dp[13]), math.sin(dp[13])  # the wind's direction X̂
-    olam = 19 + 2 * n + n * n  # the side areas λ_g in dp
     for r_ in range(rows):
         mL = m_load[r_]
         for k in range(nt):
             t = t_out[k]
             x = xs[k, r_]
-            rhs(t, x, xd, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n, gravity, mL, work)
-            th, w, wd, ell, elld, elldd = drive_at(t, dp)
+            drive_state(t, dp, ds)
+            rhs_at(ds, x, xd, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n, gravity, mL, work)
+            th, w, wd, ell, elld, elldd = ds[0], ds[1], ds[2], ds[3], ds[4], ds[5]
             c, s = math.cos(th), math.sin(th)
-            q = dp[14] * wind_factor(t, dp[15]) if dp[14] != 0.0 else 0.0
-            Fb = q * dp[18] * abs(math.sin(th - dp[13]))
+            q = ds[8]
+            Fb = q * dp[18] * abs(ds[6])
             acc[:] = 0.0
-            # boom: q = q0 + Φη + e_x u, u = −½ηᵀGη (second order; G = 0 for linear)
-            for g in range(ng):
-                qx = cloud_s[g]
-                qy = 0.0
-                vx = 0.0
-                vy = 0.0
-                ax_ = 0.0
-                ay_ = 0.0
-                for i in range(n):
-                    px, py = phi_cloud[g, 0, i], phi_cloud[g, 1, i]
-                    qx += px * x[i]
-                    qy += py * x[i]
-                    vx += px * x[m + i]
-                    vy += py * x[m + i]
-                    ax_ += px * xd[m + i]
-                    ay_ += py * xd[m + i]
-                    gi_e = 0.0
-                    gi_d = 0.0
-                    gi_a = 0.0
-                    for j in range(n):
-                        G = fs_cloud[g, i, j]
-                        gi_e += G * x[j]
-                        gi_d += G * x[m + j]
-                        gi_a += G * xd[m + j]
-                    qx -= 0.5 * x[i] * gi_e
-                    vx -= x[i] * gi_d
-                    ax_ -= x[i] * gi_a + x[m + i] * gi_d
-                # a¹ = q̈ + 2θ̇ J q̇ + θ̈ J q − θ̇² q
-                a1x = ax_ - 2 * w * vy - wd * qy - w * w * qx
-                a1y = ay_ + 2 * w * vx + wd * qx - w * w * qy
-                _add_point(acc, A0x + c * qx - s * qy, A0y + s * qx + c * qy,
-                           c * a1x - s * a1y, s * a1x + c * a1y, cloud_m[g], gx, gy)
-                if Fb != 0.0:
-                    f = Fb * dp[olam + g]
-                    _add_force(acc, A0x + c * qx - s * qy, A0y + s * qx + c * qy, f * wcx, f * wcy)
+            # boom: its cloud's sums contracted once per model (:func:`_boom_resultants`)
+            _boom_resultants(ci, x, xd, n, w, wd, c, s, A0x, A0y, gx, gy, Fb, wcx, wcy, dp,
+                             acc, P, ED)
             # bracket: rigid with n¹
             bc, ang = gp[13], gp[16]
             rbx, rby = bc * math.cos(ang), bc * math.sin(ang)
@@ -469,29 +615,39 @@ def _norm(x):
 
 
 @njit(cache=True)
-def _fun(t, y, out, prm, counter):
+def _fun_at(ds, y, out, prm, counter):
+    """The right-hand side at the drive state ``ds`` of its time (counted)."""
     counter[0] += 1
     dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n, gravity, m_load, work = prm
-    rhs(t, y, out, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n, gravity, m_load, work)
+    rhs_at(ds, y, out, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n, gravity, m_load, work)
 
 
 @njit(cache=True)
-def _jacobian(t, y, f, J, prm, counter, atol, rtol, ytmp, ftmp):
-    """Forward-difference Jacobian, column step √ε (|y_j| + atol/rtol)."""
+def _fun(t, y, out, prm, counter, ds):
+    """The right-hand side at time t (its drive state into the scratch ``ds``)."""
+    drive_state(t, prm[0], ds)
+    _fun_at(ds, y, out, prm, counter)
+
+
+@njit(cache=True)
+def _jacobian(t, y, f, J, prm, counter, atol, rtol, ytmp, ftmp, ds):
+    """Forward-difference Jacobian, column step √ε (|y_j| + atol/rtol); the drive state at t
+    once for all columns."""
     N = len(y)
     counter[1] += 1
+    drive_state(t, prm[0], ds)
     for j in range(N):
         ytmp[:] = y
         h = math.sqrt(EPS) * (abs(y[j]) + atol / rtol)
         ytmp[j] = y[j] + h
         h = ytmp[j] - y[j]
-        _fun(t, ytmp, ftmp, prm, counter)
+        _fun_at(ds, ytmp, ftmp, prm, counter)
         for i in range(N):
             J[i, j] = (ftmp[i] - f[i]) / h
 
 
 @njit(cache=True)
-def _initial_step(t0, y0, f0, t_bound, prm, counter, rtol, atol):
+def _initial_step(t0, y0, f0, t_bound, prm, counter, rtol, atol, ds):
     """Hairer–Nørsett–Wanner's starting step (scipy's ``select_initial_step``, order 3)."""
     N = len(y0)
     interval = abs(t_bound - t0)
@@ -504,7 +660,7 @@ def _initial_step(t0, y0, f0, t_bound, prm, counter, rtol, atol):
     h0 = min(h0, interval)
     y1 = y0 + h0 * f0
     f1 = np.empty(N)
-    _fun(t0 + h0, y1, f1, prm, counter)
+    _fun(t0 + h0, y1, f1, prm, counter, ds)
     d2 = _norm((f1 - f0) / scale) / h0
     if d1 <= 1e-15 and d2 <= 1e-15:
         h1 = max(1e-6, h0 * 1e-3)
@@ -534,17 +690,19 @@ def _segment(t0, t_bound, y, prm, rtol, atol, t_eval, y_eval, counter):
     mu_r, mu_c = MU_REAL, MU_COMPLEX
     newton_tol = max(10 * EPS / rtol, min(0.03, rtol ** 0.5))
     f = np.empty(N)
-    _fun(t0, y, f, prm, counter)
+    ds = np.empty(N_DRIVE)
+    DS = np.empty((3, N_DRIVE))  # the drive at the three stages of the step being tried
+    _fun(t0, y, f, prm, counter, ds)
     for q in range(N):
         if not (math.isfinite(y[q]) and math.isfinite(f[q])):
             return NOT_FINITE, t0
-    h_abs = _initial_step(t0, y, f, t_bound, prm, counter, rtol, atol)
+    h_abs = _initial_step(t0, y, f, t_bound, prm, counter, rtol, atol, ds)
     h_abs_old = -1.0
     error_norm_old = -1.0
     J = np.empty((N, N))
     ytmp = np.empty(N)
     ftmp = np.empty(N)
-    _jacobian(t0, y, f, J, prm, counter, atol, rtol, ytmp, ftmp)
+    _jacobian(t0, y, f, J, prm, counter, atol, rtol, ytmp, ftmp, ds)
     current_jac = True
     LUr = np.empty((N, N))
     LUc = np.empty((N, N), np.complex128)
@@ -606,6 +764,8 @@ def _segment(t0, t_bound, y, prm, rtol, atol, t_eval, y_eval, counter):
                 Z0[:, :] = 0.0
             for q in range(N):
                 scale[q] = atol + abs(y[q]) * rtol
+            for i in range(3):
+                drive_state(t + h * C_[i], prm[0], DS[i])
             converged = False
             while not converged:
                 if not have_lu:
@@ -634,7 +794,7 @@ def _segment(t0, t_bound, y, prm, rtol, atol, t_eval, y_eval, counter):
                     for i in range(3):
                         for q in range(N):
                             ytmp[q] = y[q] + Z[i, q]
-                        _fun(t + h * C_[i], ytmp, ftmp, prm, counter)
+                        _fun_at(DS[i], ytmp, ftmp, prm, counter)
                         for q in range(N):
                             F[i, q] = ftmp[q]
                             if not math.isfinite(ftmp[q]):
@@ -674,7 +834,7 @@ def _segment(t0, t_bound, y, prm, rtol, atol, t_eval, y_eval, counter):
                 if not converged:
                     if current_jac:
                         break
-                    _jacobian(t, y, f, J, prm, counter, atol, rtol, ytmp, ftmp)
+                    _jacobian(t, y, f, J, prm, counter, atol, rtol, ytmp, ftmp, ds)
                     current_jac = True
                     have_lu = False
             if not converged:
@@ -696,7 +856,7 @@ def _segment(t0, t_bound, y, prm, rtol, atol, t_eval, y_eval, counter):
             if rejected and error_norm > 1:
                 for q in range(N):
                     ytmp[q] = y[q] + err[q]
-                _fun(t, ytmp, ftmp, prm, counter)
+                _fun(t, ytmp, ftmp, prm, counter, ds)
                 for q in range(N):
                     err[q] = ftmp[q] + ZE[q]
                 _lu_solve(LUr, pr, err)
@@ -723,12 +883,12 @@ def _segment(t0, t_bound, y, prm, rtol, atol, t_eval, y_eval, counter):
             factor = 1.0
         else:
             have_lu = False
-        _fun(t_new, ynew, fnew, prm, counter)
+        _fun(t_new, ynew, fnew, prm, counter, ds)
         for q in range(N):
             if not math.isfinite(ynew[q]) or not math.isfinite(fnew[q]):
                 return NOT_FINITE, t_new
         if recompute_jac:
-            _jacobian(t_new, ynew, fnew, J, prm, counter, atol, rtol, ytmp, ftmp)
+            _jacobian(t_new, ynew, fnew, J, prm, counter, atol, rtol, ytmp, ftmp, ds)
             current_jac = True
         else:
             current_jac = False
@@ -757,7 +917,7 @@ def _segment(t0, t_bound, y, prm, rtol, atol, t_eval, y_eval, counter):
     return OK, t
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)  # threads run it in parallel (run/executor.py)
 def integrate_rows(x0, m_load, breakpoints, t_out, rtol, atol, dp, W_ptr, W_col, W_val,
                    ia, ib, ic, phi_tip, n, gravity, work_len):
     """Integrate every row of x0 (one hook load of mass ``m_load[r]`` each) over the segments

@@ -51,7 +51,8 @@ def work_size(op, n: int) -> int:
 
 
 def sparse_operator(op):
-    """CSR arrays (row pointers, columns, values) of the operator's W, with its monomials."""
+    """CSR arrays (row pointers, columns, values) of the operator's W, with its monomials; the
+    index arrays unsigned (the compiled gathers then need no negative-index wrap-around)."""
     W = np.asarray(op.W, float)
     ptr = np.zeros(W.shape[0] + 1, np.int64)
     cols, vals = [], []
@@ -60,10 +61,10 @@ def sparse_operator(op):
         cols.append(nzr)
         vals.append(W[r, nzr])
         ptr[r + 1] = ptr[r] + len(nzr)
-    col = np.concatenate(cols).astype(np.int64) if cols else np.zeros(0, np.int64)
+    col = np.concatenate(cols) if cols else np.zeros(0, np.int64)
     val = np.concatenate(vals) if vals else np.zeros(0)
-    return (ptr, col, val, np.asarray(op.a, np.int64), np.asarray(op.b, np.int64),
-            np.asarray(op.c, np.int64))
+    return tuple(np.asarray(a, np.uint32) for a in (ptr, col)) + (val,) + tuple(
+        np.asarray(a, np.uint32) for a in (op.a, op.b, op.c))
 
 
 def geometry_parameters(model) -> np.ndarray:
@@ -79,3 +80,47 @@ def geometry_parameters(model) -> np.ndarray:
                      model.bracket.mass_kg, model.bracket.inertia_kg_m2,
                      model.bracket_angle_rad, model.oil_density * model.oil_area_m2,
                      model.oil_radius_m, 0.0, 0.0], float)
+
+
+def cloud_invariants(boom, side_area_m2=None) -> np.ndarray:
+    """The boom's mass-cloud sums that :func:`~.compiled.load_resultants` needs, contracted once
+    per model (as the right-hand side's operator contracts them): with q_g = (s_g + Φ_x,g η
+    − ½ηᵀG_gη, Φ_y,g η) every resultant of the cloud is a polynomial in η, η̇, η̈ whose
+    coefficients are these sums (docs/speed.md, "The F_A resultants"). One float64 vector:
+
+      [Σm, Σm s, Σm s², Σλ, Σλ s] (λ: the side area of each point, 0 in still air),
+      Σm Φ_x, Σm Φ_y, Σm s Φ_x, Σm s Φ_y (n each),
+      Σm G, Σm s G, Σm Φ_xΦ_xᵀ, Σm Φ_yΦ_yᵀ, Σm Φ_xΦ_yᵀ (n² each, row-major),
+      T_x[i,j,k] = Σm Φ_x,i G_jk, T_y (n³ each),
+      Q[a, b] = Σm G_ij G_kl over the pairs a = (i ≤ j), b = (k ≤ l) (G is symmetric: (n(n+1)/2)²).
+
+    G = 0 for ``boom.theory = linear`` (the sums of G vanish); n = 0 for a rigid boom."""
+    m = np.asarray(boom.fe.cloud_m, float)
+    s = np.asarray(boom.fe.cloud_s, float)
+    n = boom.n_modes
+    ng = len(m)
+    px = np.asarray(boom.phi_cloud[:, 0, :], float).reshape(ng, n)
+    py = np.asarray(boom.phi_cloud[:, 1, :], float).reshape(ng, n)
+    G = (np.asarray(boom.fs_cloud, float) if boom.fs_cloud is not None and n
+         else np.zeros((ng, n, n)))
+    lam = np.zeros(ng) if side_area_m2 is None else np.asarray(side_area_m2, float)
+    parts = [np.array([m.sum(), m @ s, m @ (s * s), lam.sum(), lam @ s]),
+             m @ px, m @ py, (m * s) @ px, (m * s) @ py,
+             np.einsum("g,gij->ij", m, G), np.einsum("g,gij->ij", m * s, G),
+             np.einsum("g,gi,gj->ij", m, px, px), np.einsum("g,gi,gj->ij", m, py, py),
+             np.einsum("g,gi,gj->ij", m, px, py),
+             np.einsum("g,gi,gjk->ijk", m, px, G), np.einsum("g,gi,gjk->ijk", m, py, G),
+             _packed(np.einsum("g,gij,gkl->ijkl", m, G, G), n)]
+    return np.concatenate([np.ravel(p) for p in parts]).astype(float)
+
+
+def symmetric_pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The index pairs (i ≤ j) of a symmetric n × n matrix, row by row."""
+    i, j = np.triu_indices(n)
+    return i, j
+
+
+def _packed(Q, n: int) -> np.ndarray:
+    """Q[i,j,k,l] (symmetric in i↔j and k↔l) on the pairs of :func:`symmetric_pairs`."""
+    i, j = symmetric_pairs(n)
+    return Q[i[:, None], j[:, None], i[None, :], j[None, :]]

@@ -334,24 +334,24 @@ def _resultant_moments(model: CraneModel, eom: EquationsOfMotion, t, xs, load_ma
     """Moment H_P of all inertia and weight forces about each point P, (n_loads, n_points, nt):
     the compiled twin of :func:`jack_reaction_history` / :func:`chassis_moment_history`
     (the same mass points; H_P = H_O − P × F). Default P: the tipping edge (front jacks)."""
-    from .compiled import (drive_parameters, geometry_parameters, load_resultants,
-                           sparse_operator, work_size)
+    from .compiled import (cloud_invariants, drive_parameters, geometry_parameters,
+                           load_resultants, sparse_operator, work_size)
 
     b = model.boom
     n = b.n_modes
     op = eom.polynomial_operator()
     ptr, col, val, ia, ib, ic = _sparse(model, op, sparse_operator)
-    ng = len(b.fe.cloud_m)
-    fs = b.fs_cloud if b.fs_cloud is not None else np.zeros((ng, n, n))
+    cache = b.__dict__.setdefault("_operator_cache", {})
+    lam = model.load_case.boom_width_area_m2
+    key = ("cloud_invariants", None if lam is None else np.asarray(lam, float).tobytes())
+    if key not in cache:
+        cache[key] = cloud_invariants(b, lam)
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         R = load_resultants(np.ascontiguousarray(xs, float), np.asarray(t, float),
                             np.asarray(load_mass, float), drive_parameters(eom.drive), ptr, col,
                             val, ia, ib, ic, np.ascontiguousarray(b.phi_tip, float), n,
                             float(model.gravity), np.empty(work_size(op, n)),
-                            geometry_parameters(model), np.asarray(b.fe.cloud_s, float),
-                            np.asarray(b.fe.cloud_m, float),
-                            np.ascontiguousarray(b.phi_cloud, float),
-                            np.ascontiguousarray(fs, float))
+                            geometry_parameters(model), cache[key])
     P = (np.atleast_2d(np.asarray(points_m, float)) if points_m is not None
          else np.atleast_2d(np.asarray(model.geometry.jack_front, float)))
     F, H_O = R[..., :2], R[..., 2]  # (nt, loads, 2), (nt, loads)
