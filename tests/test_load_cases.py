@@ -199,11 +199,11 @@ def test_right_hand_sides_agree_with_wind_and_tilt():
                                      load_mass=mL[None])
         np.testing.assert_allclose(qdd[0], ob[:, n + 1:], rtol=1e-12, atol=1e-12 * np.abs(ob).max())
         op = batch.polynomial_operator()
-        ptr, col, val, ia, ib, ic = sparse_operator(op)
+        ptr, col, val, row, ia, ib, ic = sparse_operator(op)
         for j in range(2):
             single = EquationsOfMotion(model, drive, mL[j]).rhs(t, x[j])
             out = np.empty(2 * n + 2)
-            rhs(t, x[j].copy(), out, drive_parameters(drive), ptr, col, val, ia, ib, ic,
+            rhs(t, x[j].copy(), out, drive_parameters(drive), ptr, col, val, row, ia, ib, ic,
                 np.ascontiguousarray(model.boom.phi_tip), n, model.gravity, mL[j],
                 np.empty(work_size(op, n)))
             scale = np.abs(single).max()

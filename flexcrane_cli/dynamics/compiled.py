@@ -138,18 +138,18 @@ def drive_state(t, dp, ds):
 
 
 @njit(cache=True)
-def rhs(t, x, out, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n, gravity, m_load, work):
+def rhs(t, x, out, dp, W_ptr, W_col, W_val, W_row, ia, ib, ic, phi_tip, n, gravity, m_load, work):
     """ẋ = (q̇, q̈) of one hook load, x = (η, φ, η̇, φ̇), into ``out`` (:func:`drive_state`
     and :func:`rhs_at`).
 
     ``work``: scratch of length ≥ nz + rows + 3 n² + 8 n + 8 (see :func:`work_size`)."""
     ds = np.empty(N_DRIVE)
     drive_state(t, dp, ds)
-    rhs_at(ds, x, out, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n, gravity, m_load, work)
+    rhs_at(ds, x, out, dp, W_ptr, W_col, W_val, W_row, ia, ib, ic, phi_tip, n, gravity, m_load, work)
 
 
 @njit(cache=True)
-def rhs_at(ds, x, out, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n, gravity, m_load, work):
+def rhs_at(ds, x, out, dp, W_ptr, W_col, W_val, W_row, ia, ib, ic, phi_tip, n, gravity, m_load, work):
     """:func:`rhs` at the drive state ``ds`` of its time. The index arrays are unsigned (no
     negative-index wrap-around in the gathers); the scratch is addressed by offsets (no array
     views made per call)."""
@@ -158,11 +158,11 @@ def rhs_at(ds, x, out, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n, gravity,
     m = n + 1
     nv = 2 * n + 1
     nz = len(ia)
-    nrow = len(W_ptr) - 1
-    # work layout: v, z, Y, A (n²), bx, fe, cp
+    nrow = 7 * n + n * n + 5  # the operator's rows (dynamics.equations._second_order_operator)
+    # work layout: v, z, Y (and one slot for the padding lanes), A (n²), bx, fe, cp
     oz = nv
     oy = nv + nz
-    oa = oy + nrow
+    oa = oy + nrow + 1
     ob = oa + n * n
     of = ob + n
     op = of + n
@@ -173,11 +173,18 @@ def rhs_at(ds, x, out, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n, gravity,
     for k in range(nz):
         work[oz + k] = work[ia[k]] * work[ib[k]] * work[ic[k]]
     uz = np.uint64(oz)  # unsigned offset + unsigned index: no wrap-around check
-    for r_ in range(nrow):
-        acc = 0.0
-        for p in range(W_ptr[r_], W_ptr[r_ + 1]):
-            acc += W_val[p] * work[uz + W_col[p]]
-        work[oy + r_] = acc
+    uy = np.uint64(oy)
+    for g in range(len(W_ptr) - 1):  # Y = W z, LANES rows at a time (compiled_inputs.LANES)
+        a0 = a1 = a2 = a3 = 0.0
+        for p in range(W_ptr[g], W_ptr[g + 1]):
+            a0 += W_val[p, 0] * work[uz + W_col[p, 0]]
+            a1 += W_val[p, 1] * work[uz + W_col[p, 1]]
+            a2 += W_val[p, 2] * work[uz + W_col[p, 2]]
+            a3 += W_val[p, 3] * work[uz + W_col[p, 3]]
+        work[uy + W_row[g, 0]] = a0
+        work[uy + W_row[g, 1]] = a1
+        work[uy + W_row[g, 2]] = a2
+        work[uy + W_row[g, 3]] = a3
     thd2 = thd * thd
     c0, c1, c2, c3, c4, c5 = 1.0, thd, thdd, thd2, gravity * sth, gravity * cth
     for i in range(n):
@@ -422,7 +429,7 @@ def _boom_resultants(ci, x, xd, n, w, wd, c, s, A0x, A0y, gx, gy, Fb, wcx, wcy, 
 
 
 @njit(cache=True, nogil=True)  # threads run it in parallel (run/executor.py)
-def load_resultants(xs, t_out, m_load, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n,
+def load_resultants(xs, t_out, m_load, dp, W_ptr, W_col, W_val, W_row, ia, ib, ic, phi_tip, n,
                     gravity, work, gp, ci):
     """Inertia-plus-weight resultants of all moving bodies at every output step and row:
     (Σ m(a + gŷ) (2), Σ r × m(a + gŷ) + Σ J α) about the world origin, (nt, rows, 3); on a
@@ -454,7 +461,7 @@ def load_resultants(xs, t_out, m_load, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_
             t = t_out[k]
             x = xs[k, r_]
             drive_state(t, dp, ds)
-            rhs_at(ds, x, xd, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n, gravity, mL, work)
+            rhs_at(ds, x, xd, dp, W_ptr, W_col, W_val, W_row, ia, ib, ic, phi_tip, n, gravity, mL, work)
             th, w, wd, ell, elld, elldd = ds[0], ds[1], ds[2], ds[3], ds[4], ds[5]
             c, s = math.cos(th), math.sin(th)
             q = ds[8]
@@ -618,8 +625,8 @@ def _norm(x):
 def _fun_at(ds, y, out, prm, counter):
     """The right-hand side at the drive state ``ds`` of its time (counted)."""
     counter[0] += 1
-    dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n, gravity, m_load, work = prm
-    rhs_at(ds, y, out, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n, gravity, m_load, work)
+    dp, W_ptr, W_col, W_val, W_row, ia, ib, ic, phi_tip, n, gravity, m_load, work = prm
+    rhs_at(ds, y, out, dp, W_ptr, W_col, W_val, W_row, ia, ib, ic, phi_tip, n, gravity, m_load, work)
 
 
 @njit(cache=True)
@@ -919,7 +926,7 @@ def _segment(t0, t_bound, y, prm, rtol, atol, t_eval, y_eval, counter):
 
 @njit(cache=True, nogil=True)  # threads run it in parallel (run/executor.py)
 def integrate_rows(x0, m_load, breakpoints, t_out, rtol, atol, dp, W_ptr, W_col, W_val,
-                   ia, ib, ic, phi_tip, n, gravity, work_len):
+                   W_row, ia, ib, ic, phi_tip, n, gravity, work_len):
     """Integrate every row of x0 (one hook load of mass ``m_load[r]`` each) over the segments
     between ``breakpoints``; states at ``t_out`` (nt, rows, N). Returns (states, statistics per row: right-hand-side
     evaluations, Jacobians, LU factorisations, accepted and rejected steps; status per row,
@@ -933,7 +940,7 @@ def integrate_rows(x0, m_load, breakpoints, t_out, rtol, atol, dp, W_ptr, W_col,
     work = np.empty(work_len)
     y_eval = np.empty((nt, N))
     for r in range(rows):
-        prm = (dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n, gravity, m_load[r], work)
+        prm = (dp, W_ptr, W_col, W_val, W_row, ia, ib, ic, phi_tip, n, gravity, m_load[r], work)
         counter = stats[r]
         y = x0[r].copy()
         for s in range(len(breakpoints) - 1):

@@ -45,25 +45,48 @@ def drive_parameters(drive) -> np.ndarray:
     return np.concatenate([np.array(head, float), lx, ly, lg.ravel(), lam]).astype(float)
 
 
+#: Rows of the operator evaluated together by the compiled right-hand side (independent sums).
+LANES = 4
+
+
 def work_size(op, n: int) -> int:
     """Length of the scratch vector of :func:`~.compiled.rhs`."""
-    return 2 * n + 1 + len(op.a) + op.W.shape[0] + n * n + 3 * n + 8
+    return 2 * n + 1 + len(op.a) + op.W.shape[0] + 1 + n * n + 3 * n + 8
 
 
 def sparse_operator(op):
-    """CSR arrays (row pointers, columns, values) of the operator's W, with its monomials; the
-    index arrays unsigned (the compiled gathers then need no negative-index wrap-around)."""
+    """The operator's W in the layout of the compiled right-hand side, with its monomials:
+    rows in groups of :data:`LANES` (sorted by length, padded with zeros), each group's
+    entries interleaved so that the compiled loop carries LANES independent sums (each row's
+    own terms in its own order: the same sums as row by row). Returns (group pointers in
+    slots of LANES entries, columns, values, target row of each lane (the row count for a
+    padding lane), monomial factors a, b, c); columns, values and targets as (·, LANES)
+    arrays; the index arrays unsigned (the compiled
+    gathers then need no negative-index wrap-around)."""
     W = np.asarray(op.W, float)
-    ptr = np.zeros(W.shape[0] + 1, np.int64)
-    cols, vals = [], []
-    for r in range(W.shape[0]):
-        nzr = np.flatnonzero(W[r])
-        cols.append(nzr)
-        vals.append(W[r, nzr])
-        ptr[r + 1] = ptr[r] + len(nzr)
-    col = np.concatenate(cols) if cols else np.zeros(0, np.int64)
-    val = np.concatenate(vals) if vals else np.zeros(0)
-    return tuple(np.asarray(a, np.uint32) for a in (ptr, col)) + (val,) + tuple(
+    nrow = W.shape[0]
+    rows = [np.flatnonzero(W[r]) for r in range(nrow)]
+    order = sorted(range(nrow), key=lambda r: -len(rows[r]))
+    order += [nrow] * (-len(order) % LANES)  # padding lanes
+    ptr, cols, vals, targets = [0], [], [], []
+    for g in range(0, len(order), LANES):
+        lane_rows = order[g:g + LANES]
+        length = max((len(rows[r]) for r in lane_rows if r < nrow), default=0)
+        c = np.zeros((length, LANES), np.int64)
+        v = np.zeros((length, LANES))
+        for k, r in enumerate(lane_rows):
+            if r < nrow and len(rows[r]):
+                c[:len(rows[r]), k] = rows[r]
+                c[len(rows[r]):, k] = rows[r][-1]  # padding: 0 × a monomial of the row
+                v[:len(rows[r]), k] = W[r, rows[r]]
+        cols.append(c)
+        vals.append(v)
+        targets += lane_rows
+        ptr.append(ptr[-1] + length)
+    col = np.concatenate(cols) if cols else np.zeros((0, LANES), np.int64)
+    val = np.concatenate(vals) if vals else np.zeros((0, LANES))
+    return (np.asarray(ptr, np.uint32), np.ascontiguousarray(col, np.uint32), val,
+            np.asarray(targets, np.uint32).reshape(-1, LANES)) + tuple(
         np.asarray(a, np.uint32) for a in (op.a, op.b, op.c))
 
 

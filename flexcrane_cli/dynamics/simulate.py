@@ -340,7 +340,7 @@ def _resultant_moments(model: CraneModel, eom: EquationsOfMotion, t, xs, load_ma
     b = model.boom
     n = b.n_modes
     op = eom.polynomial_operator()
-    ptr, col, val, ia, ib, ic = _sparse(model, op, sparse_operator)
+    ptr, col, val, row, ia, ib, ic = _sparse(model, op, sparse_operator)
     cache = b.__dict__.setdefault("_operator_cache", {})
     lam = model.load_case.boom_width_area_m2
     key = ("cloud_invariants", None if lam is None else np.asarray(lam, float).tobytes())
@@ -349,7 +349,7 @@ def _resultant_moments(model: CraneModel, eom: EquationsOfMotion, t, xs, load_ma
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         R = load_resultants(np.ascontiguousarray(xs, float), np.asarray(t, float),
                             np.asarray(load_mass, float), drive_parameters(eom.drive), ptr, col,
-                            val, ia, ib, ic, np.ascontiguousarray(b.phi_tip, float), n,
+                            val, row, ia, ib, ic, np.ascontiguousarray(b.phi_tip, float), n,
                             float(model.gravity), np.empty(work_size(op, n)),
                             geometry_parameters(model), cache[key])
     P = (np.atleast_2d(np.asarray(points_m, float)) if points_m is not None
@@ -426,7 +426,7 @@ def _integrate_compiled(eom: EquationsOfMotion, x0, breakpoints, t_out, settings
     model = eom.model
     n = model.boom.n_modes
     op = eom.polynomial_operator()
-    ptr, col, val, ia, ib, ic = _sparse(model, op, sparse_operator)
+    ptr, col, val, row, ia, ib, ic = _sparse(model, op, sparse_operator)
     rows = len(eom.load_mass)
     X0 = np.ascontiguousarray(np.reshape(x0, (rows, 2 * (n + 1))), float)
     bp = np.array(sorted(set(float(b) for b in breakpoints)), float)
@@ -434,7 +434,7 @@ def _integrate_compiled(eom: EquationsOfMotion, x0, breakpoints, t_out, settings
         xs, stats, status, t_fail = integrate_rows(
             X0, np.asarray(eom.load_mass, float), bp, np.asarray(t_out, float),
             float(settings.rtol), float(settings.atol), drive_parameters(eom.drive), ptr, col, val,
-            ia, ib, ic, np.ascontiguousarray(model.boom.phi_tip, float), n, float(model.gravity),
+            row, ia, ib, ic, np.ascontiguousarray(model.boom.phi_tip, float), n, float(model.gravity),
             work_size(op, n))
     bad = np.flatnonzero(status != OK)
     if len(bad):
