@@ -33,13 +33,30 @@ def test_validity_only_gives_the_flags_of_the_full_result(model, runs):
     for st, full in runs:
         (fast,) = simulate_batch(model, st, [st.load_kN], validity_only=True)
         np.testing.assert_array_equal(fast.theta, full.theta)
-        assert set(fast.flags) == set(full.flags)
-        for k, v in full.flags.items():
+        # the validity runs leave F_B out (simulate.validity_flags: the unloaded run bounds it)
+        assert set(fast.flags) == set(full.flags) - {"rear_tipping"}
+        for k in fast.flags:
+            v = full.flags[k]
             np.testing.assert_array_equal(fast.flags[k], v, err_msg=k)
             if 0 < v.sum() < len(v):
                 fired.add(k)
     # the comparison means something: each flag fires on part of a run
     assert fired == {"large_swing", "large_deflection", "buckling"}
+
+
+@pytest.mark.parametrize("engine", ["compiled", "scipy"])
+def test_the_search_runs_witness_gives_the_flags_of_the_full_result(model, runs, engine):
+    """Validity without a second run (docs/speed.md): the witness a jack-only run keeps
+    (compiled: tension, swing, tip deflection and axial force from the compiled resultants;
+    scipy: the flags of run_validity) gives postprocess's flags over θ ≥ θ_R for every θ_R
+    and over the whole run."""
+    for st, full in runs:
+        st = replace(st, engine=engine)
+        t, th, _, (wit,) = simulate_batch(model, st, [st.load_kN], jack_only=True, witness=True)
+        np.testing.assert_array_equal(th, full.theta)
+        for thr in [-np.inf, *np.linspace(th.min(), th.max(), 13)]:
+            want = [k for k, v in full.flags.items() if k != "rear_tipping" and v[th >= thr].any()]
+            assert wit.flags(model, thr) == want, (st.label(), thr)
 
 
 def test_buckling_screen_equals_the_eigenvalue_of_every_step(model, runs):

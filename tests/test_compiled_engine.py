@@ -95,7 +95,7 @@ def test_compiled_resultants_match_the_numpy_jack_reaction(cfg, model):
     x0[:, :n] = static_equilibrium(model, th0, m)
     t_out = output_times_s(model, st)
     xs = _integrate(eom, x0.ravel(), mot.breakpoints(), t_out, st, "test").reshape(len(t_out), 2, -1)
-    H = _resultant_moments(model, eom, t_out, xs, m)
+    H, _ = _resultant_moments(model, eom, t_out, xs, m)
     geo = model.geometry
     FA_c = (model.chassis_weight_N * geo.arm_chassis_m - H[:, 0]) / geo.arm_jacks_m
     for j in range(2):

@@ -106,8 +106,8 @@ def run_task(task, progress=None) -> dict:
     self_check = self_check_planar(model, st, radii, points, loads, task.tolerance_kN,
                                    task.label, log)
     report("validity", log)
-    validity = _validity_at(model, st, loads, model.geometry.theta_at_radius(radii))
-    log.n_simulations += int(np.isfinite(loads).sum())
+    validity = _validity_at(model, st, loads, model.geometry.theta_at_radius(radii), log.witness,
+                            log)
     rows = []
     for i, r in enumerate(radii):
         rows.append(dict(curve="dynamic", motion="full", direction=task.direction,
@@ -120,29 +120,33 @@ def run_task(task, progress=None) -> dict:
                 wall_s=time.perf_counter() - t0, label=task.label, self_check=self_check)
 
 
-def _validity_at(model, settings, loads_kN, theta_R) -> list[str]:
+def _validity_at(model, settings, loads_kN, theta_R, witness=None, log=None) -> list[str]:
     """Model-validity flags of the run at each chart load, over the part of the motion that
-    decides the chart point (θ ≥ θ_R): 'ok' or the flags that fired."""
-    finite = sorted({float(w) for w in loads_kN if np.isfinite(w) and w > 0})
-    if not finite:
-        return ["no tipping found"] * len(loads_kN)
+    decides the chart point (θ ≥ θ_R): 'ok' or the flags that fired. A load the search has
+    sampled is read from its run's witness (``witness``: load -> :class:`~flexcrane_cli.dynamics.
+    witness.RunWitness`, docs/speed.md); the others are run again (``log`` counts those runs)."""
+    witness = witness or {}
+    finite = sorted({float(w) for w in loads_kN if np.isfinite(w) and w > 0} - set(witness))
     theta_of = {}  # load -> the θ_R of its radii
     for w, thr in zip(loads_kN, theta_R):
         if np.isfinite(w) and w > 0:
             theta_of.setdefault(float(w), []).append(thr)
     fired = {}  # (load, θ_R) -> flags; each batch's full results are dropped after use
-    for chunk in np.array_split(finite, -(-len(finite) // VALIDITY_BATCH_LOADS)):
+    for chunk in np.array_split(finite, -(-len(finite) // VALIDITY_BATCH_LOADS)) if finite else []:
         for r in simulate_batch(model, settings, [float(w) for w in chunk], validity_only=True):
             w = r.settings.load_kN
             for thr in theta_of[w]:
                 part = r.theta >= thr
                 fired[w, thr] = [k for k, v in r.flags.items() if v[part].any()]
+    if log is not None:
+        log.n_simulations += len(finite)
     out = []
     for w, thr in zip(loads_kN, theta_R):
         if not (np.isfinite(w) and w > 0):
             out.append("no tipping found")
             continue
-        flags = fired[float(w), thr]
+        flags = (fired[float(w), thr] if float(w) not in witness
+                 else witness[float(w)].flags(model, thr))
         out.append("ok" if not flags else "+".join(flags))
     return out
 

@@ -40,12 +40,14 @@ def operator_settings(cfg, kind: str, motion_time_s: float, theta_chart_rad: flo
 
 def operator_tipping_loads(model, cfg, kind: str, motion_time_s: float, radii_m, tolerance_kN: float,
                            ramp_s: float | None = None, log: SearchLog | None = None,
-                           sag_ratio=None, **overrides) -> tuple[np.ndarray, list]:
+                           sag_ratio=None, witness: list | None = None,
+                           **overrides) -> tuple[np.ndarray, list]:
     """Tipping loads (kN) and chart points of an operator motion at every radius.
 
     Rigid boom: exact from two loads per radius (F_A affine in W). Flexible: the bracketed
     search of :func:`~flexcrane_cli.charts.tipping.bracket_rounds` per radius, started at the
-    rigid value × the static sag ratio, all radii in lock-step rounds."""
+    rigid value × the static sag ratio, all radii in lock-step rounds. ``witness``: one dict
+    per radius, filled with the validity witness of every run (load -> RunWitness)."""
     log = log or SearchLog()
     radii = np.asarray(radii_m, float)
     theta = model.geometry.theta_at_radius(radii)
@@ -65,7 +67,8 @@ def operator_tipping_loads(model, cfg, kind: str, motion_time_s: float, radii_m,
         guess = np.where(usable, guess, fallback)
     ch = cfg.chart
     brackets = _lockstep_search(model, settings, theta_eval, guess, tolerance_kN,
-                                tuple(ch.scan_factors_of_rigid), ch.fragility_fraction_of_load, log)
+                                tuple(ch.scan_factors_of_rigid), ch.fragility_fraction_of_load, log,
+                                witness)
     points = [ChartPoint(r, th, *b) for r, th, b in zip(radii, theta, brackets)]
     return np.array([p.tipping_load_kN for p in points]), points
 
@@ -86,9 +89,10 @@ def _rigid_loads_kN(model, settings, radii, theta_eval, log: SearchLog) -> np.nd
 
 
 def _lockstep_search(model, settings, theta_eval, guess, tolerance_kN, scan_factors,
-                     fragility_fraction, log: SearchLog) -> list[tuple]:
+                     fragility_fraction, log: SearchLog, witness=None) -> list[tuple]:
     """One :func:`bracket_rounds` search per radius (its own motion and samples); per round the
-    new loads of every radius are simulated together. Returns the bracket tuples."""
+    new loads of every radius are simulated together. Returns the bracket tuples; with
+    ``witness`` (a dict per radius) the runs' validity witnesses go there."""
     n = len(settings)
     samples = [dict() for _ in range(n)]
     searches = [bracket_rounds([guess[i]], tolerance_kN, scan_factors, fragility_fraction,
@@ -108,9 +112,11 @@ def _lockstep_search(model, settings, theta_eval, guess, tolerance_kN, scan_fact
         where = [(i, w) for i, loads in pending.items() for w in new_loads(loads, samples[i])]
         if where:
             runs = simulate_rows(model, [replace(settings[i], load_kN=w) for i, w in where],
-                                 jack_only=True)
-            for (i, w), (_, th, FA) in zip(where, runs):
+                                 jack_only=True, witness=witness is not None)
+            for (i, w), (_, th, FA, *wit) in zip(where, runs):
                 samples[i][w] = min_reaction_beyond(th, FA[None], [theta_eval[i]])[0]
+                if witness is not None:
+                    witness[i][w] = wit[0]
             log.batch_done(len(where))
         for i in list(pending):
             advance(i)
@@ -138,9 +144,10 @@ def run_operator_task(task, progress=None) -> dict:
     cfg, model = task.crane.cfg, task.crane.run_model
     log = SearchLog(on_batch=lambda lg: report("batch", lg))
     radii = np.array(task.radii_m)
+    witness = [dict() for _ in radii]  # the search runs' validity flags (docs/speed.md)
     loads, points = operator_tipping_loads(model, cfg, task.motion, task.motion_time_s, radii,
                                            task.tolerance_kN, task.ramp_s, log,
-                                           task.crane.sag_ratio(radii))
+                                           task.crane.sag_ratio(radii), witness)
     theta = model.geometry.theta_at_radius(radii)
     settings = [operator_settings(cfg, task.motion, task.motion_time_s, th, task.ramp_s)
                 for th in theta]
@@ -148,8 +155,7 @@ def run_operator_task(task, progress=None) -> dict:
         model, lambda i: settings[i], radii * (1 + _RADIUS_INSIDE),
         None if model.rigid else points, loads, task.tolerance_kN, task.label, log)
     report("validity", log)
-    validity = _validity(model, settings, loads)
-    log.n_simulations += int(np.sum(np.isfinite(loads) & (loads > 0)))
+    validity = _validity(model, settings, loads, witness, log)
     rows = []
     for i, r in enumerate(radii):
         p = points[i]
@@ -164,15 +170,24 @@ def run_operator_task(task, progress=None) -> dict:
                 wall_s=time.perf_counter() - t0, label=task.label, self_check=self_check)
 
 
-def _validity(model, settings, loads_kN) -> list[str]:
+def _validity(model, settings, loads_kN, witness=None, log: SearchLog | None = None) -> list[str]:
     """Model-validity flags of the run at each chart load over the whole run ('ok' or the
-    flags that fired); the operator motion's whole run decides its chart point. One
-    :func:`simulate_rows` call for every radius."""
+    flags that fired); the operator motion's whole run decides its chart point. A load the
+    search sampled is read from its run's witness (``witness[i]``: load -> RunWitness,
+    docs/speed.md); the others run in one :func:`simulate_rows` call (``log`` counts them)."""
+    witness = witness or [{} for _ in loads_kN]
     ok = [i for i, w in enumerate(loads_kN) if np.isfinite(w) and w > 0]
-    runs = simulate_rows(model, [replace(settings[i], load_kN=float(loads_kN[i])) for i in ok],
-                         validity_only=True) if ok else []
+    known = {i for i in ok if float(loads_kN[i]) in witness[i]}
+    rerun = [i for i in ok if i not in known]
+    runs = simulate_rows(model, [replace(settings[i], load_kN=float(loads_kN[i])) for i in rerun],
+                         validity_only=True) if rerun else []
+    if log is not None:
+        log.n_simulations += len(rerun)
     out = ["no tipping found"] * len(loads_kN)
-    for i, r in zip(ok, runs):
+    for i in known:
+        fired = witness[i][float(loads_kN[i])].flags(model)
+        out[i] = "ok" if not fired else "+".join(fired)
+    for i, r in zip(rerun, runs):
         fired = [k for k, v in r.flags.items() if v.any()]
         out[i] = "ok" if not fired else "+".join(fired)
     return out

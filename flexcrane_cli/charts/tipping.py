@@ -278,6 +278,9 @@ class SearchLog:
     n_batches: int = 0
     samples: dict = field(default_factory=dict)  # W_kN -> g (nr,) in N
     on_batch: object = None  # called with the log after every batched integration (progress)
+    # W_kN -> the validity flags' witness of its run (dynamics.witness; the validity column
+    # of a chart point is read from the run that sampled its load, not from a second run)
+    witness: dict = field(default_factory=dict)
 
     def batch_done(self, n_loads: int) -> None:
         """Count one batched integration of ``n_loads`` loads and report it."""
@@ -287,8 +290,14 @@ class SearchLog:
             self.on_batch(self)
 
 
-def _jack_reactions(model, settings, loads_kN):
-    _, theta, FA = simulate_batch(model, settings, loads_kN, jack_only=True)
+def _jack_reactions(model, settings, loads_kN, witness: dict | None = None):
+    """θ(t) and F_A (n_loads, nt) of one batch; with ``witness`` (a dict) the witness of each
+    run's validity flags is stored in it under its load."""
+    if witness is None:
+        _, theta, FA = simulate_batch(model, settings, loads_kN, jack_only=True)
+        return theta, FA
+    _, theta, FA, wit = simulate_batch(model, settings, loads_kN, jack_only=True, witness=True)
+    witness.update(zip((float(w) for w in loads_kN), wit))
     return theta, FA
 
 
@@ -371,7 +380,8 @@ def dynamic_tipping_loads(model: CraneModel, settings: RunSettings, radii_m, tol
         guess = np.where(finite, guess, fallback)
     if g_of_loads is None:
         def g_of_loads(loads):
-            return min_reaction_beyond(*_jack_reactions(model, settings, loads), theta_R)
+            return min_reaction_beyond(*_jack_reactions(model, settings, loads, log.witness),
+                                       theta_R)
     brackets = bracket_search(g_of_loads, guess, tolerance_kN, scan_factors, fragility_fraction,
                               max_load_kN, max_rounds, batch_size, log)
     return [ChartPoint(r, th, *b) for r, th, b in zip(radii_m, theta_R, brackets)]

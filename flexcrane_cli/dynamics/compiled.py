@@ -430,10 +430,15 @@ def _boom_resultants(ci, x, xd, n, w, wd, c, s, A0x, A0y, gx, gy, Fb, wcx, wcy, 
 
 @njit(cache=True, nogil=True)  # threads run it in parallel (run/executor.py)
 def load_resultants(xs, t_out, m_load, dp, W_ptr, W_col, W_val, W_row, ia, ib, ic, phi_tip, n,
-                    gravity, work, gp, ci):
+                    gravity, work, gp, ci, tip_y, wit):
     """Inertia-plus-weight resultants of all moving bodies at every output step and row:
     (Σ m(a + gŷ) (2), Σ r × m(a + gŷ) + Σ J α) about the world origin, (nt, rows, 3); on a
     tilted stand γ = (−g sin α, g cos α) for gŷ, less the wind's forces (docs/load_cases.md).
+
+    Into ``wit`` (nt, rows, 4) what the validity flags of the run need (:mod:`.witness`): the
+    rope tension F_rope·e and the rope force along the boom F_rope·(cos θ, sin θ), with
+    F_rope = −m_L(p̈ + γ) + the load's drag (the rope's pull on the tip, as
+    :func:`forces.joint_forces`), the swing φ and the tip deflection ``tip_y``·η.
 
     The same mass points as :func:`forces.jack_rear_from_invariants` (the boom's quadrature
     cloud with its foreshortening, its sums ``ci`` of :func:`~.compiled_inputs.cloud_invariants`;
@@ -525,10 +530,21 @@ def load_resultants(xs, t_out, m_load, dp, W_ptr, W_col, W_val, W_row, ia, ib, i
             a0y += ell * phidd * et1y
             tipx, tipy = A0x + c * qCx - s * qCy, A0y + s * qCx + c * qCy
             px_, py_ = tipx + ell * math.sin(phi), tipy - ell * math.cos(phi)
-            _add_point(acc, px_, py_, c * a0x - s * a0y, s * a0x + c * a0y, mL, gx, gy)
+            pax, pay = c * a0x - s * a0y, s * a0x + c * a0y
+            _add_point(acc, px_, py_, pax, pay, mL, gx, gy)
+            Frx, Fry = -mL * (pax + gx), -mL * (pay + gy)
             if q != 0.0:
                 f = q * (dp[16] * mL + dp[17])
                 _add_force(acc, px_, py_, f * wcx, f * wcy)
+                Frx += f * wcx
+                Fry += f * wcy
+            wit[k, r_, 0] = Frx * math.sin(phi) - Fry * math.cos(phi)
+            wit[k, r_, 1] = Frx * c + Fry * s
+            wit[k, r_, 2] = phi
+            d_tip = 0.0
+            for i in range(n):
+                d_tip += tip_y[i] * x[i]
+            wit[k, r_, 3] = d_tip
             out[k, r_, 0] = acc[0]
             out[k, r_, 1] = acc[1]
             out[k, r_, 2] = acc[2]

@@ -175,17 +175,23 @@ def buckling_ratio_history(model: CraneModel, theta, theta_dot, rope_axial_N) ->
     return np.maximum(np.linalg.eigvalsh(minus_KG)[:, -1], 0.0)
 
 
+def buckling_bound(model: CraneModel, theta, theta_dot, rope_axial_N, limit: float) -> np.ndarray:
+    """Per time step: can the buckling ratio exceed ``limit``? False where Weyl's bound of
+    :func:`buckling_exceeds` proves it does not (no eigenvalue problem)."""
+    _, extremes = _buckling_parts(model)
+    c = _minus_KG(model, theta, theta_dot, rope_axial_N)
+    bound = sum(np.where(ck >= 0, ck * hi, ck * lo) for ck, (hi, lo) in zip(c, extremes))
+    return bound * (1 + 1e-9) + 1e-12 > limit
+
+
 def buckling_exceeds(model: CraneModel, theta, theta_dot, rope_axial_N, limit: float) -> np.ndarray:
     """Per time step: is the buckling ratio of :func:`buckling_ratio_history` above ``limit``?
 
     The same answer with few eigenvalue problems: by Weyl's inequality λ_max(Σ c_k G_k) ≤
     Σ λ_max(c_k G_k), and λ_max(c G) = c λ_max(G) for c ≥ 0, c λ_min(G) for c < 0; only the
     steps whose bound exceeds the limit are solved exactly."""
-    parts, extremes = _buckling_parts(model)
-    c = _minus_KG(model, theta, theta_dot, rope_axial_N)
-    bound = sum(np.where(ck >= 0, ck * hi, ck * lo) for ck, (hi, lo) in zip(c, extremes))
-    out = np.zeros(len(bound), bool)
-    maybe = np.flatnonzero(bound * (1 + 1e-9) + 1e-12 > limit)
+    out = np.zeros(len(np.atleast_1d(theta)), bool)
+    maybe = np.flatnonzero(buckling_bound(model, theta, theta_dot, rope_axial_N, limit))
     if len(maybe):
         ratio = buckling_ratio_history(model, *(np.atleast_1d(np.asarray(v, float))[maybe]
                                                for v in (theta, theta_dot, rope_axial_N)))

@@ -252,14 +252,17 @@ def simulate(model: CraneModel, settings: RunSettings) -> SimulationResult:
 
 
 def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only: bool = False,
-                   chassis_moments_about=None, validity_only: bool = False):
+                   chassis_moments_about=None, validity_only: bool = False,
+                   witness: bool = False):
     """The same motion for several hook loads, integrated together as one system.
 
     The loads share the prescribed drive; their equations are independent, so the batched
     Jacobian is block diagonal. One result per load (``settings.load_kN`` is replaced); with
-    ``jack_only`` just (t, θ(t), F_A (n_loads, nt)) from the invariant mass integrals; with
-    ``validity_only`` one :class:`RunValidity` per load (the flags of the full result, the
-    constraint-drift check included, without its forces and energies).
+    ``jack_only`` just (t, θ(t), F_A (n_loads, nt)) from the invariant mass integrals, with
+    ``witness`` also one :class:`~.witness.RunWitness` per load (t, θ, F_A, witnesses: what the
+    validity flags of each run need, docs/speed.md); with ``validity_only`` one
+    :class:`RunValidity` per load (the flags of the full result, the constraint-drift check
+    included, without its forces and energies).
     """
     from dataclasses import replace
 
@@ -272,8 +275,11 @@ def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only
     per_batch = max(1, MAX_BATCH_STATE_VALUES // (len(t_out) * k))
     if len(loads_kN) > per_batch:  # bounded memory: split the batch
         parts = [simulate_batch(model, settings, loads_kN[i:i + per_batch], jack_only,
-                                chassis_moments_about, validity_only)
+                                chassis_moments_about, validity_only, witness)
                  for i in range(0, len(loads_kN), per_batch)]
+        if jack_only and witness:
+            return (parts[0][0], parts[0][1], np.concatenate([p[2] for p in parts]),
+                    [w for p in parts for w in p[3]])
         if jack_only or chassis_moments_about is not None:
             return parts[0][0], parts[0][1], np.concatenate([p[2] for p in parts])
         return [r for p in parts for r in p]
@@ -301,11 +307,16 @@ def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only
     kin = (th, thd, thdd, *drive.rope(th, thd, thdd))
     compiled = settings.method == "Radau" and settings.engine == "compiled"
     if compiled and (jack_only or chassis_moments_about is not None):
-        H = _resultant_moments(model, eom, t_out, xs, m_load, chassis_moments_about)
+        H, wit = _resultant_moments(model, eom, t_out, xs, m_load, chassis_moments_about)
         if chassis_moments_about is None:  # d'Alembert about the tipping edge (eq. 21)
             geo = model.geometry
             FA = (model.chassis_moment_Nm - H[:, 0]) / geo.arm_jacks_m
             _check_finite(model, t_out, th, FA, what)
+            if witness:
+                from .witness import witnesses
+
+                _check_drift(model, settings, eom, t_out, th)
+                return t_out, th, FA, witnesses(model, settings, th, thd, wit, t_out, what)
             return t_out, th, FA
         M = -H
         _check_finite(model, t_out, th, M.reshape(-1, len(t_out)), what)
@@ -322,6 +333,12 @@ def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only
         FA = np.array([jack_reaction_history(model, eom, t_out, xs[:, j], m_load[j], kin)
                        for j in range(len(m_load))])
         _check_finite(model, t_out, th, FA, what)
+        if witness:  # the scipy engine: the witnesses of the flags of run_validity
+            from .witness import from_flags
+
+            return t_out, th, FA, [from_flags(run_validity(
+                model, replace(settings, load_kN=w), eom, t_out, xs[:, j], m_load[j], kin))
+                for j, w in enumerate(loads_kN)]
         return t_out, th, FA
     res = [postprocess(model, replace(settings, load_kN=w), eom, t_out, xs[:, j], m_load[j], kin)
            for j, w in enumerate(loads_kN)]
@@ -331,7 +348,8 @@ def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only
 
 def _resultant_moments(model: CraneModel, eom: EquationsOfMotion, t, xs, load_mass,
                        points_m=None) -> np.ndarray:
-    """Moment H_P of all inertia and weight forces about each point P, (n_loads, n_points, nt):
+    """Moment H_P of all inertia and weight forces about each point P, (n_loads, n_points, nt),
+    and the witness quantities of :func:`~.compiled.load_resultants` (n_loads, nt, 4):
     the compiled twin of :func:`jack_reaction_history` / :func:`chassis_moment_history`
     (the same mass points; H_P = H_O − P × F). Default P: the tipping edge (front jacks)."""
     from .compiled import (cloud_invariants, drive_parameters, geometry_parameters,
@@ -346,17 +364,19 @@ def _resultant_moments(model: CraneModel, eom: EquationsOfMotion, t, xs, load_ma
     key = ("cloud_invariants", None if lam is None else np.asarray(lam, float).tobytes())
     if key not in cache:
         cache[key] = cloud_invariants(b, lam)
+    wit = np.empty(np.shape(xs)[:2] + (4,))
+    tip_y = np.ascontiguousarray(b.phi_nodes_y[-1], float) if n else np.zeros(0)
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         R = load_resultants(np.ascontiguousarray(xs, float), np.asarray(t, float),
                             np.asarray(load_mass, float), drive_parameters(eom.drive), ptr, col,
                             val, row, ia, ib, ic, np.ascontiguousarray(b.phi_tip, float), n,
                             float(model.gravity), np.empty(work_size(op, n)),
-                            geometry_parameters(model), cache[key])
+                            geometry_parameters(model), cache[key], tip_y, wit)
     P = (np.atleast_2d(np.asarray(points_m, float)) if points_m is not None
          else np.atleast_2d(np.asarray(model.geometry.jack_front, float)))
     F, H_O = R[..., :2], R[..., 2]  # (nt, loads, 2), (nt, loads)
     H = H_O[None] - (P[:, 0, None, None] * F[None, ..., 1] - P[:, 1, None, None] * F[None, ..., 0])
-    return np.transpose(H, (2, 0, 1))  # (loads, points, nt)
+    return np.transpose(H, (2, 0, 1)), np.transpose(wit, (1, 0, 2))  # (loads, points, nt), (loads, nt, 4)
 
 
 def _sparse(model: CraneModel, op, sparse_operator):
@@ -368,12 +388,14 @@ def _sparse(model: CraneModel, op, sparse_operator):
     return cache[key][1]
 
 
-def simulate_rows(model: CraneModel, rows, jack_only: bool = False, validity_only: bool = False):
+def simulate_rows(model: CraneModel, rows, jack_only: bool = False, validity_only: bool = False,
+                  witness: bool = False):
     """Runs of different settings, one hook load each (``settings.load_kN``), in the order of
     ``rows``: the rows that share a motion are integrated together (:func:`simulate_batch`;
     the compiled engine integrates every row on its own steps, so a row's result does not
     depend on the others). Per row: a :class:`SimulationResult`, with ``jack_only`` the
-    tuple (t, θ(t), F_A(t)), with ``validity_only`` a :class:`RunValidity`."""
+    tuple (t, θ(t), F_A(t)) (with ``witness`` also the run's :class:`~.witness.RunWitness`),
+    with ``validity_only`` a :class:`RunValidity`."""
     from dataclasses import replace
 
     groups: dict = {}
@@ -382,9 +404,12 @@ def simulate_rows(model: CraneModel, rows, jack_only: bool = False, validity_onl
     out = [None] * len(rows)
     for st, idx in groups.items():
         res = simulate_batch(model, st, [rows[i].load_kN for i in idx], jack_only=jack_only,
-                             validity_only=validity_only)
+                             validity_only=validity_only, witness=witness and jack_only)
         for k, i in enumerate(idx):
-            out[i] = (res[0], res[1], res[2][k]) if jack_only else res[k]
+            if jack_only:
+                out[i] = (res[0], res[1], res[2][k]) + ((res[3][k],) if witness else ())
+            else:
+                out[i] = res[k]
     return out
 
 
