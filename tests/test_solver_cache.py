@@ -120,3 +120,14 @@ def test_the_sweep_compiles_before_its_workers_start(monkeypatch, tmp_path):
     first_start = next(i for i, ln in enumerate(lines) if ln.endswith(": started"))
     compiling = next(i for i, ln in enumerate(lines) if ln.startswith("compiling the solver once"))
     assert code == 0 and compiling < first_start, lines
+
+
+def test_the_resultants_are_stamped_with_the_engine_source():
+    """numba caches a module keyed on its own file: the F_A resultants (compiled_resultants.py)
+    call the right-hand side of compiled.py, so they carry the SHA-256 of that source and are
+    cached only while it matches. After editing compiled.py, put its new SHA-256
+    (compiled_resultants.engine_source_sha256()) into ENGINE_SOURCE_SHA256."""
+    from flexcrane_cli.dynamics import compiled_resultants as cr
+
+    assert cr.engine_source_sha256() == cr.ENGINE_SOURCE_SHA256
+    assert cr.CACHE_OK

@@ -91,7 +91,7 @@ def sparse_operator(op):
 
 
 def geometry_parameters(model) -> np.ndarray:
-    """The float vector of the rigid bodies and supports used by :func:`~.compiled.load_resultants`:
+    """The float vector of the rigid bodies and supports used by :func:`~.compiled_resultants.load_resultants`:
     [A0 (2), B0 (2), rod eye d in n¹ (2), piston length, piston (centroid, mass, J),
     cylinder (centroid, mass, J), bracket (centroid, mass, J, angle), oil density × bore area,
     oil column radius, 0, 0]."""
@@ -106,7 +106,7 @@ def geometry_parameters(model) -> np.ndarray:
 
 
 def cloud_invariants(boom, side_area_m2=None) -> np.ndarray:
-    """The boom's mass-cloud sums that :func:`~.compiled.load_resultants` needs, contracted once
+    """The boom's mass-cloud sums that :func:`~.compiled_resultants.load_resultants` needs, contracted once
     per model (as the right-hand side's operator contracts them): with q_g = (s_g + Φ_x,g η
     − ½ηᵀG_gη, Φ_y,g η) every resultant of the cloud is a polynomial in η, η̇, η̈ whose
     coefficients are these sums (docs/speed.md, "The F_A resultants"). One float64 vector:

@@ -316,7 +316,9 @@ def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only
                 from .witness import witnesses
 
                 _check_drift(model, settings, eom, t_out, th)
-                return t_out, th, FA, witnesses(model, settings, th, thd, wit, t_out, what)
+                _check_finite(model, t_out, th, np.transpose(wit, (0, 2, 1)).reshape(-1, len(t_out)),
+                              what)
+                return t_out, th, FA, witnesses(model, settings, th, thd, wit)
             return t_out, th, FA
         M = -H
         _check_finite(model, t_out, th, M.reshape(-1, len(t_out)), what)
@@ -349,11 +351,12 @@ def simulate_batch(model: CraneModel, settings: RunSettings, loads_kN, jack_only
 def _resultant_moments(model: CraneModel, eom: EquationsOfMotion, t, xs, load_mass,
                        points_m=None) -> np.ndarray:
     """Moment H_P of all inertia and weight forces about each point P, (n_loads, n_points, nt),
-    and the witness quantities of :func:`~.compiled.load_resultants` (n_loads, nt, 4):
+    and the witness quantities of :func:`~.compiled_resultants.load_resultants` (n_loads, nt, 4):
     the compiled twin of :func:`jack_reaction_history` / :func:`chassis_moment_history`
     (the same mass points; H_P = H_O − P × F). Default P: the tipping edge (front jacks)."""
     from .compiled import (cloud_invariants, drive_parameters, geometry_parameters,
-                           load_resultants, sparse_operator, work_size)
+                           sparse_operator, work_size)
+    from .compiled_resultants import load_resultants
 
     b = model.boom
     n = b.n_modes

@@ -19,14 +19,14 @@ from typing import Callable
 #: compiling at once took 97 s each before this module (issue 18), 744 s at a load of 12.
 COMPILE_ESTIMATE = "30 s to 3 min, once"
 
-#: The compiled functions that Python calls (the others are compiled into them).
-ENTRY_POINTS = ("integrate_rows", "load_resultants")
+#: The compiled functions that Python calls (the others are compiled into them): module, name.
+ENTRY_POINTS = (("compiled", "integrate_rows"), ("compiled_resultants", "load_resultants"))
 
 
 def _dispatchers():
-    from . import compiled
+    from importlib import import_module
 
-    return [getattr(compiled, name) for name in ENTRY_POINTS]
+    return [getattr(import_module(f"{__package__}.{mod}"), name) for mod, name in ENTRY_POINTS]
 
 
 def _is_cached(disp) -> bool:

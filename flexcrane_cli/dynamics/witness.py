@@ -11,7 +11,7 @@ flag fires there iff that angle is ≥ θ_R), and for the buckling check the ste
 bound exceeds the limit (:func:`~.modal.buckling_exceeds`: the eigenvalue problems are solved
 at the published loads only). The quantities are the ones of :func:`~.simulate.run_validity`
 (tension, swing, tip deflection, the rope force along the boom), computed by the compiled
-F_A resultants from the same states (:func:`~.compiled.load_resultants`).
+F_A resultants from the same states (:func:`~.compiled_resultants.load_resultants`).
 """
 from __future__ import annotations
 
@@ -55,14 +55,12 @@ def _largest_angle(theta, fired) -> float:
     return float(theta[fired].max()) if fired.any() else -math.inf
 
 
-def witnesses(model, settings, theta, theta_dot, wit, t, what: str) -> list[RunWitness]:
+def witnesses(model, settings, theta, theta_dot, wit) -> list[RunWitness]:
     """One :class:`RunWitness` per row of ``wit`` (rows, nt, 4: tension, rope force along the
-    boom, swing, tip deflection at the output steps t, boom angles θ, θ̇), with the limits of
-    ``settings`` (:func:`~.simulate.validity_flags`)."""
+    boom, swing, tip deflection at the output steps, finite; boom angles θ, θ̇ there), with
+    the limits of ``settings`` (:func:`~.simulate.validity_flags`)."""
     from .modal import buckling_bound
-    from .simulate import _check_finite
 
-    _check_finite(model, t, theta, np.transpose(wit, (0, 2, 1)).reshape(-1, len(t)), what)
     limit = settings.max_buckling_ratio
     L = model.geometry.tip_station
     out = []
