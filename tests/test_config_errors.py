@@ -412,3 +412,22 @@ def test_messages_have_the_documented_shape():
         for line in exc.value.problems:
             assert pat.match(line), line
             assert "\n" not in line
+
+
+def test_libyaml_and_the_python_parser_read_the_same_documents(monkeypatch):
+    """config.reading parses with libyaml when PyYAML has it and re-parses any failure with the
+    pure-Python parser (docs/speed.md, start-up): every shipped config gives the same document
+    both ways, and a tab after "key:" (libyaml accepts it, PyYAML does not) stays refused."""
+    from flexcrane_cli.config import reading
+
+    if getattr(yaml, "CSafeLoader", None) is None:
+        pytest.skip("PyYAML without libyaml")
+    root = Path(__file__).resolve().parents[1] / "configs"
+    for path in sorted(root.glob("*.yaml")):
+        text = path.read_text()
+        assert reading._load_yaml_text(text, str(path)) == reading._load_yaml_text_python(text, str(path))
+    with pytest.raises(ConfigError, match="tab character"):
+        reading._load_yaml_text("a:\t1\n", "x.yaml")
+    # the pure-Python parser words the failures: libyaml is not asked for them
+    monkeypatch.setattr(yaml, "CSafeLoader", None)
+    assert reading._load_yaml_text("a: 1\n", "x.yaml") == {"a": 1}
