@@ -243,7 +243,7 @@ def simulate(
                 for name, fig in sim.plot().items():
                     stage.save_figure(name, fig)
             else:  # an earlier run's figures would sit beside this run's history as current
-                from .io.figures import HISTORY_FIGURE_NAMES
+                from .io.figure_names import HISTORY_FIGURE_NAMES
 
                 for name in HISTORY_FIGURE_NAMES:
                     stage.remove(name)

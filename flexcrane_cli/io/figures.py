@@ -20,7 +20,6 @@ import pandas as pd  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
-from scipy import signal as sp_signal  # noqa: E402
 
 from .layout import fit_suptitle, stamp, stamp_height_in, text_height_in, wrap_to_width  # noqa: E402
 
@@ -40,7 +39,7 @@ __all__ = [
     "HISTORY_FIGURE_NAMES",
 ]
 
-HISTORY_FIGURE_NAMES = ("piston_force.png", "deflections.png", "tip_response.png", "tipping.png")
+from .figure_names import HISTORY_FIGURE_NAMES  # noqa: E402
 
 _N_PER_KN = 1e3
 _MM_PER_M = 1e3
@@ -81,6 +80,8 @@ def amplitude_spectrum(
         raise ValueError("time steps must be uniform and increasing")
     if detrend not in ("linear", "mean"):
         raise ValueError(f"detrend must be 'linear' or 'mean', got {detrend!r}")
+
+    from scipy import signal as sp_signal  # here: its import alone is ~1 s (docs/speed.md)
 
     x = sp_signal.detrend(x, type="constant" if detrend == "mean" else "linear")
     w = np.ones(n) if window in (None, "boxcar") else sp_signal.get_window(window, n, fftbins=True)
@@ -289,6 +290,8 @@ def spectrogram_over_angle(t_s, theta_deg, signal, window_s: float):
     x = np.asarray(signal, float)
     dt_s = (t[-1] - t[0]) / (len(t) - 1)
     nper = max(8, min(len(t), int(round(window_s / dt_s))))
+    from scipy import signal as sp_signal
+
     win = sp_signal.get_window("hann", nper)
     freq_Hz, t_seg, Z = sp_signal.stft(x, fs=1.0 / dt_s, window=win, nperseg=nper,
                                        noverlap=int(0.9 * nper), nfft=4 * nper, boundary=None,
