@@ -117,10 +117,11 @@ def test_the_envelope_and_rated_chart_include_the_slewing_motion(rigid_sweep):
         assert env.tipping_load_kN == pytest.approx(lowest)
     assert chart[chart.curve == "envelope"].governing_curve.str.startswith("slewing").all()
     text = (rigid_sweep / "rated_chart.csv").read_text()
-    assert "slew_10s = slewing 0-90deg in 10 s" in text and "all motions + slewing (envelope)" in text
+    assert "slew_10s = slewing 0-90deg in 10 s" in text
+    assert "envelope = lowest of: " in text and "; slewing 0-90deg at rest and in 20 s and 10 s" in text
     rated = pd.read_csv(rigid_sweep / "rated_chart.csv", comment="#")
     assert {"slew_10s_kN", "slew_20s_kN", "slewing_at_rest_kN"} <= set(rated.columns)
-    assert np.all(rated.all_motions_kN <= rated.slew_10s_kN + 1e-9)
+    assert np.all(rated.envelope_kN <= rated.slew_10s_kN + 1e-9)
 
 
 def test_rigid_chart_value_tips_a_fresh_slew(cfg, rigid_sweep):
@@ -226,3 +227,12 @@ def test_bad_slewing_section_is_one_line(tmp_path):
     assert res.exit_code == 2, res.output
     assert ("slewing.times_s[0]: 2: must be longer than its two ramps of slewing.ramp_s = 1.5 s"
             in res.output) and "Traceback" not in res.output
+
+
+def test_simulate_names_every_motion_it_accepts(tmp_path):
+    res = runner.invoke(app, ["simulate", "configs/coles930.yaml", "--motion", "sideways",
+                              "--time", "10", "--out", str(tmp_path / "x")])
+    assert res.exit_code == 2
+    assert ("--motion: 'sideways': allowed: full, from_radius, to_radius, lmi_stop, slew, "
+            "lift_off") in res.output
+    assert not (tmp_path / "x").exists()

@@ -131,3 +131,23 @@ def test_the_resultants_are_stamped_with_the_engine_source():
 
     assert cr.engine_source_sha256() == cr.ENGINE_SOURCE_SHA256
     assert cr.CACHE_OK
+
+
+def test_every_compiled_function_caches_in_the_users_directory():
+    """Every module that compiles with numba takes ``njit`` from ``dynamics.numba_cache`` (which
+    sets the cache directory before numba is imported), never from numba itself: a slew run once
+    wrote its cache into the installed package that way."""
+    import ast
+
+    direct = []
+    for path in PACKAGE.rglob("*.py"):
+        if path.name == "numba_cache.py":
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.module == "numba" and node.level == 0:
+                direct += [f"{path.relative_to(PACKAGE)}: from numba import "
+                           f"{', '.join(a.name for a in node.names)}"]
+            elif isinstance(node, ast.Attribute) and node.attr in ("njit", "jit") \
+                    and isinstance(node.value, ast.Name) and node.value.id == "numba":
+                direct += [f"{path.relative_to(PACKAGE)}: numba.{node.attr}"]
+    assert not direct, direct
