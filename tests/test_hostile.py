@@ -249,7 +249,8 @@ def test_3_non_finite_jack_reaction_is_a_numerical_failure(out, monkeypatch, tmp
     before = snapshot(out)
     monkeypatch.setattr(sim, "jack_rear_from_invariants", lambda *a, **k: np.full(len(a[1]), np.inf))
     monkeypatch.setattr(sim, "_resultant_moments",  # the compiled engine's F_A path
-                        lambda model, eom, t, xs, m, points=None: np.full((len(m), 1, len(t)), np.inf))
+                        lambda model, eom, t, xs, m, points=None: (  # moments, witness
+                            np.full((len(m), 1, len(t)), np.inf), np.zeros((len(m), len(t), 4))))
     res = cli("sweep", CONFIG, *FAST, "--out", out)
     assert res.exit_code == 1
     assert "non-finite jack reaction F_A" in res.output and "Traceback" not in res.output
