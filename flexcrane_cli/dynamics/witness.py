@@ -68,7 +68,7 @@ def witnesses(model, settings, theta, theta_dot, wit) -> list[RunWitness]:
         tension, axial, swing, tip = row.T
         fired = (tension <= 0.0, np.abs(np.degrees(swing)) > settings.max_swing_deg,
                  np.abs(tip) > settings.max_tip_deflection_fraction * L)
-        maybe = (np.zeros(len(t), bool) if model.rigid
+        maybe = (np.zeros(len(theta), bool) if model.rigid
                  else buckling_bound(model, theta, theta_dot, axial, limit))
         out.append(RunWitness(tuple(_largest_angle(theta, f) for f in fired),
                               (theta[maybe], theta_dot[maybe], axial[maybe]), limit))
