@@ -46,6 +46,21 @@ def test_validity_only_gives_the_flags_of_the_full_result(model, runs):
     assert fired == {"large_swing", "large_deflection", "buckling"}
 
 
+@pytest.mark.parametrize("engine", ["compiled", "scipy"])
+def test_the_search_runs_witness_gives_the_flags_of_the_full_result(model, runs, engine):
+    """Validity without a second run (docs/speed.md): the witness a jack-only run keeps
+    (compiled: tension, swing, tip deflection and axial force from the compiled resultants;
+    scipy: the flags of run_validity) gives postprocess's flags over θ ≥ θ_R for every θ_R
+    and over the whole run."""
+    for st, full in runs:
+        st = replace(st, engine=engine)
+        t, th, _, (wit,) = simulate_batch(model, st, [st.load_kN], jack_only=True, witness=True)
+        np.testing.assert_array_equal(th, full.theta)
+        for thr in [-np.inf, *np.linspace(th.min(), th.max(), 13)]:
+            want = [k for k, v in full.flags.items() if k != "rear_tipping" and v[th >= thr].any()]
+            assert wit.flags(model, thr) == want, (st.label(), thr)
+
+
 def test_buckling_screen_equals_the_eigenvalue_of_every_step(model, runs):
     """Weyl bound + exact solve where needed == exact solve everywhere, at limits around the
     run's own peak; the bound holds at every step (it is an upper bound)."""

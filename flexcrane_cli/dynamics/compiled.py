@@ -1,9 +1,11 @@
 """The compiled engine (``solver.engine: compiled``, docs/speed.md): the reduced equations,
 the F_A resultants and the Radau IIA integrator, compiled with numba.
 
-One module on purpose: numba caches each module's compiled functions keyed on that file
-alone, so an integrator cached in another file would keep calling a stale right-hand side
-after the right-hand side was edited.
+One module for the right-hand side and the integrator on purpose: numba caches each module's
+compiled functions keyed on that file alone, so an integrator cached in another file would
+keep calling a stale right-hand side after the right-hand side was edited. The F_A
+resultants, which call the right-hand side, are in :mod:`.compiled_resultants`, which stamps
+this file's source (a changed source compiles them afresh).
 
 ## The equations
 
@@ -43,7 +45,8 @@ import numpy as np
 from .numba_cache import njit  # numba's njit, its cache in the user's cache directory
 
 from .compiled_inputs import (DP_BOOM, DP_LOAD, DP_TILT, DP_WIND, PROFILE_CODE,  # noqa: F401
-                              drive_parameters, geometry_parameters, sparse_operator, work_size)
+                              cloud_invariants, drive_parameters, geometry_parameters,
+                              sparse_operator, work_size)
 
 TWO_PI = 2.0 * math.pi
 
@@ -114,51 +117,86 @@ def wind_factor(t, rise):
     return f * f
 
 
+#: Length of a drive state (:func:`drive_state`).
+N_DRIVE = 9
+
+
 @njit(cache=True)
-def rhs(t, x, out, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n, gravity, m_load, work):
-    """ẋ = (q̇, q̈) of one hook load, x = (η, φ, η̇, φ̇), into ``out``.
+def drive_state(t, dp, ds):
+    """The state-independent part of the right-hand side at time t, into ``ds``: θ, θ̇, θ̈, ℓ,
+    ℓ̇, ℓ̈ (:func:`drive_at`), sin(θ − α), cos(θ − α) (gravity of a tilted stand) and the wind's
+    q(t) (0 in still air). The integrator computes it once per time and reuses it for every
+    state evaluated there (the Newton iterations at a stage, the Jacobian's columns)."""
+    th, thd, thdd, ell, elld, elldd = drive_at(t, dp)
+    ds[0] = th
+    ds[1] = thd
+    ds[2] = thdd
+    ds[3] = ell
+    ds[4] = elld
+    ds[5] = elldd
+    ds[6] = math.sin(th - dp[13])
+    ds[7] = math.cos(th - dp[13])
+    ds[8] = dp[14] * wind_factor(t, dp[15]) if dp[14] != 0.0 else 0.0
+
+
+@njit(cache=True)
+def rhs(t, x, out, dp, W_ptr, W_col, W_val, W_row, ia, ib, ic, phi_tip, n, gravity, m_load, work):
+    """ẋ = (q̇, q̈) of one hook load, x = (η, φ, η̇, φ̇), into ``out`` (:func:`drive_state`
+    and :func:`rhs_at`).
 
     ``work``: scratch of length ≥ nz + rows + 3 n² + 8 n + 8 (see :func:`work_size`)."""
-    th, thd, thdd, ell, elld, elldd = drive_at(t, dp)
+    ds = np.empty(N_DRIVE)
+    drive_state(t, dp, ds)
+    rhs_at(ds, x, out, dp, W_ptr, W_col, W_val, W_row, ia, ib, ic, phi_tip, n, gravity, m_load, work)
+
+
+@njit(cache=True)
+def rhs_at(ds, x, out, dp, W_ptr, W_col, W_val, W_row, ia, ib, ic, phi_tip, n, gravity, m_load, work):
+    """:func:`rhs` at the drive state ``ds`` of its time. The index arrays are unsigned (no
+    negative-index wrap-around in the gathers); the scratch is addressed by offsets (no array
+    views made per call)."""
+    th, thd, thdd, ell, elld, elldd = ds[0], ds[1], ds[2], ds[3], ds[4], ds[5]
+    sth, cth = ds[6], ds[7]  # θ − α: gravity of a tilted stand
     m = n + 1
     nv = 2 * n + 1
     nz = len(ia)
-    nrow = len(W_ptr) - 1
-    # work layout
-    v = work[0:nv]
-    z = work[nv:nv + nz]
-    o = nv + nz
-    Y = work[o:o + nrow]
-    o += nrow
-    A = work[o:o + n * n]
-    o += n * n
-    bx = work[o:o + n]
-    o += n
-    fe = work[o:o + n]
-    o += n
-    cp = work[o:o + n]
-    o += n
+    nrow = 7 * n + n * n + 5  # the operator's rows (dynamics.equations._second_order_operator)
+    # work layout: v, z, Y (and one slot for the padding lanes), A (n²), bx, fe, cp
+    oz = nv
+    oy = nv + nz
+    oa = oy + nrow + 1
+    ob = oa + n * n
+    of = ob + n
+    op = of + n
     for i in range(n):
-        v[i] = x[i]
-        v[n + i] = x[m + i]
-    v[2 * n] = 1.0
+        work[i] = x[i]
+        work[n + i] = x[m + i]
+    work[2 * n] = 1.0
     for k in range(nz):
-        z[k] = v[ia[k]] * v[ib[k]] * v[ic[k]]
-    for r_ in range(nrow):
-        acc = 0.0
-        for p in range(W_ptr[r_], W_ptr[r_ + 1]):
-            acc += W_val[p] * z[W_col[p]]
-        Y[r_] = acc
-    sth, cth = math.sin(th - dp[13]), math.cos(th - dp[13])  # θ − α: gravity of a tilted stand
+        work[oz + k] = work[ia[k]] * work[ib[k]] * work[ic[k]]
+    uz = np.uint64(oz)  # unsigned offset + unsigned index: no wrap-around check
+    uy = np.uint64(oy)
+    for g in range(len(W_ptr) - 1):  # Y = W z, LANES rows at a time (compiled_inputs.LANES)
+        a0 = a1 = a2 = a3 = 0.0
+        for p in range(W_ptr[g], W_ptr[g + 1]):
+            a0 += W_val[p, 0] * work[uz + W_col[p, 0]]
+            a1 += W_val[p, 1] * work[uz + W_col[p, 1]]
+            a2 += W_val[p, 2] * work[uz + W_col[p, 2]]
+            a3 += W_val[p, 3] * work[uz + W_col[p, 3]]
+        work[uy + W_row[g, 0]] = a0
+        work[uy + W_row[g, 1]] = a1
+        work[uy + W_row[g, 2]] = a2
+        work[uy + W_row[g, 3]] = a3
     thd2 = thd * thd
     c0, c1, c2, c3, c4, c5 = 1.0, thd, thdd, thd2, gravity * sth, gravity * cth
     for i in range(n):
-        fe[i] = (c0 * Y[i] + c1 * Y[n + i] + c2 * Y[2 * n + i] + c3 * Y[3 * n + i]
-                 + c4 * Y[4 * n + i] + c5 * Y[5 * n + i])
+        work[of + i] = (c0 * work[oy + i] + c1 * work[oy + n + i] + c2 * work[oy + 2 * n + i]
+                        + c3 * work[oy + 3 * n + i] + c4 * work[oy + 4 * n + i]
+                        + c5 * work[oy + 5 * n + i])
     nf = 6 * n
-    oc = nf + n * n
-    qCx, qCy = Y[oc + n], Y[oc + n + 1]
-    vCx, vCy, cC = Y[oc + n + 2], Y[oc + n + 3], Y[oc + n + 4]
+    oc = oy + nf + n * n
+    qCx, qCy = work[oc + n], work[oc + n + 1]
+    vCx, vCy, cC = work[oc + n + 2], work[oc + n + 3], work[oc + n + 4]
     phi, phid = x[n], x[m + n]
     sr, cr = math.sin(phi - th), math.cos(phi - th)
     ph2 = ell * phid * phid
@@ -167,7 +205,7 @@ def rhs(t, x, out, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n, gravity, m_l
     wy = (2 * thd * vCx + thdd * qCx - thd2 * qCy - elldd * cr
           + 2 * elld * phid * sr + ph2 * cr + gravity * cth)
     if dp[14] != 0.0:  # wind: drag on the load (in w) and on the boom (docs/load_cases.md)
-        q = dp[14] * wind_factor(t, dp[15])
+        q = ds[8]
         fL = q * (dp[16] + dp[17] / m_load)
         wx -= fL * cth
         wy += fL * sth
@@ -176,210 +214,58 @@ def rhs(t, x, out, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n, gravity, m_l
             fx = dp[19 + i]
             for j in range(n):
                 fx -= dp[19 + 2 * n + i * n + j] * x[j]
-            fe[i] += Fb * (cth * fx - sth * dp[19 + n + i])
+            work[of + i] += Fb * (cth * fx - sth * dp[19 + n + i])
     mle = m_load * ell
     for i in range(n):
-        bx[i] = phi_tip[0, i] - Y[oc + i]
+        work[ob + i] = phi_tip[0, i] - work[oc + i]
     for i in range(n):
         py_i = phi_tip[1, i]
+        bx_i = work[ob + i]
         for j in range(n):
-            A[i * n + j] = Y[nf + i * n + j] + m_load * (bx[i] * bx[j] + py_i * phi_tip[1, j])
-        fe[i] -= m_load * (wx * bx[i] + wy * py_i)
-        cp[i] = mle * (cr * bx[i] + sr * py_i)
+            work[oa + i * n + j] = (work[oy + nf + i * n + j]
+                                    + m_load * (bx_i * work[ob + j] + py_i * phi_tip[1, j]))
+        work[of + i] -= m_load * (wx * bx_i + wy * py_i)
+        work[op + i] = mle * (cr * bx_i + sr * py_i)
     f_phi = -mle * (cr * wx + sr * wy)
     # Cholesky of A (in place, lower), then y1 = A⁻¹ f_eta, u = A⁻¹ coup
     for j in range(n):
-        s = A[j * n + j]
+        s = work[oa + j * n + j]
         for k in range(j):
-            s -= A[j * n + k] * A[j * n + k]
+            s -= work[oa + j * n + k] * work[oa + j * n + k]
         if s <= 0.0:
             s = math.nan
         d = math.sqrt(s)
-        A[j * n + j] = d
+        work[oa + j * n + j] = d
         for i in range(j + 1, n):
-            s2 = A[i * n + j]
+            s2 = work[oa + i * n + j]
             for k in range(j):
-                s2 -= A[i * n + k] * A[j * n + k]
-            A[i * n + j] = s2 / d
+                s2 -= work[oa + i * n + k] * work[oa + j * n + k]
+            work[oa + i * n + j] = s2 / d
     for i in range(n):  # forward
-        s1, s2 = fe[i], cp[i]
+        s1, s2 = work[of + i], work[op + i]
         for k in range(i):
-            s1 -= A[i * n + k] * fe[k]
-            s2 -= A[i * n + k] * bx[k]
-        fe[i] = s1 / A[i * n + i]
-        bx[i] = s2 / A[i * n + i]  # bx reused for u
+            s1 -= work[oa + i * n + k] * work[of + k]
+            s2 -= work[oa + i * n + k] * work[ob + k]
+        work[of + i] = s1 / work[oa + i * n + i]
+        work[ob + i] = s2 / work[oa + i * n + i]  # bx reused for u
     for i in range(n - 1, -1, -1):  # backward
-        s1, s2 = fe[i], bx[i]
+        s1, s2 = work[of + i], work[ob + i]
         for k in range(i + 1, n):
-            s1 -= A[k * n + i] * fe[k]
-            s2 -= A[k * n + i] * bx[k]
-        fe[i] = s1 / A[i * n + i]
-        bx[i] = s2 / A[i * n + i]
+            s1 -= work[oa + k * n + i] * work[of + k]
+            s2 -= work[oa + k * n + i] * work[ob + k]
+        work[of + i] = s1 / work[oa + i * n + i]
+        work[ob + i] = s2 / work[oa + i * n + i]
     cy = 0.0
     cu = 0.0
     for i in range(n):
-        cy += cp[i] * fe[i]
-        cu += cp[i] * bx[i]
+        cy += work[op + i] * work[of + i]
+        cu += work[op + i] * work[ob + i]
     phidd = (f_phi - cy) / (mle * ell - cu)
     for i in range(m):
         out[i] = x[m + i]
     for i in range(n):
-        out[m + i] = fe[i] - bx[i] * phidd
+        out[m + i] = work[of + i] - work[ob + i] * phidd
     out[m + n] = phidd
-
-
-@njit(cache=True)
-def _add_point(acc, rx, ry, ax, ay, m, gx, gy):
-    """acc += (m(a + γ), r × m(a + γ)) of one mass point (crane frame; γ = (0, g) level)."""
-    fx = m * (ax + gx)
-    fy = m * (ay + gy)
-    acc[0] += fx
-    acc[1] += fy
-    acc[2] += rx * fy - ry * fx
-
-
-@njit(cache=True)
-def _add_force(acc, rx, ry, fx, fy):
-    """acc −= (F, r × F): an external force at r (the wind)."""
-    acc[0] -= fx
-    acc[1] -= fy
-    acc[2] -= rx * fy - ry * fx
-
-
-@njit(cache=True)
-def load_resultants(xs, t_out, m_load, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n,
-                    gravity, work, gp, cloud_s, cloud_m, phi_cloud, fs_cloud):
-    """Inertia-plus-weight resultants of all moving bodies at every output step and row:
-    (Σ m(a + gŷ) (2), Σ r × m(a + gŷ) + Σ J α) about the world origin, (nt, rows, 3); on a
-    tilted stand γ = (−g sin α, g cos α) for gŷ, less the wind's forces (docs/load_cases.md).
-
-    The same mass points as :func:`forces.jack_rear_from_invariants` (the boom's quadrature
-    cloud with its foreshortening, bracket, piston, cylinder tube, oil column, hook load);
-    the moment about any point P is H_P = H_O − P × F, and d'Alembert about the tipping
-    edge gives F_A (docs/model.md §6, :func:`forces.jack_rear_dalembert`)."""
-    nt, rows, N = xs.shape
-    m = n + 1
-    out = np.empty((nt, rows, 3))
-    xd = np.empty(N)
-    acc = np.zeros(3)
-    ng = len(cloud_m)
-    nv = 2 * n + 1
-    oY = nv + len(ia)
-    nf = 6 * n
-    oc = nf + n * n
-    A0x, A0y, B0x, B0y, dx, dy = gp[0], gp[1], gp[2], gp[3], gp[4], gp[5]
-    gx, gy = -gravity * math.sin(dp[13]), gravity * math.cos(dp[13])
-    wcx, wcy = math.cos(dp[13]), math.sin(dp[13])  # the wind's direction X̂
-    olam = 19 + 2 * n + n * n  # the side areas λ_g in dp
-    for r_ in range(rows):
-        mL = m_load[r_]
-        for k in range(nt):
-            t = t_out[k]
-            x = xs[k, r_]
-            rhs(t, x, xd, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n, gravity, mL, work)
-            th, w, wd, ell, elld, elldd = drive_at(t, dp)
-            c, s = math.cos(th), math.sin(th)
-            q = dp[14] * wind_factor(t, dp[15]) if dp[14] != 0.0 else 0.0
-            Fb = q * dp[18] * abs(math.sin(th - dp[13]))
-            acc[:] = 0.0
-            # boom: q = q0 + Φη + e_x u, u = −½ηᵀGη (second order; G = 0 for linear)
-            for g in range(ng):
-                qx = cloud_s[g]
-                qy = 0.0
-                vx = 0.0
-                vy = 0.0
-                ax_ = 0.0
-                ay_ = 0.0
-                for i in range(n):
-                    px, py = phi_cloud[g, 0, i], phi_cloud[g, 1, i]
-                    qx += px * x[i]
-                    qy += py * x[i]
-                    vx += px * x[m + i]
-                    vy += py * x[m + i]
-                    ax_ += px * xd[m + i]
-                    ay_ += py * xd[m + i]
-                    gi_e = 0.0
-                    gi_d = 0.0
-                    gi_a = 0.0
-                    for j in range(n):
-                        G = fs_cloud[g, i, j]
-                        gi_e += G * x[j]
-                        gi_d += G * x[m + j]
-                        gi_a += G * xd[m + j]
-                    qx -= 0.5 * x[i] * gi_e
-                    vx -= x[i] * gi_d
-                    ax_ -= x[i] * gi_a + x[m + i] * gi_d
-                # a¹ = q̈ + 2θ̇ J q̇ + θ̈ J q − θ̇² q
-                a1x = ax_ - 2 * w * vy - wd * qy - w * w * qx
-                a1y = ay_ + 2 * w * vx + wd * qx - w * w * qy
-                _add_point(acc, A0x + c * qx - s * qy, A0y + s * qx + c * qy,
-                           c * a1x - s * a1y, s * a1x + c * a1y, cloud_m[g], gx, gy)
-                if Fb != 0.0:
-                    f = Fb * dp[olam + g]
-                    _add_force(acc, A0x + c * qx - s * qy, A0y + s * qx + c * qy, f * wcx, f * wcy)
-            # bracket: rigid with n¹
-            bc, ang = gp[13], gp[16]
-            rbx, rby = bc * math.cos(ang), bc * math.sin(ang)
-            a1x = -wd * rby - w * w * rbx
-            a1y = wd * rbx - w * w * rby
-            _add_point(acc, A0x + c * rbx - s * rby, A0y + s * rbx + c * rby,
-                       c * a1x - s * a1y, s * a1x + c * a1y, gp[14], gx, gy)
-            acc[2] += gp[15] * wd
-            # cylinder line B0–D (kinematics.LinkageGeometry.linkage_rates)
-            Rdx, Rdy = c * dx - s * dy, s * dx + c * dy
-            rDx, rDy = A0x + Rdx - B0x, A0y + Rdy - B0y
-            vDx, vDy = -w * Rdy, w * Rdx
-            aDx, aDy = -wd * Rdy - w * w * Rdx, wd * Rdx - w * w * Rdy
-            sl = math.hypot(rDx, rDy)
-            ex, ey = rDx / sl, rDy / sl
-            nx, ny = -ey, ex
-            sd = ex * vDx + ey * vDy
-            bd = (nx * vDx + ny * vDy) / sl
-            sdd = ex * aDx + ey * aDy + sl * bd * bd
-            bdd = ((nx * aDx + ny * aDy) - 2 * sd * bd) / sl
-            s_head = sl - gp[6]
-            m_oil = gp[17] * s_head
-            J_oil = m_oil * (3 * gp[18] ** 2 + s_head * s_head) / 12.0
-            for which in range(3):
-                if which == 0:  # piston: moves with the stroke
-                    xa, xda, xdda, mass, J = s_head + gp[7], sd, sdd, gp[8], gp[9]
-                elif which == 1:  # cylinder tube
-                    xa, xda, xdda, mass, J = gp[10], 0.0, 0.0, gp[11], gp[12]
-                else:  # oil column, turning with the tube
-                    xa, xda, xdda, mass, J = s_head / 2, 0.0, 0.0, m_oil, J_oil
-                ae = xdda - xa * bd * bd
-                an = xa * bdd + 2 * xda * bd
-                _add_point(acc, B0x + xa * ex, B0y + xa * ey, ae * ex + an * nx,
-                           ae * ey + an * ny, mass, gx, gy)
-                acc[2] += J * bdd
-            # hook load: p = C + ℓ e, accelerations of dynamics.EquationsOfMotion._poly_qdd
-            qCx, qCy = work[oY + oc + n], work[oY + oc + n + 1]
-            vCx, vCy, cC = work[oY + oc + n + 2], work[oY + oc + n + 3], work[oY + oc + n + 4]
-            phi, phid, phidd = x[n], x[m + n], xd[m + n]
-            rel = phi - th
-            sr, cr = math.sin(rel), math.cos(rel)
-            e1x, e1y = sr, -cr
-            et1x, et1y = cr, sr
-            a0x = (-2 * w * vCy - wd * qCy - w * w * qCx + elldd * e1x + 2 * elld * phid * et1x
-                   - ell * phid * phid * e1x - cC)
-            a0y = (2 * w * vCx + wd * qCx - w * w * qCy + elldd * e1y + 2 * elld * phid * et1y
-                   - ell * phid * phid * e1y)
-            for i in range(n):
-                bxi = phi_tip[0, i] - work[oY + oc + i]
-                a0x += bxi * xd[m + i]
-                a0y += phi_tip[1, i] * xd[m + i]
-            a0x += ell * phidd * et1x
-            a0y += ell * phidd * et1y
-            tipx, tipy = A0x + c * qCx - s * qCy, A0y + s * qCx + c * qCy
-            px_, py_ = tipx + ell * math.sin(phi), tipy - ell * math.cos(phi)
-            _add_point(acc, px_, py_, c * a0x - s * a0y, s * a0x + c * a0y, mL, gx, gy)
-            if q != 0.0:
-                f = q * (dp[16] * mL + dp[17])
-                _add_force(acc, px_, py_, f * wcx, f * wcy)
-            out[k, r_, 0] = acc[0]
-            out[k, r_, 1] = acc[1]
-            out[k, r_, 2] = acc[2]
-    return out
 
 
 S6 = 6 ** 0.5
@@ -468,29 +354,39 @@ def _norm(x):
 
 
 @njit(cache=True)
-def _fun(t, y, out, prm, counter):
+def _fun_at(ds, y, out, prm, counter):
+    """The right-hand side at the drive state ``ds`` of its time (counted)."""
     counter[0] += 1
-    dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n, gravity, m_load, work = prm
-    rhs(t, y, out, dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n, gravity, m_load, work)
+    dp, W_ptr, W_col, W_val, W_row, ia, ib, ic, phi_tip, n, gravity, m_load, work = prm
+    rhs_at(ds, y, out, dp, W_ptr, W_col, W_val, W_row, ia, ib, ic, phi_tip, n, gravity, m_load, work)
 
 
 @njit(cache=True)
-def _jacobian(t, y, f, J, prm, counter, atol, rtol, ytmp, ftmp):
-    """Forward-difference Jacobian, column step √ε (|y_j| + atol/rtol)."""
+def _fun(t, y, out, prm, counter, ds):
+    """The right-hand side at time t (its drive state into the scratch ``ds``)."""
+    drive_state(t, prm[0], ds)
+    _fun_at(ds, y, out, prm, counter)
+
+
+@njit(cache=True)
+def _jacobian(t, y, f, J, prm, counter, atol, rtol, ytmp, ftmp, ds):
+    """Forward-difference Jacobian, column step √ε (|y_j| + atol/rtol); the drive state at t
+    once for all columns."""
     N = len(y)
     counter[1] += 1
+    drive_state(t, prm[0], ds)
     for j in range(N):
         ytmp[:] = y
         h = math.sqrt(EPS) * (abs(y[j]) + atol / rtol)
         ytmp[j] = y[j] + h
         h = ytmp[j] - y[j]
-        _fun(t, ytmp, ftmp, prm, counter)
+        _fun_at(ds, ytmp, ftmp, prm, counter)
         for i in range(N):
             J[i, j] = (ftmp[i] - f[i]) / h
 
 
 @njit(cache=True)
-def _initial_step(t0, y0, f0, t_bound, prm, counter, rtol, atol):
+def _initial_step(t0, y0, f0, t_bound, prm, counter, rtol, atol, ds):
     """Hairer–Nørsett–Wanner's starting step (scipy's ``select_initial_step``, order 3)."""
     N = len(y0)
     interval = abs(t_bound - t0)
@@ -503,7 +399,7 @@ def _initial_step(t0, y0, f0, t_bound, prm, counter, rtol, atol):
     h0 = min(h0, interval)
     y1 = y0 + h0 * f0
     f1 = np.empty(N)
-    _fun(t0 + h0, y1, f1, prm, counter)
+    _fun(t0 + h0, y1, f1, prm, counter, ds)
     d2 = _norm((f1 - f0) / scale) / h0
     if d1 <= 1e-15 and d2 <= 1e-15:
         h1 = max(1e-6, h0 * 1e-3)
@@ -534,16 +430,18 @@ def _segment(t0, t_bound, y, prm, rtol, atol, t_eval, y_eval, counter, max_steps
     mu_r, mu_c = MU_REAL, MU_COMPLEX
     newton_tol = max(10 * EPS / rtol, min(0.03, rtol ** 0.5))
     f = np.empty(N)
-    _fun(t0, y, f, prm, counter)
+    ds = np.empty(N_DRIVE)
+    DS = np.empty((3, N_DRIVE))  # the drive at the three stages of the step being tried
+    _fun(t0, y, f, prm, counter, ds)
     for q in range(N):
         if not (math.isfinite(y[q]) and math.isfinite(f[q])):
             return NOT_FINITE, t0
-    h_abs = _initial_step(t0, y, f, t_bound, prm, counter, rtol, atol)
+    h_abs = _initial_step(t0, y, f, t_bound, prm, counter, rtol, atol, ds)
     h_abs_old = error_norm_old = -1.0
     J = np.empty((N, N))
     ytmp = np.empty(N)
     ftmp = np.empty(N)
-    _jacobian(t0, y, f, J, prm, counter, atol, rtol, ytmp, ftmp)
+    _jacobian(t0, y, f, J, prm, counter, atol, rtol, ytmp, ftmp, ds)
     current_jac = True
     LUr = np.empty((N, N))
     LUc = np.empty((N, N), np.complex128)
@@ -605,6 +503,8 @@ def _segment(t0, t_bound, y, prm, rtol, atol, t_eval, y_eval, counter, max_steps
                 Z0[:, :] = 0.0
             for q in range(N):
                 scale[q] = atol + abs(y[q]) * rtol
+            for i in range(3):
+                drive_state(t + h * C_[i], prm[0], DS[i])
             converged = False
             while not converged:
                 if not have_lu:
@@ -633,7 +533,7 @@ def _segment(t0, t_bound, y, prm, rtol, atol, t_eval, y_eval, counter, max_steps
                     for i in range(3):
                         for q in range(N):
                             ytmp[q] = y[q] + Z[i, q]
-                        _fun(t + h * C_[i], ytmp, ftmp, prm, counter)
+                        _fun_at(DS[i], ytmp, ftmp, prm, counter)
                         for q in range(N):
                             F[i, q] = ftmp[q]
                             if not math.isfinite(ftmp[q]):
@@ -673,7 +573,7 @@ def _segment(t0, t_bound, y, prm, rtol, atol, t_eval, y_eval, counter, max_steps
                 if not converged:
                     if current_jac:
                         break
-                    _jacobian(t, y, f, J, prm, counter, atol, rtol, ytmp, ftmp)
+                    _jacobian(t, y, f, J, prm, counter, atol, rtol, ytmp, ftmp, ds)
                     current_jac = True
                     have_lu = False
             if not converged:
@@ -695,7 +595,7 @@ def _segment(t0, t_bound, y, prm, rtol, atol, t_eval, y_eval, counter, max_steps
             if rejected and error_norm > 1:
                 for q in range(N):
                     ytmp[q] = y[q] + err[q]
-                _fun(t, ytmp, ftmp, prm, counter)
+                _fun(t, ytmp, ftmp, prm, counter, ds)
                 for q in range(N):
                     err[q] = ftmp[q] + ZE[q]
                 _lu_solve(LUr, pr, err)
@@ -722,12 +622,12 @@ def _segment(t0, t_bound, y, prm, rtol, atol, t_eval, y_eval, counter, max_steps
             factor = 1.0
         else:
             have_lu = False
-        _fun(t_new, ynew, fnew, prm, counter)
+        _fun(t_new, ynew, fnew, prm, counter, ds)
         for q in range(N):
             if not math.isfinite(ynew[q]) or not math.isfinite(fnew[q]):
                 return NOT_FINITE, t_new
         if recompute_jac:
-            _jacobian(t_new, ynew, fnew, J, prm, counter, atol, rtol, ytmp, ftmp)
+            _jacobian(t_new, ynew, fnew, J, prm, counter, atol, rtol, ytmp, ftmp, ds)
             current_jac = True
         else:
             current_jac = False
@@ -756,9 +656,9 @@ def _segment(t0, t_bound, y, prm, rtol, atol, t_eval, y_eval, counter, max_steps
     return OK, t
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)  # threads run it in parallel (run/executor.py)
 def integrate_rows(x0, m_load, breakpoints, t_out, rtol, atol, dp, W_ptr, W_col, W_val,
-                   ia, ib, ic, phi_tip, n, gravity, work_len, max_steps):
+                   W_row, ia, ib, ic, phi_tip, n, gravity, work_len, max_steps):
     """Integrate every row of x0 (one hook load of mass ``m_load[r]`` each) over the segments
     between ``breakpoints``, at most ``max_steps`` steps per row; states at ``t_out``
     (nt, rows, N). Returns (states, statistics per row: right-hand-side evaluations, Jacobians,
@@ -772,7 +672,7 @@ def integrate_rows(x0, m_load, breakpoints, t_out, rtol, atol, dp, W_ptr, W_col,
     work = np.empty(work_len)
     y_eval = np.empty((nt, N))
     for r in range(rows):
-        prm = (dp, W_ptr, W_col, W_val, ia, ib, ic, phi_tip, n, gravity, m_load[r], work)
+        prm = (dp, W_ptr, W_col, W_val, W_row, ia, ib, ic, phi_tip, n, gravity, m_load[r], work)
         counter = stats[r]
         y = x0[r].copy()
         for s in range(len(breakpoints) - 1):
