@@ -121,6 +121,7 @@ class Mutant:
     count: int = 1
 
 
+R = "flexcrane_cli/dynamics/compiled_resultants.py"  # the compiled F_A resultants
 C, S, E, F, B = ("flexcrane_cli/dynamics/compiled.py", "flexcrane_cli/dynamics/simulate.py",
                  "flexcrane_cli/dynamics/equations.py", "flexcrane_cli/dynamics/forces.py",
                  "flexcrane_cli/model/beam.py")
@@ -132,11 +133,11 @@ MUTANTS = [
     Mutant("B2", "integrator", C, "E = np.array([-13 - 7 * S6, -13 + 7 * S6, -1.0]) / 3",
            "E = np.array([-13 - 7 * S6, -13 + 7 * S6, -1.0]) / 30",
            "error estimate 10x too small (a runaway number of steps)"),
-    Mutant("B3", "compiled F_A", C,
-           "a1x = ax_ - 2 * w * vy - wd * qy - w * w * qx\n"
-           "                a1y = ay_ + 2 * w * vx + wd * qx - w * w * qy",
-           "a1x = ax_ + 2 * w * vy - wd * qy - w * w * qx\n"
-           "                a1y = ay_ - 2 * w * vx + wd * qx - w * w * qy",
+    Mutant("B3", "compiled F_A", R,
+           "a1x = Sax - 2 * w * Svy - wd * Sqy - w * w * Sqx\n"
+           "    a1y = Say + 2 * w * Svx + wd * Sqx - w * w * Sqy",
+           "a1x = Sax + 2 * w * Svy - wd * Sqy - w * w * Sqx\n"
+           "    a1y = Say - 2 * w * Svx + wd * Sqx - w * w * Sqy",
            "sign of the boom cloud's Coriolis term in the compiled F_A resultant"),
     Mutant("B4", "integrator", S, "float(settings.rtol), float(settings.atol), drive_parameters",
            "1e-5, 1e-7, drive_parameters", "the compiled engine ignores solver.rtol and solver.atol"),
@@ -160,18 +161,18 @@ MUTANTS = [
            "    wx = (2 * thd * vCy - thdd * qCy - thd2 * qCx + elldd * sr - cC",
            "sign of the tip's Coriolis term in the load's equation (compiled)"),
     Mutant("CE2", "compiled equations", C,
-           "A[i * n + j] = Y[nf + i * n + j] + m_load * (bx[i] * bx[j] + py_i * phi_tip[1, j])",
-           "A[i * n + j] = Y[nf + i * n + j] + m_load * (bx[i] * bx[j])",
+           "+ m_load * (bx_i * work[ob + j] + py_i * phi_tip[1, j]))",
+           "+ m_load * (bx_i * work[ob + j]))",
            "the load's mass matrix without its y part (compiled)"),
     Mutant("CE3", "compiled equations", C, "thdd = (sdd - d2s * thd * thd) / ds",
            "thdd = (sdd + d2s * thd * thd) / ds", "sign in the boom's angular acceleration (compiled drive)"),
-    Mutant("CF1", "compiled F_A", C, "acc[2] += gp[15] * wd", "acc[2] += 0.0 * gp[15] * wd",
+    Mutant("CF1", "compiled F_A", R, "acc[2] += gp[15] * wd", "acc[2] += 0.0 * gp[15] * wd",
            "the bracket's rotary inertia dropped from the compiled F_A"),
-    Mutant("CF2", "compiled F_A", C, "an = xa * bdd + 2 * xda * bd", "an = xa * bdd + xda * bd",
+    Mutant("CF2", "compiled F_A", R, "an = xa * bdd + 2 * xda * bd", "an = xa * bdd + xda * bd",
            "the piston's Coriolis term halved in the compiled F_A"),
-    Mutant("CF3", "compiled F_A", C, "a0x += ell * phidd * et1x", "a0x -= ell * phidd * et1x",
+    Mutant("CF3", "compiled F_A", R, "a0x += ell * phidd * et1x", "a0x -= ell * phidd * et1x",
            "sign of the swing acceleration (x) of the hook load in the compiled F_A"),
-    Mutant("CF4", "compiled F_A", C, "qx -= 0.5 * x[i] * gi_e", "qx -= x[i] * gi_e",
+    Mutant("CF4", "compiled F_A", R, "Sqx = ci[1] + pxe - 0.5 * Gee", "Sqx = ci[1] + pxe - Gee",
            "foreshortening of the cloud doubled in the compiled F_A"),
     # --- numpy equations, settings --------------------------------------------------------------
     Mutant("E1", "equations", E,
