@@ -17,6 +17,7 @@ from ..dynamics.motion import MOTION_KINDS
 from .coverage import (DEFINITION_LABEL, coverage_text, definition_labels, definitions_text,
                        lowest_per_radius, motion_of)
 from .numerics import check_unloaded, motion_key, self_check_planar
+from .plan import progress_reporter
 from .standing import static_validity
 from .tipping import (SearchLog, dynamic_tipping_loads, first_guess_kN, rated_load_kN,
                       rigid_tipping_loads_kN, static_tipping_load_N)
@@ -66,16 +67,7 @@ def run_task(task, progress=None) -> dict:
     task starts, after every batched integration and before the validity run."""
     t0 = time.perf_counter()
 
-    def report(event, log=None):
-        if progress is None:
-            return
-        try:
-            progress(dict(tag=task.tag, label=task.label, event=event,
-                          n_batches=log.n_batches if log else 0,
-                          n_simulations=log.n_simulations if log else 0,
-                          elapsed_s=time.perf_counter() - t0))
-        except Exception:  # progress must never break the computation (e.g. its queue is gone)
-            pass
+    report = progress_reporter(task, progress, t0)
 
     report("start")
     cfg, model = task.crane.cfg, task.crane.run_model

@@ -22,6 +22,7 @@ import numpy as np
 from ..dynamics.motion import MOTION_DIRECTION
 from ..dynamics.simulate import settings_from_config, simulate_rows
 from .numerics import check_unloaded, motion_key, self_check_radii
+from .plan import progress_reporter
 from .tipping import (ChartPoint, SearchLog, bracket_rounds, first_guess_kN, min_reaction_beyond,
                       new_loads, rigid_probe_loads_kN, rigid_zero_loads_kN, static_tipping_load_N)
 
@@ -129,16 +130,7 @@ def run_operator_task(task, progress=None) -> dict:
     round of the lock-step search)."""
     t0 = time.perf_counter()
 
-    def report(event, log=None):
-        if progress is None:
-            return
-        try:
-            progress(dict(tag=task.tag, label=task.label, event=event,
-                          n_batches=log.n_batches if log else 0,
-                          n_simulations=log.n_simulations if log else 0,
-                          elapsed_s=time.perf_counter() - t0))
-        except Exception:  # progress must never break the computation
-            pass
+    report = progress_reporter(task, progress, t0)
 
     report("start")
     cfg, model = task.crane.cfg, task.crane.run_model

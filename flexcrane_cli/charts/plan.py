@@ -113,3 +113,25 @@ def curve_tasks(crane: BuiltCrane, motion: str | None = None) -> list[CurveTask]
         tasks += [CurveTask(crane, float(T), d, radii, float(cfg.chart.tolerance_kN), motion=kind)
                   for T in cfg.motion.times_s for d in dirs]
     return tasks
+
+
+def progress_reporter(task, progress, t0: float):
+    """``report(event, log=None)``: sends one progress event of ``task`` to ``progress`` (None:
+    nothing), a dict ``tag``, ``label``, ``event``, ``n_batches``, ``n_simulations`` (of the
+    :class:`~.tipping.SearchLog` ``log``) and ``elapsed_s`` since ``t0``
+    (``time.perf_counter``). A failing ``progress`` (e.g. its queue is gone) never breaks the
+    computation."""
+    import time
+
+    def report(event, log=None):
+        if progress is None:
+            return
+        try:
+            progress(dict(tag=task.tag, label=task.label, event=event,
+                          n_batches=log.n_batches if log else 0,
+                          n_simulations=log.n_simulations if log else 0,
+                          elapsed_s=time.perf_counter() - t0))
+        except Exception:  # progress must never break the computation
+            pass
+
+    return report
