@@ -23,6 +23,7 @@ import yaml
 from typer.testing import CliRunner
 
 from flexcrane_cli.cli import app
+from tests.cli_errors import assert_one_line, error_lines
 
 runner = CliRunner()
 REPO = Path(__file__).resolve().parents[1]
@@ -34,20 +35,6 @@ FAST = ["--times", "10", "--directions", "up", "--radii", "12", "--rigid", "--jo
 
 def cli(*args):
     return runner.invoke(app, [str(a) for a in args])
-
-
-def errors(res) -> list[str]:
-    return [line for line in res.output.splitlines() if line.startswith("error:")]
-
-
-def one_error(res, code: int, *needles: str) -> str:
-    assert res.exit_code == code, res.output
-    lines = errors(res)
-    assert len(lines) == 1, res.output
-    for n in needles:
-        assert n in lines[0], res.output
-    assert "Traceback" not in res.output and "internal error" not in res.output
-    return lines[0]
 
 
 def crane_file(tmp_path: Path, name: str, change=None, data=None) -> Path:
@@ -75,7 +62,7 @@ def test_1_solver_tolerances_beyond_the_verified_range_are_refused(tmp_path):
     path = crane_file(tmp_path, "loose", lambda d: d["solver"].update(rtol=0.2, atol=1e-2))
     res = cli("validate", path)
     assert res.exit_code == 2, res.output
-    lines = errors(res)
+    lines = error_lines(res)
     assert len(lines) == 2 and "solver.rtol: 0.2: outside the verified range" in lines[0]
     assert "solver.atol: 0.01: outside the verified range" in lines[1]
     res = cli("sweep", path, *FAST, "--out", tmp_path / "o")
@@ -85,16 +72,16 @@ def test_1_solver_tolerances_beyond_the_verified_range_are_refused(tmp_path):
 @pytest.mark.parametrize("key, value", [("output_step_s", 0.5), ("max_drift_m", 1.0)])
 def test_1_other_solver_settings_are_bounded(tmp_path, key, value):
     path = crane_file(tmp_path, key, lambda d: d["solver"].update({key: value}))
-    one_error(cli("validate", path), 2, f"solver.{key}", "verified range")
+    assert_one_line(cli("validate", path), 2, f"solver.{key}", "verified range")
 
 
 def test_1_chart_tolerance_out_of_scale_names_the_option(tmp_path):
     """--tolerance-kN 50 published the midpoint of a 50 kN bracket (63.0 vs 61.4 kN)."""
     res = cli("sweep", CONFIG, *FAST, "--tolerance-kN", "50", "--out", tmp_path / "o")
-    line = one_error(res, 2, "--tolerance-kN", "chart.tolerance_kN: 50", "smallest static tipping load")
+    line = assert_one_line(res, 2, "--tolerance-kN", "chart.tolerance_kN: 50", "smallest static tipping load")
     assert not (tmp_path / "o" / "coles930").exists(), line
     path = crane_file(tmp_path, "tol", lambda d: d["chart"].update(tolerance_kN=50.0))
-    one_error(cli("validate", path), 2, "chart.tolerance_kN: 50")
+    assert_one_line(cli("validate", path), 2, "chart.tolerance_kN: 50")
 
 
 def test_1_published_load_is_the_safe_end_of_the_bracket():
@@ -130,7 +117,7 @@ def test_1_chart_checks_itself_and_names_the_settings(tmp_path):
     res = cli("sweep", path, "--times", "10", "--directions", "down", "--radii", "17", "--rigid",
               "--jobs", "1", "--quiet", "--out", tmp_path / "o")
     assert res.exit_code == 1, res.output
-    line = next(l for l in errors(res) if "solver.rtol" in l)
+    line = next(l for l in error_lines(res) if "solver.rtol" in l)
     assert "solver.rtol = 0.001, solver.atol = 0.0001" in line and "chart.tolerance_kN = 0.001" in line
     assert "R = 17 m" in line and "Traceback" not in res.output
     assert not (tmp_path / "o" / "fine").exists() and set(tmp_path.iterdir()) - before <= {tmp_path / "o"}
@@ -157,7 +144,7 @@ def test_4_boom_that_cannot_carry_its_own_weight_is_refused_everywhere(tmp_path)
     for args in (("validate", path), ("sweep", path, *FAST, "--out", tmp_path / "o"),
                  ("modes", path, "--out", tmp_path / "m"),
                  ("simulate", path, "--rigid", "--no-plots", "--out", tmp_path / "s")):
-        one_error(cli(*args), 2, "boom.youngs_modulus_Pa", "buckles under its own weight")
+        assert_one_line(cli(*args), 2, "boom.youngs_modulus_Pa", "buckles under its own weight")
     with pytest.raises(fc.ConfigError, match="buckles under its own weight"):
         fc.load_crane(path)
     assert not any((tmp_path / d).exists() for d in ("m", "s")) and not any((tmp_path / "o").iterdir())
@@ -180,9 +167,9 @@ def test_4_numpy_buckling_factor_equals_the_scipy_one():
 
 def test_4_modes_and_simulate_refuse_a_load_past_buckling(tmp_path):
     """coles930 buckles at rest at 75 deg under about 2569 kN: --load 3000 has no frequencies."""
-    one_error(cli("modes", CONFIG, "--load", "3000", "--out", tmp_path / "m"), 2, "--load: 3000",
+    assert_one_line(cli("modes", CONFIG, "--load", "3000", "--out", tmp_path / "m"), 2, "--load: 3000",
               "buckles under this hook load", "at most 25")
-    one_error(cli("simulate", CONFIG, "--load", "3000", "--no-plots", "--out", tmp_path / "s"), 2,
+    assert_one_line(cli("simulate", CONFIG, "--load", "3000", "--no-plots", "--out", tmp_path / "s"), 2,
               "--load: 3000", "buckles")
     assert not (tmp_path / "m").exists() and not (tmp_path / "s").exists()
 
@@ -201,7 +188,7 @@ def test_4_buckling_load_is_where_the_factor_is_one():
 
 def test_4_chart_radius_where_the_boom_buckles_before_the_crane_tips(tmp_path):
     path = crane_file(tmp_path, "semisoft", lambda d: d["boom"].update(youngs_modulus_Pa=3e9))
-    one_error(cli("validate", path), 2, "chart.radii_m[0]: 4", "buckles at rest before the crane tips")
+    assert_one_line(cli("validate", path), 2, "chart.radii_m[0]: 4", "buckles at rest before the crane tips")
 
 
 def test_4_static_column_flags_a_boom_beyond_its_validity(tmp_path):
@@ -253,9 +240,9 @@ def test_4_a_chart_load_the_boom_cannot_hold_is_no_chart_point():
 
 def test_4_hook_load_below_the_ground_is_refused(tmp_path):
     path = crane_file(tmp_path, "rope", lambda d: d["rope"].update(initial_length_m=5.0))
-    one_error(cli("validate", path), 2, "rope.initial_length_m: 5", "below the ground",
+    assert_one_line(cli("validate", path), 2, "rope.initial_length_m: 5", "below the ground",
               "shorter than 2.575 m")
-    one_error(cli("simulate", path, "--rigid", "--no-plots", "--out", tmp_path / "s"), 2,
+    assert_one_line(cli("simulate", path, "--rigid", "--no-plots", "--out", tmp_path / "s"), 2,
               "rope.initial_length_m")
 
 
@@ -321,7 +308,7 @@ def test_13_crane_that_tips_backwards_in_a_motion_is_not_charted(tmp_path):
     res = cli("sweep", path, "--times", "5", "--directions", "up", "--radii", "12", "--rigid",
               "--jobs", "1", "--quiet", "--out", tmp_path / "o")
     assert res.exit_code == 1, res.output
-    line = next(l for l in errors(res) if "backwards" in l)
+    line = next(l for l in error_lines(res) if "backwards" in l)
     assert "motion.times_s[0] = 5 s (up)" in line and "rear jack" in line
     assert not (tmp_path / "o" / "light").exists()
 
@@ -386,7 +373,7 @@ def test_8_family_base_is_confined_and_never_echoed(tmp_path, base, needle):
     p = _family(sub, base=base)
     for args in (("validate", p), ("sweep", p, *FAST, "--out", tmp_path / "o")):
         res = cli(*args)
-        one_error(res, 2, "base:", needle)
+        assert_one_line(res, 2, "base:", needle)
         assert not any(s in res.output for s in ("hunter2", "x:0:0", "/bin/", "nologin", "daemon"))
 
 
@@ -398,7 +385,7 @@ def test_8_family_base_is_confined_and_never_echoed(tmp_path, base, needle):
 ])
 def test_8_names_reaching_csv_cells_cannot_start_a_formula(tmp_path, where, change, needle):
     p = crane_file(tmp_path, "named", change) if where == "crane" else _family(tmp_path, **change)
-    line = one_error(cli("validate", p), 2, needle)
+    line = assert_one_line(cli("validate", p), 2, needle)
     assert "formula" in line or "name must be a name" in line
 
 
@@ -502,7 +489,7 @@ def test_9_extra_loads_are_bounded(tmp_path, loads, needle):
     for args in (("sweep", CONFIG, *FAST, "--safe-luffing", "--loads", loads, "--out", tmp_path / "o"),
                  ("luffing-time", CONFIG, "--radii", "12", "--rigid", "--loads", loads,
                   "--out", tmp_path / "l")):
-        one_error(cli(*args), 2, needle)
+        assert_one_line(cli(*args), 2, needle)
     assert not (tmp_path / "o" / "coles930").exists() and not (tmp_path / "l").exists()
 
 
@@ -510,7 +497,7 @@ def test_9_extra_loads_are_bounded(tmp_path, loads, needle):
                                            ({1e9: 50.0}, "chart.manufacturer_kN[1000000000]")])
 def test_9_manufacturer_chart_is_bounded(tmp_path, table, needle):
     path = crane_file(tmp_path, "maker", lambda d: d["chart"].update(manufacturer_kN=table))
-    one_error(cli("validate", path), 2, needle, "plausible")
+    assert_one_line(cli("validate", path), 2, needle, "plausible")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -534,7 +521,7 @@ def test_10_silent_scheduler_ends_with_one_line(monkeypatch, tmp_path):
     runner_thread.join(60)
     srv.close()
     assert not runner_thread.is_alive(), "the sweep hangs on a silent scheduler"
-    one_error(box["res"], 1, "--scheduler tcp://127.0.0.1", "no Dask scheduler answered within 1 s")
+    assert_one_line(box["res"], 1, "--scheduler tcp://127.0.0.1", "no Dask scheduler answered within 1 s")
     assert not (tmp_path / "o" / "coles930").exists()
 
 
@@ -594,7 +581,7 @@ def test_12_every_command_gives_the_same_verdict(tmp_path, change, key):
                  ("simulate", path, "--no-plots", "--out", tmp_path / "s"),
                  ("modes", path, "--out", tmp_path / "m"),
                  ("luffing-time", path, "--out", tmp_path / "l")):
-        line = one_error(cli(*args), 2, key)
+        line = assert_one_line(cli(*args), 2, key)
         lines.add(line.split(key, 1)[1])
     with pytest.raises(fc.ConfigError) as exc:
         fc.load_crane(path)
@@ -609,7 +596,7 @@ def test_12_family_file_for_a_single_crane_command(tmp_path):
     p = _family(tmp_path)
     with pytest.raises(fc.ConfigError, match="chart family of 6 cranes"):
         fc.load_crane(p)
-    one_error(cli("simulate", p, "--no-plots", "--out", tmp_path / "s"), 2, "chart family")
+    assert_one_line(cli("simulate", p, "--no-plots", "--out", tmp_path / "s"), 2, "chart family")
 
 
 # ---------------------------------------------------------------------------------------------

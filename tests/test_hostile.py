@@ -18,6 +18,7 @@ import yaml
 from typer.testing import CliRunner
 
 from flexcrane_cli.cli import app
+from tests.cli_errors import assert_one_line, error_lines
 
 runner = CliRunner()
 REPO = Path(__file__).resolve().parents[1]
@@ -33,21 +34,6 @@ def snapshot(directory: Path) -> dict[str, bytes]:
     """Every file under a directory (relative path -> bytes), hidden ones included."""
     return {str(p.relative_to(directory)): p.read_bytes() for p in sorted(directory.rglob("*"))
             if p.is_file()}
-
-
-def error_lines(res) -> list[str]:
-    return [line for line in res.output.splitlines() if line.startswith("error:")]
-
-
-def assert_one_line(res, code: int, *needles: str) -> str:
-    """Exit code, exactly one 'error:' line holding every needle, no traceback."""
-    assert res.exit_code == code, res.output
-    lines = error_lines(res)
-    assert len(lines) == 1, res.output
-    for n in needles:
-        assert n in lines[0], res.output
-    assert "Traceback" not in res.output and "internal error" not in res.output
-    return lines[0]
 
 
 def mutated(tmp_path: Path, name: str, change) -> Path:

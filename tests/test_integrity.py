@@ -23,6 +23,7 @@ import yaml
 from typer.testing import CliRunner
 
 from flexcrane_cli.cli import app
+from tests.cli_errors import assert_one_line, error_lines
 
 runner = CliRunner()
 REPO = Path(__file__).resolve().parents[1]
@@ -48,21 +49,6 @@ def tree(root: Path) -> dict[str, tuple]:
                     os.readlink(p) if stat.S_ISLNK(st.st_mode) else None)
             out[str(p.relative_to(root))] = (stat.S_IFMT(st.st_mode), body)
     return out
-
-
-def error_lines(res) -> list[str]:
-    return [line for line in res.output.splitlines() if line.startswith("error:")]
-
-
-def assert_one_line(res, code: int, *needles: str) -> str:
-    """Exit code, exactly one 'error:' line holding every needle, no traceback."""
-    assert res.exit_code == code, res.output
-    lines = error_lines(res)
-    assert len(lines) == 1, res.output
-    for n in needles:
-        assert n in lines[0], res.output
-    assert "Traceback" not in res.output and "internal error" not in res.output
-    return lines[0]
 
 
 def verify_folder(folder: Path) -> set[str]:
