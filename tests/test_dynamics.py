@@ -355,3 +355,22 @@ def test_fast_jack_reaction_path_equals_eq21(cfg, model):
         single = simulate(model, st)
         assert np.ptp(single.F_A_N) > 0.2 * w * 1e3  # the motion matters
         assert np.abs(FA[0] - single.F_A_N).max() < 1e-8 * w * 1e3
+
+
+def test_validity_warnings_name_the_first_step_the_angle_and_the_share():
+    """simulate's and the slew's validity warnings (one shared writer): only the flags that
+    are set, in a fixed order, from their first step, with the limits of the settings."""
+    from types import SimpleNamespace
+
+    from flexcrane_cli.dynamics.simulate import validity_warnings
+
+    t = np.array([0.0, 0.5, 1.0, 1.5])
+    angle = np.radians([10.0, 20.0, 30.0, 40.0])
+    settings = SimpleNamespace(max_swing_deg=10.0, max_tip_deflection_fraction=0.02)
+    flags = dict(large_deflection=np.array([False, False, True, True]),
+                 large_swing=np.array([False, True, True, True]),
+                 slack_rope=np.zeros(4, bool))
+    assert validity_warnings(flags, settings, t, angle, "psi") == [
+        "model validity: load swing above 10 deg from t = 0.50 s (psi = 20.0 deg), 75% of the steps",
+        "model validity: tip deflection above 2% of the boom from t = 1.00 s (psi = 30.0 deg), "
+        "50% of the steps"]

@@ -715,17 +715,28 @@ def postprocess(model: CraneModel, settings: RunSettings, eom: EquationsOfMotion
                               f"{settings.max_drift_m:g} m ({settings.label()}) at t = {t[i]:.3f} s, "
                               f"theta = {np.degrees(th[i]):.2f} deg; try a smaller solver.rtol")
     res.flags = res.validity_flags(geo.tip_station)
-    for name, text in (("slack_rope", "rope tension <= 0 (slack rope)"),
-                       ("large_swing", f"load swing above {settings.max_swing_deg:g} deg"),
-                       ("large_deflection", f"tip deflection above "
-                                            f"{settings.max_tip_deflection_fraction:.0%} of the boom"),
-                       ("buckling", f"axial force above {settings.max_buckling_ratio:g} of the "
-                                    f"boom's buckling load"),
-                       ("rear_tipping", "front jack reaction F_B <= 0 (the crane tips backwards "
-                                        "over its rear jack)")):
-        flag = res.flags[name]
-        if flag.any():
-            i = int(np.argmax(flag))
-            res.warnings.append(f"model validity: {text} from t = {t[i]:.2f} s "
-                                f"(theta = {np.degrees(th[i]):.1f} deg), {flag.mean():.0%} of the steps")
+    res.warnings += validity_warnings(res.flags, settings, t, th, "theta")
     return res
+
+
+def validity_warnings(flags: dict, settings, t_s, angle_rad, angle_name: str) -> list[str]:
+    """One ``model validity: ...`` line per flag of ``flags`` (name → bool per step) that is
+    set: from which time, at which ``angle_name`` (``angle_rad`` per step), on what share of
+    the steps; the limits from ``settings`` (docs/model.md, validity)."""
+    texts = dict(
+        slack_rope=lambda: "rope tension <= 0 (slack rope)",
+        large_swing=lambda: f"load swing above {settings.max_swing_deg:g} deg",
+        large_deflection=lambda: (f"tip deflection above "
+                                  f"{settings.max_tip_deflection_fraction:.0%} of the boom"),
+        buckling=lambda: (f"axial force above {settings.max_buckling_ratio:g} of the boom's "
+                          f"buckling load"),
+        rear_tipping=lambda: ("front jack reaction F_B <= 0 (the crane tips backwards over its "
+                              "rear jack)"))
+    lines = []
+    for name, text in texts.items():
+        flag = flags.get(name)
+        if flag is not None and flag.any():
+            i = int(np.argmax(flag))
+            lines.append(f"model validity: {text()} from t = {t_s[i]:.2f} s ({angle_name} = "
+                         f"{np.degrees(angle_rad[i]):.1f} deg), {flag.mean():.0%} of the steps")
+    return lines

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..geometry.footprint import EDGE_NAMES, support_edges
-from .simulate import SimulationError
+from .simulate import SimulationError, validity_warnings
 from .slew_motion import (CONSTRAINT_RATE_PER_PENDULUM_RATE, Z_HAT, SlewCrane, SlewSettings, j3,
                           j3sq, slew_profile)
 
@@ -384,15 +384,7 @@ def postprocess(crane: SlewCrane, settings: SlewSettings, eqs: SlewEquations, t,
                      large_swing=np.degrees(res.swing_angles_rad()[2]) > settings.max_swing_deg,
                      large_deflection=np.linalg.norm(rC - crane.tip_r0, axis=1)
                      > settings.max_tip_deflection_fraction * crane.model.geometry.tip_station)
-    for name, text in (("slack_rope", "rope tension <= 0 (slack rope)"),
-                       ("large_swing", f"load swing above {settings.max_swing_deg:g} deg"),
-                       ("large_deflection", f"tip deflection above "
-                                            f"{settings.max_tip_deflection_fraction:.0%} of the boom")):
-        flag = res.flags[name]
-        if flag.any():
-            i = int(np.argmax(flag))
-            res.warnings.append(f"model validity: {text} from t = {t[i]:.2f} s "
-                                f"(psi = {np.degrees(psi[i]):.1f} deg), {flag.mean():.0%} of the steps")
+    res.warnings += validity_warnings(res.flags, settings, t, psi, "psi")
     return res
 
 
