@@ -13,21 +13,13 @@ import pandas as pd
 import pytest
 
 from flexcrane_cli.charts.tipping import static_tipping_load_N
+from tests.markdown_tables import numeric_table
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def _operator_table() -> pd.DataFrame:
-    text = (ROOT / "docs" / "operator_motions.md").read_text()
-    lines = [ln for ln in text.splitlines() if ln.startswith("| ")]
-    head = next(i for i, ln in enumerate(lines) if ln.startswith("| R (m) |"))
-    cols = [c.strip() for c in lines[head].strip("|").split("|")]
-    rows = []
-    for ln in lines[head + 1:]:
-        cells = [c.strip() for c in ln.strip("|").split("|")]
-        if len(cells) != len(cols) or not cells[0][0].isdigit():
-            break
-        rows.append([float(c) for c in cells])
+    cols, rows = numeric_table(ROOT / "docs" / "operator_motions.md", "R (m)")
     return pd.DataFrame(rows, columns=cols).set_index("R (m)")
 
 

@@ -7,20 +7,13 @@ from pathlib import Path
 
 import numpy as np
 
+from tests.markdown_tables import numeric_table
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def _doc_table() -> dict[str, list[float]]:
-    lines = [ln for ln in (ROOT / "docs" / "load_cases.md").read_text().splitlines()
-             if ln.startswith("| ")]
-    head = next(i for i, ln in enumerate(lines) if ln.startswith("| R (m) | still, level"))
-    cols = [c.strip() for c in lines[head].strip("|").split("|")]
-    rows = []
-    for ln in lines[head + 1:]:
-        cells = [c.strip() for c in ln.strip("|").split("|")]
-        if len(cells) != len(cols) or not cells[0][0].isdigit():
-            break
-        rows.append([float(c) for c in cells])
+    cols, rows = numeric_table(ROOT / "docs" / "load_cases.md", "R (m) | still, level")
     return {c: [r[k] for r in rows] for k, c in enumerate(cols)}
 
 
