@@ -296,3 +296,23 @@ def test_lift_off_figures_fit(n_radii):
                              **{f"phi2_{k}": v for k, v in phi2.items()})
                         for r in radius for f in (0.25, 0.5, 1.0)])
     assert_fits(lift_off_chart_figure(chart, phi, meta))
+
+
+def test_family_table_with_long_member_names_fits():
+    """family_rated_t.png of the COLES 930 variants: member names without spaces
+    (counterweight_N-0_outriggers-extended) are broken after their _ and - so that each
+    heading stays inside its column (a static chart per member, rigid boom)."""
+    from pathlib import Path
+
+    from flexcrane_cli.charts.chart import assemble_chart
+    from flexcrane_cli.charts.plan import BuiltCrane
+    from flexcrane_cli.config.family import load_any
+    from flexcrane_cli.io.family_summary import family_summary, family_table_figure
+
+    family = Path(__file__).resolve().parents[1] / "configs" / "coles930_family.yaml"
+    members = [(name.split("/", 1)[1], {"variant": name}, assemble_chart(BuiltCrane.build(cfg, rigid=True), []),
+                cfg)
+               for name, cfg in load_any(family)]
+    assert max(len(m[0]) for m in members) > 30
+    _, table = family_summary(members)
+    assert_fits(family_table_figure("coles930-variants", table, members, dict(STAMP)))

@@ -10,6 +10,7 @@ still says where it came from.
 """
 from __future__ import annotations
 
+import re
 import textwrap
 from functools import lru_cache
 from typing import Any, Mapping
@@ -42,7 +43,9 @@ def text_width_in(text: str, fontsize: float, weight: str = "normal") -> float:
 
 def wrap_to_width(text: str, width_in: float, fontsize: float, weight: str = "normal") -> str:
     """``text`` with each of its lines broken at spaces so that no line is wider than
-    ``width_in`` inches (a single word wider than that stays whole)."""
+    ``width_in`` inches; a single word wider than that (a member or file name such as
+    ``counterweight_N-0_outriggers-extended``) is broken after its ``_`` and ``-``, and stays
+    whole if it has none."""
     out = []
     for line in text.split("\n"):
         if text_width_in(line, fontsize, weight) <= width_in:
@@ -54,8 +57,23 @@ def wrap_to_width(text: str, width_in: float, fontsize: float, weight: str = "no
             wrapped = textwrap.fill(line, chars, break_long_words=False, break_on_hyphens=False)
             if text_width_in(wrapped, fontsize, weight) <= width_in:
                 break
-        out.append(wrapped)
+        out += [_break_word(part, width_in, fontsize, weight)
+                if " " not in part and text_width_in(part, fontsize, weight) > width_in else part
+                for part in wrapped.split("\n")]
     return "\n".join(out)
+
+
+def _break_word(word: str, width_in: float, fontsize: float, weight: str) -> str:
+    """``word`` broken after its ``_`` and ``-`` into lines no wider than ``width_in`` where the
+    pieces allow (a piece wider than that stays whole)."""
+    lines, current = [], ""
+    for piece in re.findall(r"[^_-]+[_-]*|[_-]+", word):
+        if current and text_width_in(current + piece, fontsize, weight) > width_in:
+            lines.append(current)
+            current = piece
+        else:
+            current += piece
+    return "\n".join(lines + [current])
 
 
 def n_lines(text: str) -> int:
