@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from pathlib import Path
 
 from .charts.plan import BuiltCrane
@@ -427,12 +428,18 @@ class Simulation:
         with a footprint the four pad forces at ``slew_angle_deg`` (docs/lift_planning.md)."""
         import pandas as pd
 
-        from .charts.outriggers import pad_history_columns
-        from .dynamics.response import history_table
+        return pd.DataFrame(self.history_columns)
 
-        df = history_table(self.result, self.crane.model)
-        pads = pad_history_columns(self.crane.cfg, self.pad_forces_N)
-        return pd.concat([df, pd.DataFrame(pads, index=df.index)], axis=1) if pads else df
+    @cached_property
+    def history_columns(self) -> dict:
+        """:meth:`to_dataframe`'s columns (name → array), computed once: ``simulate`` writes
+        them without pandas (io/csv_table.py)."""
+        from .charts.outriggers import pad_history_columns
+        from .dynamics.response import history_columns
+
+        cols = history_columns(self.result, self.crane.model)
+        cols.update(pad_history_columns(self.crane.cfg, self.pad_forces_N))
+        return cols
 
     @property
     def pad_forces_N(self):

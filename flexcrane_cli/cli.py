@@ -249,7 +249,7 @@ def simulate(
         sim = Simulation(crane, run(model, settings), motion, radius, slew_angle)
         res = sim.result
         with StagedOutput(out) as stage:
-            stage.write_csv("history.csv", sim.to_dataframe())
+            stage.write_csv("history.csv", sim.history_columns)
             if not no_plots:
                 for name, fig in sim.plot().items():
                     stage.save_figure(name, fig)

@@ -187,7 +187,8 @@ def test_preflight_refuses_a_grid_set_by_the_lowest_mode_as_the_full_model_does(
 def test_simulate_without_plots_loads_no_plotting(tmp_path):
     """``simulate --no-plots`` writes history.csv only: neither matplotlib (the names of the
     figures it removes are in io/figure_names.py) nor scipy.signal (~1 s to import; imported
-    by the spectrum functions that use it) is loaded (docs/speed.md, issue 22)."""
+    by the spectrum functions that use it) nor pandas (history.csv is written from its columns,
+    io/csv_table.py) is loaded (docs/speed.md, issue 22)."""
     proc = subprocess.run([sys.executable, "-c", _PROBE, "simulate", "--rigid", "--time", "10",
                            "--no-plots", "--out", str(tmp_path / "run")], cwd=ROOT,
                           capture_output=True, text=True, timeout=300)
@@ -195,5 +196,5 @@ def test_simulate_without_plots_loads_no_plotting(tmp_path):
     assert found["code"] in (0, None), proc.stderr
     assert (tmp_path / "run" / "history.csv").is_file()
     mods = set(found["modules"])
-    assert not {m.split(".")[0] for m in mods} & {"matplotlib", "PIL"}
+    assert not {m.split(".")[0] for m in mods} & {"matplotlib", "PIL", "pandas"}
     assert "scipy.signal" not in mods

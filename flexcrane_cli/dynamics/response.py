@@ -10,7 +10,6 @@ A slow run converges to it (tests/test_response.py).
 from __future__ import annotations
 
 import numpy as np
-import pandas as pd
 
 from ..geometry.stations import deflection_column
 from .equations import static_equilibrium
@@ -31,12 +30,19 @@ def quasi_static_deflection_m(model: CraneModel, theta_rad, load_kN: float) -> n
     return eta @ b.phi_nodes_y.T
 
 
-def history_table(result, model: CraneModel) -> pd.DataFrame:
-    """``history.csv``: the run's table (:meth:`SimulationResult.to_dataframe`) plus, per node,
-    the quasi-static deflection ``quasi_static_defl_node<j>_s<s>m_m`` at the run's θ(t)."""
+def history_columns(result, model: CraneModel) -> dict[str, np.ndarray]:
+    """The columns of ``history.csv``: the run's (:meth:`SimulationResult.columns`) plus, per
+    node, the quasi-static deflection ``quasi_static_defl_node<j>_s<s>m_m`` at the run's θ(t)."""
     s_nodes = model.boom.fe.s_nodes
-    df = result.to_dataframe(s_nodes)
+    cols = result.columns(s_nodes)
     qs = quasi_static_deflection_m(model, result.theta, result.settings.load_kN)
-    extra = {QUASI_STATIC_PREFIX + deflection_column(j + 1, float(s)): qs[:, j]
-             for j, s in enumerate(s_nodes)}
-    return pd.concat([df, pd.DataFrame(extra, index=df.index)], axis=1)
+    cols.update({QUASI_STATIC_PREFIX + deflection_column(j + 1, float(s)): qs[:, j]
+                 for j, s in enumerate(s_nodes)})
+    return cols
+
+
+def history_table(result, model: CraneModel):
+    """``history.csv`` as a DataFrame (:func:`history_columns`)."""
+    import pandas as pd
+
+    return pd.DataFrame(history_columns(result, model))

@@ -186,11 +186,16 @@ class SimulationResult:
                               self.node_deflection_m[:, -1], buckling, self.F_B_N)
 
     def to_dataframe(self, node_stations_m=None):
-        """The history table; deflection columns are named by node and station
-        (``defl_node13_s19.50m_m``, :func:`~flexcrane_cli.geometry.stations.deflection_column`), ``node_stations_m``
-        being the mesh nodes' s (default: the run's own ``model.boom.fe.s_nodes``)."""
+        """The history table (:meth:`columns` as a DataFrame)."""
         import pandas as pd
 
+        return pd.DataFrame(self.columns(node_stations_m))
+
+    def columns(self, node_stations_m=None) -> dict[str, np.ndarray]:
+        """The history table's columns in order (name → array over the output steps);
+        deflection columns are named by node and station (``defl_node13_s19.50m_m``,
+        :func:`~flexcrane_cli.geometry.stations.deflection_column`), ``node_stations_m`` being
+        the mesh nodes' s (default: the run's own ``model.boom.fe.s_nodes``)."""
         if node_stations_m is None:
             node_stations_m = self.node_stations_m
 
@@ -218,7 +223,7 @@ class SimulationResult:
             cols[f"eta{k + 1}"] = self.eta[:, k]
         for name, flag in self.flags.items():
             cols[f"flag_{name}"] = flag
-        return pd.DataFrame(cols)
+        return cols
 
 
 def validity_flags(settings: RunSettings, boom_length_m: float, rope_tension_N, swing_rad,

@@ -21,6 +21,7 @@ import sys
 import tempfile
 import threading
 from pathlib import Path
+from collections.abc import Mapping
 from typing import Any, Callable
 
 import numpy as np
@@ -165,9 +166,16 @@ def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
 
 
 def atomic_write_csv(path: str | os.PathLike[str], df: Any, float_format: str = "%.10g") -> Path:
-    """Atomically write a pandas DataFrame as CSV (no index, '\\n' line ends)."""
+    """Atomically write a pandas DataFrame, or a mapping of columns (name → 1-D array,
+    :func:`~flexcrane_cli.io.csv_table.csv_text`: the same text, no pandas), as CSV (no index,
+    '\\n' line ends)."""
     # render in memory first: a failing to_csv never touches the disk
-    text = df.to_csv(index=False, float_format=float_format, lineterminator="\n")
+    if isinstance(df, Mapping):
+        from .csv_table import csv_text
+
+        text = csv_text(df, float_format)
+    else:
+        text = df.to_csv(index=False, float_format=float_format, lineterminator="\n")
     return atomic_write_text(path, text)
 
 

@@ -167,7 +167,7 @@ class _StagedSet:
         return self._guard(name, lambda p: atomic_write_text(p, text))
 
     def write_csv(self, name: str, df: Any, float_format: str = "%.10g") -> Path:
-        """Stage a DataFrame as CSV ``name`` (no index)."""
+        """Stage a DataFrame, or a mapping of columns, as CSV ``name`` (no index)."""
         return self._guard(name, lambda p: atomic_write_csv(p, df, float_format=float_format))
 
     def save_figure(self, name: str, fig: Any, dpi: int = 120, close: bool = True) -> Path:
