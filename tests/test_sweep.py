@@ -171,3 +171,48 @@ def test_rigid_and_flexible_30s_curves_close(cfg, model):
         rigid = rigid_tipping_loads_kN(model, settings_from_config(cfg, motion_time_s=30.0, direction=d), radii)
         assert np.all(np.abs(flex / rigid - 1) < 0.04)
         assert np.all(flex <= rigid * 1.001)
+
+
+def test_figures_drawn_by_the_workers_are_the_ones_drawn_here(tmp_path, monkeypatch):
+    """With more than one job the chart figures are rendered in worker processes
+    (run/sweep._render_chart_figures, docs/speed.md): two configs, every file of both folders
+    byte for byte as the one-process sweep writes it (run_log.json holds timings); and when the
+    pool fails the sweep draws them itself, the same bytes again."""
+    import flexcrane_cli.run.sweep as sweep_mod
+
+    other = tmp_path / "demo.yaml"
+    other.write_bytes((REPO / "configs" / "demo_rear_pull.yaml").read_bytes())
+    args = ["configs/coles930.yaml", str(other), "--rigid", "--times", "10", "--directions", "up",
+            "--radii", "9,13", "--quiet"]
+    seen = []
+    real_finish = sweep_mod._finish
+
+    def finish(*a, **k):
+        seen.append(a[-1] is not None)  # pngs: drawn by the workers
+        return real_finish(*a, **k)
+
+    monkeypatch.setattr(sweep_mod, "_finish", finish)
+    assert _sweep(*args, "--jobs", "2", "--out", str(tmp_path / "two")).exit_code == 0
+    assert seen == [True, True]
+    assert _sweep(*args, "--jobs", "1", "--out", str(tmp_path / "one")).exit_code == 0
+    assert seen[2:] == [False, False]
+
+    class Broken:
+        def __init__(self, jobs):
+            pass
+
+        def run(self, fn, tasks):
+            raise RuntimeError("no pool")
+            yield
+
+    monkeypatch.setattr(sweep_mod, "ProcessExecutor", Broken)
+    assert _sweep(*args, "--jobs", "2", "--out", str(tmp_path / "fallback")).exit_code == 0
+    assert seen[4:] == [False, False]
+
+    def files(root):
+        return {p.relative_to(root): p.read_bytes() for p in sorted(root.rglob("*"))
+                if p.is_file() and p.name != "run_log.json"}
+
+    one = files(tmp_path / "one")
+    assert len([k for k in one if k.suffix == ".png"]) == 6
+    assert files(tmp_path / "two") == one == files(tmp_path / "fallback")

@@ -187,18 +187,22 @@ def _close_figure(fig: Any) -> None:
     fig.clear()
 
 
-def atomic_save_figure(path: str | os.PathLike[str], fig: Any, dpi: int = 120, close: bool = True) -> Path:
-    """Render a matplotlib figure to PNG in memory, then write it atomically.
-
-    The figure is closed afterwards (also on failure) unless ``close=False``.
-    """
+def figure_png(fig: Any, dpi: int = 120, close: bool = True) -> bytes:
+    """The PNG bytes of a matplotlib figure, rendered in memory; the figure is closed
+    afterwards (also on failure) unless ``close=False``."""
     try:
         buf = io.BytesIO()
         fig.savefig(buf, format="png", dpi=dpi)
-        return atomic_write_bytes(path, buf.getvalue())
+        return buf.getvalue()
     finally:
         if close:
             _close_figure(fig)
+
+
+def atomic_save_figure(path: str | os.PathLike[str], fig: Any, dpi: int = 120, close: bool = True) -> Path:
+    """Render a matplotlib figure to PNG in memory (:func:`figure_png`), then write it
+    atomically."""
+    return atomic_write_bytes(path, figure_png(fig, dpi=dpi, close=close))
 
 
 def _json_safe(obj: Any) -> Any:

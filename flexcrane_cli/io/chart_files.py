@@ -105,10 +105,23 @@ def rated_chart_files(cfg, chart: pd.DataFrame, motion: str | None = None,
                       provenance: dict | None = None) -> tuple[str, object]:
     """``rated_chart.csv`` (text: '#' header lines, then the table) and ``rated_chart.png``;
     ``provenance``: the stamp's (boom, config and its hash)."""
+    from .figures import rated_chart_figure
+
+    text, table, meta = rated_parts(cfg, chart, motion, provenance)
+    return text, rated_chart_figure(table, meta)
+
+
+def rated_chart_text(cfg, chart: pd.DataFrame, motion: str | None = None,
+                     provenance: dict | None = None) -> str:
+    """``rated_chart.csv`` alone (:func:`rated_chart_files` without its figure)."""
+    return rated_parts(cfg, chart, motion, provenance)[0]
+
+
+def rated_parts(cfg, chart: pd.DataFrame, motion: str | None, provenance: dict | None):
+    """(rated_chart.csv's text, the rated table, the figure's meta)."""
     from ..charts.chart import (CAPPED_NOTE, STEP_RULE, boom_text, rated_chart,
                                 rated_configurations, rating_basis)
     from ..charts.coverage import definition_labels
-    from .figures import rated_chart_figure
 
     basis = rating_basis(cfg.chart, load_cases=cfg)
     notes = flag_notes(cfg)
@@ -120,12 +133,10 @@ def rated_chart_files(cfg, chart: pd.DataFrame, motion: str | None = None,
     covers = coverage_lines(cfg, chart, motion)
     capped = [CAPPED_NOTE] if any(table["capped_at_static"].astype(str).str.len() > 0) else []
     prov = _provenance(chart, provenance)
-    fig = rated_chart_figure(table, dict(prov, crane_name=_crane_title(cfg, motion),
-                                         rating_note=basis["text"], step_rule=STEP_RULE,
-                                         configurations=heads, flag_notes=notes,
-                                         coverage=covers, column_note=column_note(heads),
-                                         capped_note=capped[0] if capped else "",
-                                         boom_note=BOOM_POSITION_NOTE))
+    meta = dict(prov, crane_name=_crane_title(cfg, motion), rating_note=basis["text"],
+                step_rule=STEP_RULE, configurations=heads, flag_notes=notes, coverage=covers,
+                column_note=column_note(heads), capped_note=capped[0] if capped else "",
+                boom_note=BOOM_POSITION_NOTE)
     header = [f"{cfg.name}: rated loads per radius (m) and configuration, in t (the mass whose "
               f"weight is the rated load, g = {cfg.gravity_m_s2:g} m/s^2) and kN",
               f"boom: {boom_text(cfg, prov.get('rigid', False))}",
@@ -136,7 +147,8 @@ def rated_chart_files(cfg, chart: pd.DataFrame, motion: str | None = None,
               + "; ".join(f"{k} = {v}" for k, v in notes.items())]
     text = "".join(f"# {line}\n" for line in header)
     text += table.to_csv(index=False, float_format="%.6g", lineterminator="\n")
-    return text, fig
+    return text, table, meta
+
 
 
 #: What the boom columns of rated_chart.csv/png are (docs/lift_planning.md §5).

@@ -39,7 +39,7 @@ from ..charts.plan import BuiltCrane
 from ..config.messages import ConfigError
 from ..config.reading import BUILTIN_NAME, check_output_name, load_config, read_config_bytes
 from .executor import ProcessExecutor, WorkerDied, make_executor
-from ..io.chart_files import RUN_LOG_NAME, chart_file_name, load_chart_plot, rated_chart_files
+from ..io.chart_files import RUN_LOG_NAME, chart_file_name, rated_chart_text
 from ..io.chart_files import crane_description_sha256
 from ..io.commit import ChartDirectoryUpdate, OutputError, OutputLock, check_chart_folder
 from ..dynamics.simulate import SimulationError
@@ -311,11 +311,17 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
         progress.close()
     from ..io.layout import provenance
 
-    charts, stamps = {}, {}
+    charts, stamps, parts = {}, {}, []
     for ci, (name, path, built, tasks, source) in enumerate(crane):
         mine = [results[i] for i, (c, _) in enumerate(flat) if c == ci]
         mine, sectors = sector_chart.split(mine)
         mine, slews = slew_chart.split(mine)
+        parts.append((mine, sectors, slews))
+    assembled, pngs = {}, {}
+    if out_dir is not None and scheduler is None and jobs != 1:  # the figures, in parallel
+        assembled, pngs = _render_chart_figures(crane, parts, extras["motion"], chart_scale, jobs)
+    for ci, (name, path, built, tasks, source) in enumerate(crane):
+        mine, sectors, slews = parts[ci]
         failed = [r for r in mine if "error" in r]
         if failed:
             for r in failed:
@@ -328,7 +334,8 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
             tasks = [t for t in tasks if not (t.is_sector or t.is_slew)]
             done, chart = _finish(name, path, built, tasks, source, mine, out_dir, check, quiet,
                                   echo, err, t_start, chart_scale, (stasks, sectors),
-                                  extras, jobs, (mtasks, slews))
+                                  extras, jobs, (mtasks, slews), assembled.get(name),
+                                  pngs.get(name))
             ok &= done
             charts[name] = (chart, built.cfg)
             stamps[name] = provenance(path, hashlib.sha256(source.data).hexdigest(),
@@ -362,6 +369,48 @@ def _worker_deaths_named(results, todo, err):
         raise _SweepStopped() from None
 
 
+def _assemble(crane: BuiltCrane, mine, slews):
+    """(the chart, the slewing chart's table) of one config from its curves' rows; the rows
+    of the slewing-motion chart join the envelope (docs/slewing_motion.md)."""
+    from ..charts import slew_chart
+
+    slew_df, slew_rows = slew_chart.chart_parts(crane, *slews)
+    chart = assemble_chart(crane, [row for r in mine for row in r["rows"]] + slew_rows)
+    verify_capacities(chart)
+    return chart, slew_df
+
+
+def _render_chart_figures(crane, parts, motion, chart_scale, jobs) -> tuple[dict, dict]:
+    """The :data:`~flexcrane_cli.io.chart_figures.CHART_FIGURES` of every config, rendered in
+    worker processes (two figures at a time on two cores, and the configs of a family side by
+    side, instead of one after the other in this process; docs/speed.md): ({name: (chart,
+    slew table)}, {name: {stem: PNG bytes}}). A config whose chart cannot be assembled, and
+    all of them if the pool fails, are left out: :func:`_finish` then does the work itself and
+    reports what goes wrong, as without this step."""
+    from ..io.chart_figures import CHART_FIGURES, chart_figure_png  # matplotlib: when drawing
+    from ..io.layout import provenance
+
+    assembled, work = {}, []
+    for (name, path, built, tasks, source), (mine, _, slews) in zip(crane, parts):
+        if any("error" in r for r in mine):
+            continue
+        try:
+            assembled[name] = _assemble(built, mine, ([t for t in tasks if t.is_slew], slews))
+        except Exception:  # reported by _finish, which assembles it again
+            continue
+        stamp = provenance(path, hashlib.sha256(source.data).hexdigest(), built.run_model.rigid,
+                           built.cfg.boom.theory)
+        work += [(name, (stem, built.cfg, assembled[name][0], motion, chart_scale, stamp))
+                 for stem in CHART_FIGURES]
+    pngs: dict = {}
+    try:
+        for k, png in ProcessExecutor(jobs).run(chart_figure_png, [job for _, job in work]):
+            pngs.setdefault(work[k][0], {})[work[k][1][0]] = png
+    except Exception:  # e.g. a worker that died: every figure is drawn here instead
+        return {}, {}
+    return assembled, pngs
+
+
 def _warm_up(built: BuiltCrane, echo) -> None:
     """Compile (or load) the solver in this process before any worker starts, saying so when
     it really compiles; the models are the crane's and its rigid twin (the first guess)."""
@@ -378,12 +427,14 @@ def _report(err, name, exc) -> None:
 
 def _finish(name, path, crane, tasks, source, mine, out_dir, check, quiet, echo, err,
             t_start, chart_scale="auto", sectors=((), ()), extras=None,
-            jobs=None, slews=((), ())) -> tuple[bool, pd.DataFrame]:
+            jobs=None, slews=((), ()), assembled=None, pngs=None) -> tuple[bool, pd.DataFrame]:
     """Assemble, verify, compare and write one config's chart; (False if it failed or differs,
     the chart). ``crane``: the :class:`~charts.plan.BuiltCrane` the tasks were planned for;
     ``source``: the description as read once (hashed into the manifest, embedded in a report);
     ``sectors``: (sector tasks, their results) for the slewing-sector chart; ``slews``: (slew
-    tasks, their results) for the slewing-motion chart, whose rows join the envelope."""
+    tasks, their results) for the slewing-motion chart, whose rows join the envelope;
+    ``assembled``, ``pngs``: the chart and its figures as :func:`_render_chart_figures` made
+    them (else made here)."""
     from ..charts import slew_chart
     from ..io.layout import provenance
     from ..io.sector_figures import writer
@@ -394,10 +445,7 @@ def _finish(name, path, crane, tasks, source, mine, out_dir, check, quiet, echo,
     stamp = provenance(path, sha, crane.run_model.rigid, cfg.boom.theory)  # on every figure
     extras = extras or dict(motion=None)
     motion = extras["motion"]
-    rows = [row for r in mine for row in r["rows"]]
-    slew_df, slew_rows = slew_chart.chart_parts(crane, *slews)  # docs/slewing_motion.md
-    chart = assemble_chart(crane, rows + slew_rows)
-    verify_capacities(chart)
+    chart, slew_df = assembled if assembled is not None else _assemble(crane, mine, slews)
     n_sims = sum(r["n_simulations"] for r in mine)
     brackets = chart.loc[chart.curve == "dynamic", "bracket_kN"].astype(float)
     from ..charts.coverage import definition_labels, left_out_text
@@ -459,7 +507,7 @@ def _finish(name, path, crane, tasks, source, mine, out_dir, check, quiet, echo,
                                        functools.partial(slew_chart_figure, meta=stamp))
         report = source if extras.get("report") else None
         _write(target, chart, manifest, cfg, run_log, chart_scale, motion, tables,
-               writer(crane, *sectors, manifest, stamp), slew_write, stamp, report)
+               writer(crane, *sectors, manifest, stamp), slew_write, stamp, report, pngs)
         files = [chart_file_name(motion, "csv"), chart_file_name(motion, "png"),
                  chart_file_name(motion, "csv", "rated_chart"),
                  chart_file_name(motion, "png", "rated_chart"),
@@ -552,20 +600,30 @@ def _check_against(name, chart, stored_path, tolerance_kN, echo, err, rel_tol=0.
 
 def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg, run_log: dict,
            chart_scale: str = "auto", motion: str | None = None, tables: dict | None = None,
-           extra=None, slew_extra=None, stamp: dict | None = None, report=None) -> None:
+           extra=None, slew_extra=None, stamp: dict | None = None, report=None,
+           pngs: dict | None = None) -> None:
     """Publish one chart folder as a whole; with ``report`` (the config source) the report is
-    built from the staged, complete set and published with it (docs/report.md)."""
-    rated_text, rated_fig = rated_chart_files(cfg, chart, motion, stamp)
-    fig = load_chart_plot(cfg, chart, motion, chart_scale, stamp)
-    from ..io.range_diagram import range_diagram_figure  # docs/lift_planning.md §5
+    built from the staged, complete set and published with it (docs/report.md). ``pngs``:
+    the chart's figures already rendered ({stem: PNG bytes}), else drawn here."""
+    from ..io.chart_figures import CHART_FIGURES, chart_figure
 
-    range_fig = range_diagram_figure(cfg, chart, motion, stamp)
+    rated_text = rated_chart_text(cfg, chart, motion, stamp)
+    figs = None if pngs is not None else {
+        stem: chart_figure(stem, cfg, chart, motion, chart_scale, stamp) for stem in CHART_FIGURES}
+
+    def stage_figure(stage, stem):
+        name = chart_file_name(motion, "png", stem)
+        if figs is None:
+            stage.write_bytes(name, pngs[stem])
+        else:
+            stage.save_figure(name, figs[stem])
+
     with ChartDirectoryUpdate(target) as stage:
         stage.write_csv(chart_file_name(motion, "csv"), chart, float_format="%.6g")
-        stage.save_figure(chart_file_name(motion, "png"), fig)
+        stage_figure(stage, "load_chart")
         stage.write_text(chart_file_name(motion, "csv", "rated_chart"), rated_text)
-        stage.save_figure(chart_file_name(motion, "png", "rated_chart"), rated_fig)
-        stage.save_figure(chart_file_name(motion, "png", "range_diagram"), range_fig)
+        stage_figure(stage, "rated_chart")
+        stage_figure(stage, "range_diagram")
         if tables:
             from .extras import stage_extras
 
