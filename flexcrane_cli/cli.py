@@ -211,6 +211,7 @@ def simulate(
       crane-chart simulate configs/coles930.yaml --motion slew --radius 11.96 --slew-from 0 \\
           --slew-to 90 --time 10 --load 30
     """
+    _one_blas_thread()
     from .cli_simulate import (SIMULATE_OPTIONS, default_simulate_dir, print_summary,
                                simulate_lift_off, simulate_slew)
 
@@ -291,6 +292,7 @@ def modes(
     Example:
       crane-chart modes configs/coles930.yaml --load 32.4 --step-deg 5 --out out/modes
     """
+    _one_blas_thread()
     import numpy as np
 
     from .api import load_crane
@@ -669,9 +671,11 @@ def _directions(text: Optional[str]) -> Optional[list[str]]:
 
 
 def _one_blas_thread() -> None:
-    """One OpenBLAS thread for a light command, unless the user chose (docs/speed.md,
-    Start-up): its dense problems are small, and starting the thread pool alone costs about
-    40 ms. Only before numpy is first imported (it reads the setting when it loads)."""
+    """One OpenBLAS thread for a one-process command (``validate``, ``simulate``, ``modes``),
+    unless the user chose (docs/speed.md, Start-up): its dense problems are small (≤ 23 DOFs),
+    starting the thread pool alone costs about 40 ms, and on a busy machine a small product
+    waits for the pool's threads (``simulate --time 10`` whole process 0.87× with one thread,
+    docs/speed.md). Only before numpy is first imported (it reads the setting when it loads)."""
     if "numpy" not in sys.modules:
         os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 

@@ -3,6 +3,7 @@ scipy-free model against the full one. No timing here (benchmarks/bench_startup.
 from __future__ import annotations
 
 import copy
+import os
 import json
 import subprocess
 import sys
@@ -198,3 +199,20 @@ def test_simulate_without_plots_loads_no_plotting(tmp_path):
     mods = set(found["modules"])
     assert not {m.split(".")[0] for m in mods} & {"matplotlib", "PIL", "pandas"}
     assert "scipy.signal" not in mods
+
+
+@pytest.mark.parametrize("args", [("simulate", "--rigid", "--time", "10", "--no-plots"),
+                                  ("modes", "--step-deg", "25")])
+def test_one_process_commands_use_one_blas_thread(tmp_path, args):
+    """``simulate`` and ``modes`` ask OpenBLAS for one thread before numpy loads (their dense
+    problems are small; cli._one_blas_thread, docs/speed.md), unless the user chose."""
+    probe = ("import os, sys\nfrom flexcrane_cli.cli import app\ntry:\n    app(sys.argv[1:], "
+             "prog_name='crane-chart')\nexcept SystemExit:\n    pass\n"
+             "print('\\nBLAS', os.environ.get('OPENBLAS_NUM_THREADS'))")
+    env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
+    for given, expected in ((None, "1"), ("2", "2")):
+        if given:
+            env["OPENBLAS_NUM_THREADS"] = given
+        proc = subprocess.run([sys.executable, "-c", probe, *args, "--out", str(tmp_path / "o")],
+                              cwd=ROOT, capture_output=True, text=True, timeout=300, env=env)
+        assert proc.stdout.rsplit("\nBLAS ", 1)[-1].strip() == expected, proc.stderr
