@@ -83,8 +83,8 @@ def axial_force_parts(fe):
     Returns (K_G of N = m(s), of N = S(s), of N = 1) — the K_G(t) = Σ c_k(t) G_k split."""
     cs, cm = fe.cloud_s, fe.cloud_m
 
-    def beyond(w):
-        return lambda s: np.array([w[cs > x].sum() for x in np.atleast_1d(s)])
+    def beyond(w):  # Σ w_g over the cloud points beyond each station s
+        return lambda s: np.where(cs[None, :] > np.atleast_1d(s)[:, None], w[None, :], 0.0).sum(1)
 
     return (geometric_stiffness(fe, beyond(cm)), geometric_stiffness(fe, beyond(cm * cs)),
             geometric_stiffness(fe, lambda s: np.ones_like(s)))

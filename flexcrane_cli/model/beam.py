@@ -70,19 +70,32 @@ def node_stations(spec: BoomSpec) -> np.ndarray:
     return np.array(s)
 
 
-def _shape_functions(xi: np.ndarray, L: float):
+def _shape_functions(xi: np.ndarray, L):
     """Element shape functions at local ξ ∈ [0, 1] over DOFs (u1, v1, ψ1, u2, v2, ψ2).
 
-    Returns N_u, N_v (values), dN_u/ds and d²N_v/ds², each (len(xi), 6).
+    Returns N_u, N_v (values), dN_u/ds and d²N_v/ds², each (len(xi), 6); for an array of
+    element lengths L (n_el,) and points ξ (n_el, n_g): each (n_el, n_g, 6).
     """
+    L = np.asarray(L, float)[..., None] if np.ndim(L) else L
     z = np.zeros_like(xi)
-    nu = np.stack([1 - xi, z, z, xi, z, z], axis=1)
+    one = np.ones_like(xi)
+    nu = np.stack([1 - xi, z, z, xi, z, z], axis=-1)
     nv = np.stack([z, 1 - 3 * xi**2 + 2 * xi**3, L * (xi - 2 * xi**2 + xi**3), z,
-                   3 * xi**2 - 2 * xi**3, L * (-xi**2 + xi**3)], axis=1)
-    dnu = np.stack([-np.ones_like(xi), z, z, np.ones_like(xi), z, z], axis=1) / L
+                   3 * xi**2 - 2 * xi**3, L * (-xi**2 + xi**3)], axis=-1)
+    dnu = np.stack([-one, z, z, one, z, z], axis=-1) / (L[..., None] if np.ndim(L) else L)
     d2nv = np.stack([z, (-6 + 12 * xi) / L**2, (-4 + 6 * xi) / L, z, (6 - 12 * xi) / L**2,
-                     (-2 + 6 * xi) / L], axis=1)
+                     (-2 + 6 * xi) / L], axis=-1)
     return nu, nv, dnu, d2nv
+
+
+def _element_dofs(n_el: int) -> np.ndarray:
+    """Global DOF indices of each element's (u1, v1, ψ1, u2, v2, ψ2): (n_el, 6)."""
+    return DOF_PER_NODE * np.arange(n_el)[:, None] + np.arange(2 * DOF_PER_NODE)
+
+
+def _scatter_add(target: np.ndarray, idx: np.ndarray, blocks: np.ndarray) -> None:
+    """target[idx_e, idx_e] += blocks[e] for every e, in the order of e (unbuffered)."""
+    np.add.at(target, (idx[:, :, None], idx[:, None, :]), blocks)
 
 
 @dataclass
@@ -112,39 +125,37 @@ class BoomFE:
 
 
 def assemble(spec: BoomSpec) -> BoomFE:
-    """Assemble M and K of the tapered boom (Gauss quadrature of A(s), I(s) per element)."""
+    """Assemble M and K of the tapered boom (Gauss quadrature of A(s), I(s) per element):
+    m_e = Σ_g ρA_g w_g L (N_uᵀN_u + N_vᵀN_v), k_e = Σ_g w_g L (EA_g N_u′ᵀN_u′ + EI_g N_v″ᵀN_v″),
+    all elements at once."""
     s_nodes = node_stations(spec)
     n_el = len(s_nodes) - 1
     n_dof = DOF_PER_NODE * len(s_nodes)
     xi_g, w_g = np.polynomial.legendre.leggauss(spec.gauss_points)
     xi_g, w_g = 0.5 * (xi_g + 1.0), 0.5 * w_g
     E, rho = spec.youngs_modulus_Pa, spec.density_kg_m3
+    s0, L = s_nodes[:-1], s_nodes[1:] - s_nodes[:-1]
+    s_g = s0[:, None] + xi_g[None, :] * L[:, None]  # (n_el, n_g)
+    A, I = (x.reshape(s_g.shape) for x in spec.section_at(s_g.ravel()))
+    nu, nv, dnu, d2nv = _shape_functions(np.broadcast_to(xi_g, s_g.shape), L)
+    wl = w_g[None, :] * L[:, None]
+    me = (np.einsum("eg,egi,egj->eij", rho * A * wl, nu, nu)
+          + np.einsum("eg,egi,egj->eij", rho * A * wl, nv, nv))
+    ke = (np.einsum("eg,egi,egj->eij", E * A * wl, dnu, dnu)
+          + np.einsum("eg,egi,egj->eij", E * I * wl, d2nv, d2nv))
+    idx = _element_dofs(n_el)
     M = np.zeros((n_dof, n_dof))
     K = np.zeros((n_dof, n_dof))
-    cloud_s, cloud_m, cloud_S = [], [], []
-    for e in range(n_el):
-        s0, L = s_nodes[e], s_nodes[e + 1] - s_nodes[e]
-        s_g = s0 + xi_g * L
-        A, I = spec.section_at(s_g)
-        nu, nv, dnu, d2nv = _shape_functions(xi_g, L)
-        wl = w_g * L
-        me = (np.einsum("g,gi,gj->ij", rho * A * wl, nu, nu)
-              + np.einsum("g,gi,gj->ij", rho * A * wl, nv, nv))
-        ke = (np.einsum("g,gi,gj->ij", E * A * wl, dnu, dnu)
-              + np.einsum("g,gi,gj->ij", E * I * wl, d2nv, d2nv))
-        idx = np.arange(DOF_PER_NODE * e, DOF_PER_NODE * e + 6)
-        M[np.ix_(idx, idx)] += me
-        K[np.ix_(idx, idx)] += ke
-        for g in range(len(xi_g)):
-            S = np.zeros((2, n_dof))
-            S[0, idx] = nu[g]
-            S[1, idx] = nv[g]
-            cloud_S.append(S)
-        cloud_s.extend(s_g)
-        cloud_m.extend(rho * A * wl)
+    _scatter_add(M, idx, me)
+    _scatter_add(K, idx, ke)
+    n_g = len(xi_g)
+    cloud_S = np.zeros((n_el, n_g, 2, n_dof))
+    el = np.arange(n_el)[:, None, None]
+    cloud_S[el, np.arange(n_g)[None, :, None], 0, idx[:, None, :]] = nu
+    cloud_S[el, np.arange(n_g)[None, :, None], 1, idx[:, None, :]] = nv
     iface = int(np.argmin(np.abs(s_nodes - spec.interface_station_m)))
-    return BoomFE(spec, s_nodes, M, K, np.array(cloud_s), np.array(cloud_m),
-                  np.array(cloud_S), iface)
+    return BoomFE(spec, s_nodes, M, K, s_g.ravel(), (rho * A * wl).ravel(),
+                  cloud_S.reshape(n_el * n_g, 2, n_dof), iface)
 
 
 @dataclass
@@ -264,42 +275,75 @@ def consistent_load(fe: BoomFE, field_xy: np.ndarray) -> np.ndarray:
 # second_order.md): slopes of the bending interpolation and their integrals
 
 
-def _slope_rows(xi: np.ndarray, L: float) -> np.ndarray:
-    """dN_v/ds of the Hermite cubic at local ξ, over the element DOFs (len(xi), 6)."""
+def _slope_rows(xi: np.ndarray, L) -> np.ndarray:
+    """dN_v/ds of the Hermite cubic at local ξ, over the element DOFs (…, 6); ``L`` a scalar
+    or an array that broadcasts against ξ (one length per row of ξ)."""
     z = np.zeros_like(xi)
     return np.stack([z, (-6 * xi + 6 * xi**2) / L, 1 - 4 * xi + 3 * xi**2, z,
-                     (6 * xi - 6 * xi**2) / L, -2 * xi + 3 * xi**2], axis=1)
+                     (6 * xi - 6 * xi**2) / L, -2 * xi + 3 * xi**2], axis=-1)
 
 
 _SUB_XI, _SUB_W = np.polynomial.legendre.leggauss(3)  # exact for w'² (degree 4) and N·w'² (N linear)
 _SUB_XI, _SUB_W = 0.5 * (_SUB_XI + 1.0), 0.5 * _SUB_W
 
 
-def _element_pieces(fe: BoomFE):
-    """Per element: global DOF indices, and the sub-intervals [a, b] of local ξ between the
-    element ends and the mass-cloud points inside it (so that step functions of s that jump at
-    the cloud points are integrated exactly)."""
-    s = fe.s_nodes
-    out = []
-    for e in range(len(s) - 1):
-        L = s[e + 1] - s[e]
-        inside = fe.cloud_s[(fe.cloud_s > s[e]) & (fe.cloud_s < s[e + 1])]
-        cuts = np.concatenate([[0.0], np.sort((inside - s[e]) / L), [1.0]])
-        out.append((np.arange(DOF_PER_NODE * e, DOF_PER_NODE * e + 6), s[e], L, cuts))
-    return out
+@dataclass(frozen=True)
+class _Pieces:
+    """The sub-intervals [a, b] of local ξ of every element between its ends and the
+    mass-cloud points inside it, element by element, left to right (so that step functions of
+    s that jump at the cloud points are integrated exactly); per piece: its element's global
+    DOFs ``idx`` (P, 6), start ``s0`` and length ``L`` (P,)."""
+
+    idx: np.ndarray
+    s0: np.ndarray
+    L: np.ndarray
+    a: np.ndarray
+    b: np.ndarray
+
+    def points(self):
+        """The 3 Gauss points of every piece: local ξ (P, 3), stations s (P, 3) and the
+        weights of ∫ ds (P, 3)."""
+        xi = self.a[:, None] + (self.b - self.a)[:, None] * _SUB_XI
+        return (xi, self.s0[:, None] + xi * self.L[:, None],
+                ((self.b - self.a) * self.L)[:, None] * _SUB_W)
+
+    def slopes(self, xi):
+        """dN_v/ds at the points ξ of each piece (P, 3, 6)."""
+        return _slope_rows(xi, self.L[:, None])
+
+
+def _element_pieces(fe: BoomFE) -> _Pieces:
+    """The sub-intervals of :class:`_Pieces` of the FE boom (all elements at once)."""
+    s, cs = fe.s_nodes, fe.cloud_s
+    n_el = len(s) - 1
+    L_el = s[1:] - s[:-1]
+    e_of = np.searchsorted(s, cs, side="right") - 1  # s[e] <= cs < s[e + 1]
+    ok = (e_of >= 0) & (e_of < n_el)
+    ok[ok] &= cs[ok] > s[e_of[ok]]  # strictly inside
+    e_in = e_of[ok]
+    x_in = (cs[ok] - s[e_in]) / L_el[e_in]
+    ce = np.concatenate([np.arange(n_el), e_in, np.arange(n_el)])
+    cx = np.concatenate([np.zeros(n_el), x_in, np.ones(n_el)])
+    order = np.lexsort((np.concatenate([np.zeros(n_el), np.ones(len(e_in)), np.full(n_el, 2.0)]),
+                        cx, ce))  # per element: 0, the inside cuts ascending, 1
+    ce, cx = ce[order], cx[order]
+    same = ce[:-1] == ce[1:]
+    el = ce[:-1][same]
+    return _Pieces(_element_dofs(n_el)[el], s[:-1][el], L_el[el], cx[:-1][same], cx[1:][same])
 
 
 def geometric_stiffness(fe: BoomFE, axial_force_N) -> np.ndarray:
     """K_G = ∫ N(s) N_v′ᵀ N_v′ ds, the geometric (initial-stress) stiffness of the axial force
-    N(s) (tension positive; a callable of s). The second variation of the work of N on the
-    foreshortening ½∫w′² ds; K + K_G is the tangent bending stiffness of the beam-column."""
+    N(s) (tension positive; a callable of an array of stations s). The second variation of the
+    work of N on the foreshortening ½∫w′² ds; K + K_G is the tangent bending stiffness of the
+    beam-column. 3-point Gauss on each piece of :func:`_element_pieces` (exact for N linear
+    within a piece); all pieces at once, assembled element by element."""
+    pieces = _element_pieces(fe)
+    xi, s_pts, w_ds = pieces.points()
+    N = np.asarray(axial_force_N(s_pts.ravel()), float).reshape(s_pts.shape)
+    d = pieces.slopes(xi)
     KG = np.zeros((fe.n_dof, fe.n_dof))
-    for idx, s0, L, cuts in _element_pieces(fe):
-        for a, b in zip(cuts[:-1], cuts[1:]):
-            xi = a + (b - a) * _SUB_XI
-            w = (b - a) * L * _SUB_W * np.asarray(axial_force_N(s0 + xi * L), float)
-            d = _slope_rows(xi, L)
-            KG[np.ix_(idx, idx)] += np.einsum("g,gi,gj->ij", w, d, d)
+    _scatter_add(KG, pieces.idx, np.einsum("pg,pgi,pgj->pij", w_ds * N, d, d))
     return KG
 
 
@@ -309,16 +353,15 @@ def foreshortening_matrices(fe: BoomFE, shapes: np.ndarray) -> tuple[np.ndarray,
     kinematics of the bent boom, measured from A0, which carries the whole axial force).
     Returns (G_cloud (n_g, n, n), G_tip (n, n))."""
     n = shapes.shape[1]
-    acc = np.zeros((n, n))
-    at_cut = {}
-    for e, (idx, s0, L, cuts) in enumerate(_element_pieces(fe)):
-        for a, b in zip(cuts[:-1], cuts[1:]):
-            xi = a + (b - a) * _SUB_XI
-            ws = _slope_rows(xi, L) @ shapes[idx]  # (3, n) modal slopes
-            acc = acc + np.einsum("g,gi,gj->ij", (b - a) * L * _SUB_W, ws, ws)
-            at_cut[round(float(s0 + b * L), 12)] = acc
-    G_cloud = np.array([at_cut[round(float(s), 12)] for s in fe.cloud_s])
-    return G_cloud, acc
+    pieces = _element_pieces(fe)
+    if len(pieces.L) == 0:
+        return np.zeros((len(fe.cloud_s), n, n)), np.zeros((n, n))
+    xi, _, w_ds = pieces.points()
+    ws = pieces.slopes(xi) @ shapes[pieces.idx]  # (P, 3, n) modal slopes
+    acc = np.cumsum(np.einsum("pg,pgi,pgj->pij", w_ds, ws, ws), axis=0)  # ∫ up to each cut
+    at_cut = {round(float(x), 12): k for k, x in enumerate(pieces.s0 + pieces.b * pieces.L)}
+    G_cloud = acc[[at_cut[round(float(x), 12)] for x in fe.cloud_s]]
+    return G_cloud, acc[-1]
 
 
 def bending_dofs(fe: BoomFE) -> np.ndarray:
