@@ -565,53 +565,45 @@ def _second_order_operator(b, tip_x0: float, tip_load_kg: float = 0.0):
     px, py, G = b.phi_cloud[:, 0, :], b.phi_cloud[:, 1, :], b.fs_cloud
     n = px.shape[1]
     nv = 2 * n + 1
-    Se = np.zeros((nv, n))
-    Se[:n] = np.eye(n)
-    Sd = np.zeros((nv, n))
-    Sd[n:2 * n] = np.eye(n)
-    S1 = np.zeros(nv)
-    S1[2 * n] = 1.0
     Tx = np.einsum("g,gi,gjk->ijk", m, px, G)
     Ty = np.einsum("g,gi,gjk->ijk", m, py, G)
     Q = np.einsum("g,gjk,glm->jklm", m, G, G)
+    # the factors of a monomial v_p v_q v_r: η (E), η̇ (D) or the constant 1 (one)
+    E, D, one = slice(0, n), slice(n, 2 * n), 2 * n
 
-    def lin(A, S):  # A[i, a] x_a
-        return np.einsum("ia,pa,q,r->ipqr", A, S, S1, S1)
-
-    def const(c):
-        return np.einsum("i,p,q,r->ipqr", c, S1, S1, S1)
-
-    def quad(T, S, U):  # T[i, a, b] x_a y_b
-        return np.einsum("iab,pa,qb,r->ipqr", T, S, U, S1)
-
-    def cubic(T, S, U, V):  # T[i, a, b, c] x_a y_b z_c
-        return np.einsum("iabc,pa,qb,rc->ipqr", T, S, U, V)
+    def rows(*terms, count=n):
+        """Σ coef T[i, a, b, c] x_a y_b z_c as (count, nv, nv, nv) coefficients of z, each term
+        (coef, T, factor blocks of x, y, z; a missing factor is the constant 1)."""
+        out = np.zeros((count, nv, nv, nv))
+        for coef, T, *blocks in terms:
+            out[(slice(None), *blocks, *[one] * (3 - len(blocks)))] += coef * T
+        return out
 
     TyJ = Ty.transpose(1, 2, 0)  # [j, k, i] = T_y[i, j, k]
     TxJ = Tx.transpose(1, 2, 0)
     groups = [
-        -lin(b.damping_modal, Sd) - lin(b.stiffness_modal, Se) + quad(Tx, Sd, Sd) - cubic(Q, Se, Sd, Sd),
-        -2 * lin(b.gyro, Sd) + 2 * quad(Ty, Se, Sd) - 2 * quad(TyJ, Se, Sd),
-        -lin(b.gyro, Se) - const(b.b) + 0.5 * quad(Ty, Se, Se) - quad(TyJ, Se, Se),
-        (lin(b.mass_modal, Se) + const(b.c) - 0.5 * quad(Tx, Se, Se) + 0.5 * cubic(Q, Se, Se, Se)
-         - lin(b.fs_weight_s, Se) - quad(TxJ, Se, Se)),
-        -const(b.p_x) + lin(b.fs_weight, Se),
-        -const(b.p_y),
+        rows((-1, b.damping_modal, D), (-1, b.stiffness_modal, E), (1, Tx, D, D), (-1, Q, E, D, D)),
+        rows((-2, b.gyro, D), (2, Ty, E, D), (-2, TyJ, E, D)),
+        rows((-1, b.gyro, E), (-1, b.b), (0.5, Ty, E, E), (-1, TyJ, E, E)),
+        rows((1, b.mass_modal, E), (1, b.c), (-0.5, Tx, E, E), (0.5, Q, E, E, E),
+             (-1, b.fs_weight_s, E), (-1, TxJ, E, E)),
+        rows((-1, b.p_x), (1, b.fs_weight, E)),
+        rows((-1, b.p_y)),
     ]
     Hm = Q.transpose(0, 2, 1, 3).reshape(n * n, n, n)  # H_ij = Q[i,k,j,l] η_k η_l
     C = Tx + Tx.transpose(1, 0, 2)  # C_ij + C_ji, linear in η
-    mass = (const(b.mass_modal.ravel()) - lin(C.reshape(n * n, n), Se) + quad(Hm, Se, Se))
     pc, GC = b.phi_tip, b.fs_tip
+    mass_terms = [(1, b.mass_modal.ravel()), (-1, C.reshape(n * n, n), E), (1, Hm, E, E)]
     if tip_load_kg:  # m_L B_CᵀB_C, B_C,x = Φ_C,x − (G_Cη)ᵀ
         cross = np.einsum("i,jk->ijk", pc[0], GC)
-        mass = mass + tip_load_kg * (
-            const((np.outer(pc[0], pc[0]) + np.outer(pc[1], pc[1])).ravel())
-            - lin((cross + cross.transpose(1, 0, 2)).reshape(n * n, n), Se)
-            + quad(np.einsum("ik,jl->ijkl", GC, GC).reshape(n * n, n, n), Se, Se))
-    tip = [lin(GC, Se),
-           const(np.array([tip_x0])) + lin(pc[:1], Se) - 0.5 * quad(GC[None], Se, Se),
-           lin(pc[1:], Se), lin(pc[:1], Sd) - quad(GC[None], Se, Sd), lin(pc[1:], Sd),
-           quad(GC[None], Sd, Sd)]
+        mass_terms += [(tip_load_kg, (np.outer(pc[0], pc[0]) + np.outer(pc[1], pc[1])).ravel()),
+                       (-tip_load_kg, (cross + cross.transpose(1, 0, 2)).reshape(n * n, n), E),
+                       (tip_load_kg, np.einsum("ik,jl->ijkl", GC, GC).reshape(n * n, n, n), E, E)]
+    mass = rows(*mass_terms, count=n * n)
+    tip = [rows((1, GC, E)),
+           rows((1, np.array([tip_x0])), (1, pc[:1], E), (-0.5, GC[None], E, E), count=1),
+           rows((1, pc[1:], E), count=1), rows((1, pc[:1], D), (-1, GC[None], E, D), count=1),
+           rows((1, pc[1:], D), count=1), rows((1, GC[None], D, D), count=1)]
     W = np.concatenate([x.reshape(len(x), nv ** 3) for x in groups + [mass] + tip])
     # keep the monomials that occur (W is sparse): z_k = v[a_k] v[b_k] v[c_k]
     used = np.flatnonzero(np.any(W != 0.0, axis=0))
