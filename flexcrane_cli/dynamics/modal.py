@@ -144,18 +144,45 @@ def _axial_parts_cached(fe):
     return _AXIAL_CACHE[key][1]
 
 
+def uncoupled_blocks(*matrices: np.ndarray) -> list[np.ndarray]:
+    """The index sets of the diagonal blocks that no matrix of ``matrices`` couples: the
+    connected components of the graph of their common nonzero pattern, each sorted. A
+    symmetric matrix whose off-block entries are exactly zero has as eigenvalues the union of
+    its blocks' eigenvalues (a permutation similarity makes it block-diagonal)."""
+    coupled = np.zeros(matrices[0].shape, bool)
+    for A in matrices:
+        coupled |= A != 0.0
+    coupled |= coupled.T
+    label = np.arange(len(coupled))
+    while True:  # each index takes the smallest label of its neighbours until nothing changes
+        new = np.where(coupled, label[None, :], len(label)).min(1)
+        new = np.minimum(new, label)
+        if np.array_equal(new, label):
+            break
+        label = new
+    return [np.flatnonzero(label == k) for k in np.unique(label)]
+
+
 def _buckling_parts(model: CraneModel):
-    """(L⁻¹ G_S L⁻ᵀ, L⁻¹ G_m L⁻ᵀ, L⁻¹ G_1 L⁻ᵀ) on the bending DOFs (K = LLᵀ), and the largest
-    and smallest eigenvalue of each (for :func:`buckling_exceeds`); cached per FE model."""
+    """Per uncoupled block of the bending DOFs (:func:`uncoupled_blocks` of K and the K_G
+    parts: with A clamped, the spans A0–A and A–C): (L⁻¹ G_S L⁻ᵀ, L⁻¹ G_m L⁻ᵀ, L⁻¹ G_1 L⁻ᵀ),
+    K = LLᵀ on the block; and the largest and smallest eigenvalue of each part over all
+    blocks (for :func:`buckling_exceeds`); cached per FE model."""
     fe = model.boom.fe
     key = ("transformed", id(fe))
     if key not in _AXIAL_CACHE or _AXIAL_CACHE[key][0] is not fe:
         free = bending_dofs(fe)
         Gm, GS, G1 = (G[np.ix_(free, free)] for G in _axial_parts_cached(fe))
-        Linv = np.linalg.inv(np.linalg.cholesky(fe.stiffness[np.ix_(free, free)]))
-        parts = tuple(Linv @ G @ Linv.T for G in (GS, Gm, G1))
-        extremes = tuple((float(e[-1]), float(e[0])) for e in map(np.linalg.eigvalsh, parts))
-        _AXIAL_CACHE[key] = (fe, parts, extremes)
+        Kf = fe.stiffness[np.ix_(free, free)]
+        blocks = []
+        for blk in uncoupled_blocks(Kf, Gm, GS, G1):
+            sub = np.ix_(blk, blk)
+            Linv = np.linalg.inv(np.linalg.cholesky(Kf[sub]))
+            blocks.append(tuple(Linv @ G[sub] @ Linv.T for G in (GS, Gm, G1)))
+        eig = [[np.linalg.eigvalsh(parts[k]) for parts in blocks] for k in range(3)]
+        extremes = tuple((max(float(e[-1]) for e in ek), min(float(e[0]) for e in ek))
+                         for ek in eig)
+        _AXIAL_CACHE[key] = (fe, blocks, extremes)
     return _AXIAL_CACHE[key][1:]
 
 
@@ -168,11 +195,17 @@ def _minus_KG(model: CraneModel, theta, theta_dot, rope_axial_N):
 def buckling_ratio_history(model: CraneModel, theta, theta_dot, rope_axial_N) -> np.ndarray:
     """1/λ_cr of the current axial force state at each time step (full FE, batched): with
     K = LLᵀ on the bending DOFs, the largest eigenvalue of L⁻¹(−K_G(t))L⁻ᵀ,
-    K_G(t) = (θ̇² G_S − g sin θ G_m) + F_x G_1 (:func:`axial_force_parts`)."""
-    (GS, Gm, G1), _ = _buckling_parts(model)
+    K_G(t) = (θ̇² G_S − g sin θ G_m) + F_x G_1 (:func:`axial_force_parts`), clipped at 0. The
+    clamp at A uncouples the spans A0–A and A–C: the eigenvalues are solved per block
+    (:func:`_buckling_parts`, exact: the same eigenvalues, about a third of the work)."""
+    blocks, _ = _buckling_parts(model)
     c = _minus_KG(model, theta, theta_dot, rope_axial_N)
-    minus_KG = sum(ck[:, None, None] * G for ck, G in zip(c, (GS, Gm, G1)))
-    return np.maximum(np.linalg.eigvalsh(minus_KG)[:, -1], 0.0)
+    nt = max(len(ck) for ck in c)
+    mu = np.zeros(nt)  # the ratio is clipped at 0 (no compression: no buckling)
+    for GS, Gm, G1 in blocks:  # the largest eigenvalue over the uncoupled blocks
+        minus_KG = sum(ck[:, None, None] * G for ck, G in zip(c, (GS, Gm, G1)))
+        mu = np.maximum(mu, np.linalg.eigvalsh(minus_KG)[:, -1])
+    return mu
 
 
 def buckling_bound(model: CraneModel, theta, theta_dot, rope_axial_N, limit: float) -> np.ndarray:
