@@ -1,0 +1,130 @@
+"""In process: a fresh build of the default COLES 930 + one flexible T = 10 s ``simulate``, and
+its pieces, for the working tree (A) and a baseline revision (B), in one run (docs/speed.md,
+"Issue 22, round 2: in process").
+
+Run: python benchmarks/bench_inprocess.py [--baseline REV] [--rounds N] [--repeats N]
+                                          [--blas-threads K]      (prints a table; not a test)
+
+Each round runs one worker process per tree, in turns A B A B ... (both see the same load);
+a worker loads the compiled engine (one warm-up run), then times every piece ``--repeats``
+times and keeps the minimum. The table gives the minimum over the rounds and the ratio A/B.
+``--blas-threads K`` sets OPENBLAS_NUM_THREADS=K in the workers (the small matrix products of
+the post-processing pay OpenBLAS's thread start-up on a loaded 2-core machine; the command
+line sets 1 for its light commands, docs/speed.md, Start-up). B is extracted with
+``git archive`` into a temporary folder: nothing is written into this checkout.
+"""
+from __future__ import annotations
+
+import argparse
+import io
+import json
+import os
+import subprocess
+import sys
+import tarfile
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+#: the issue's Exudyn figure (issue 22: in process, measured by the issue's author, 2 cores)
+EXUDYN_IN_PROCESS_S = 2.73
+
+PIECES = ("build + simulate T = 10 s (fresh model)", "build_model", "  section properties (cloud)",
+          "  assemble (M, K, mass cloud)", "simulate, fresh model", "  axial_force_parts (3 K_G)",
+          "  _second_order_operator", "simulate, model reused (per run)",
+          "  buckling_ratio_history (1001 steps)")
+
+
+def worker(repeats: int) -> dict[str, float]:
+    """The pieces' minimum wall times (s) in this process."""
+    import numpy as np
+
+    from flexcrane_cli.config.reading import load_config
+    from flexcrane_cli.dynamics import modal
+    from flexcrane_cli.dynamics.equations import _second_order_operator
+    from flexcrane_cli.dynamics.simulate import settings_from_config, simulate
+    from flexcrane_cli.model.beam import BoomSpec, assemble
+    from flexcrane_cli.model.crane import build_model
+
+    cfg = load_config(None)
+    st = settings_from_config(cfg, motion_time_s=10.0)
+    res = simulate(build_model(cfg), st)  # numba: load the compiled engine
+    th, thd = res.theta, np.gradient(res.theta, res.t)
+    axial = np.linspace(-3e5, -2e5, len(th))
+    spec = BoomSpec.from_config(cfg)
+    best: dict[str, float] = {k: float("inf") for k in PIECES}
+
+    def timed(key, fn):
+        t0 = time.perf_counter()
+        out = fn()
+        best[key] = min(best[key], time.perf_counter() - t0)
+        return out
+
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        model = timed("build_model", lambda: build_model(cfg))
+        timed("simulate, fresh model", lambda: simulate(model, st))
+        best[PIECES[0]] = min(best[PIECES[0]], time.perf_counter() - t0)
+        timed("simulate, model reused (per run)", lambda: simulate(model, st))
+        fe = timed("  assemble (M, K, mass cloud)", lambda: assemble(spec))
+        timed("  section properties (cloud)", lambda: spec.section_at(fe.cloud_s))
+        timed("  axial_force_parts (3 K_G)", lambda: modal.axial_force_parts(fe))
+        timed("  _second_order_operator",
+              lambda: _second_order_operator(model.boom, model.geometry.tip_station))
+        timed("  buckling_ratio_history (1001 steps)",
+              lambda: modal.buckling_ratio_history(model, th, thd, axial))
+    return best
+
+
+def _tree(rev: str, dst: Path) -> Path:
+    data = subprocess.run(["git", "-C", str(ROOT), "archive", rev], check=True,
+                          capture_output=True).stdout
+    with tarfile.open(fileobj=io.BytesIO(data)) as tar:
+        tar.extractall(dst, filter="data")
+    return dst
+
+
+def _run(code: Path, repeats: int, blas_threads: int | None) -> dict[str, float]:
+    env = dict(os.environ, PYTHONPATH=str(code), MPLBACKEND="Agg")
+    if blas_threads:
+        env["OPENBLAS_NUM_THREADS"] = str(blas_threads)
+    out = subprocess.run([sys.executable, "-P", __file__, "--worker", str(repeats)], env=env,
+                         check=True, capture_output=True, text=True).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--baseline", default="e3dc56b", help="git revision of B (default e3dc56b)")
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--blas-threads", type=int, default=None)
+    ap.add_argument("--worker", type=int, default=None, help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.worker is not None:
+        print(json.dumps(worker(args.worker)))
+        return
+    with tempfile.TemporaryDirectory() as tmp:
+        base = _tree(args.baseline, Path(tmp))
+        runs = {"A": [], "B": []}
+        for _ in range(args.rounds):
+            runs["A"].append(_run(ROOT, args.repeats, args.blas_threads))
+            runs["B"].append(_run(base, args.repeats, args.blas_threads))
+    best = {k: {p: min(r[p] for r in v) for p in PIECES} for k, v in runs.items()}
+    print(f"load average {os.getloadavg()[0]:.2f}; OPENBLAS_NUM_THREADS="
+          f"{args.blas_threads or os.environ.get('OPENBLAS_NUM_THREADS', 'default')}; "
+          f"min of {args.repeats} x {args.rounds} rounds")
+    print(f"| piece | before (B = {args.baseline}) [ms] | after (A) [ms] | after / before |")
+    print("|---|---|---|---|")
+    for p in PIECES:
+        b, a = best["B"][p], best["A"][p]
+        print(f"| {p.strip() if not p.startswith('  ') else '&nbsp;&nbsp;' + p.strip()} "
+              f"| {1e3 * b:.1f} | {1e3 * a:.1f} | {a / b:.2f} |")
+    total = best["A"][PIECES[0]]
+    print(f"in process / Exudyn's {EXUDYN_IN_PROCESS_S} s: after {total / EXUDYN_IN_PROCESS_S:.4f}, "
+          f"before {best['B'][PIECES[0]] / EXUDYN_IN_PROCESS_S:.4f} (target <= 0.02)")
+
+
+if __name__ == "__main__":
+    main()
