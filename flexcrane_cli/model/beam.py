@@ -70,19 +70,19 @@ def node_stations(spec: BoomSpec) -> np.ndarray:
     return np.array(s)
 
 
-def _shape_functions(xi: np.ndarray, L):
-    """Element shape functions at local ξ ∈ [0, 1] over DOFs (u1, v1, ψ1, u2, v2, ψ2).
+def _shape_functions(xi: np.ndarray, L: np.ndarray):
+    """Element shape functions at local ξ ∈ [0, 1] over DOFs (u1, v1, ψ1, u2, v2, ψ2), for
+    elements of lengths L (n_el,) at points ξ (n_el, n_g).
 
-    Returns N_u, N_v (values), dN_u/ds and d²N_v/ds², each (len(xi), 6); for an array of
-    element lengths L (n_el,) and points ξ (n_el, n_g): each (n_el, n_g, 6).
+    Returns N_u, N_v (values), dN_u/ds and d²N_v/ds², each (n_el, n_g, 6).
     """
-    L = np.asarray(L, float)[..., None] if np.ndim(L) else L
+    L = np.asarray(L, float)[:, None]
     z = np.zeros_like(xi)
     one = np.ones_like(xi)
     nu = np.stack([1 - xi, z, z, xi, z, z], axis=-1)
     nv = np.stack([z, 1 - 3 * xi**2 + 2 * xi**3, L * (xi - 2 * xi**2 + xi**3), z,
                    3 * xi**2 - 2 * xi**3, L * (-xi**2 + xi**3)], axis=-1)
-    dnu = np.stack([-one, z, z, one, z, z], axis=-1) / (L[..., None] if np.ndim(L) else L)
+    dnu = np.stack([-one, z, z, one, z, z], axis=-1) / L[..., None]
     d2nv = np.stack([z, (-6 + 12 * xi) / L**2, (-4 + 6 * xi) / L, z, (6 - 12 * xi) / L**2,
                      (-2 + 6 * xi) / L], axis=-1)
     return nu, nv, dnu, d2nv
