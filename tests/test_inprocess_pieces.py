@@ -170,3 +170,5 @@ def test_buckling_ratio_history_equals_full_generalised_problem(config):
                     for k in range(len(th))])
     np.testing.assert_allclose(got, ref, rtol=1e-10, atol=1e-13 * ref.max())
     assert got[-1] == 0.0 and ref.max() > 0
+    blocks, _ = modal._buckling_parts(model)  # the spans A0–A and A–C (docs/second_order.md)
+    assert [b[0].shape[0] for b in blocks] == ([7, 16] if config is None else [7, 22])
