@@ -7,7 +7,9 @@ Run: python benchmarks/bench_inprocess.py [--baseline REV] [--rounds N] [--repea
 
 Each round runs one worker process per tree, in turns A B A B ... (both see the same load);
 a worker loads the compiled engine (one warm-up run), then times every piece ``--repeats``
-times and keeps the minimum. The table gives the minimum over the rounds and the ratio A/B.
+times and keeps the minimum, of the wall time and of the process's CPU time (less moved by
+other jobs; with several BLAS threads it counts them all). The table gives the minimum over
+the rounds and the ratios A/B.
 ``--blas-threads K`` sets OPENBLAS_NUM_THREADS=K in the workers (the small matrix products of
 the post-processing pay OpenBLAS's thread start-up on a loaded 2-core machine; the command
 line sets 1 for its light commands, docs/speed.md, Start-up). B is extracted with
@@ -37,7 +39,8 @@ PIECES = ("build + simulate T = 10 s (fresh model)", "build_model", "  section p
 
 
 def worker(repeats: int) -> dict[str, float]:
-    """The pieces' minimum wall times (s) in this process."""
+    """The pieces' minimum wall and CPU times (s) in this process: keys "wall <piece>" and
+    "cpu <piece>" (CPU: this process's user + system time, all its threads)."""
     import numpy as np
 
     from flexcrane_cli.config.reading import load_config
@@ -53,19 +56,23 @@ def worker(repeats: int) -> dict[str, float]:
     th, thd = res.theta, np.gradient(res.theta, res.t)
     axial = np.linspace(-3e5, -2e5, len(th))
     spec = BoomSpec.from_config(cfg)
-    best: dict[str, float] = {k: float("inf") for k in PIECES}
+    best: dict[str, float] = {f"{c} {k}": float("inf") for k in PIECES for c in ("wall", "cpu")}
+
+    def keep(key, wall, cpu):
+        best[f"wall {key}"] = min(best[f"wall {key}"], wall)
+        best[f"cpu {key}"] = min(best[f"cpu {key}"], cpu)
 
     def timed(key, fn):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         out = fn()
-        best[key] = min(best[key], time.perf_counter() - t0)
+        keep(key, time.perf_counter() - t0, time.process_time() - c0)
         return out
 
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         model = timed("build_model", lambda: build_model(cfg))
         timed("simulate, fresh model", lambda: simulate(model, st))
-        best[PIECES[0]] = min(best[PIECES[0]], time.perf_counter() - t0)
+        keep(PIECES[0], time.perf_counter() - t0, time.process_time() - c0)
         timed("simulate, model reused (per run)", lambda: simulate(model, st))
         fe = timed("  assemble (M, K, mass cloud)", lambda: assemble(spec))
         timed("  section properties (cloud)", lambda: spec.section_at(fe.cloud_s))
@@ -111,19 +118,23 @@ def main() -> None:
         for _ in range(args.rounds):
             runs["A"].append(_run(ROOT, args.repeats, args.blas_threads))
             runs["B"].append(_run(base, args.repeats, args.blas_threads))
-    best = {k: {p: min(r[p] for r in v) for p in PIECES} for k, v in runs.items()}
+    best = {k: {p: min(r[p] for r in v) for p in runs["A"][0]} for k, v in runs.items()}
     print(f"load average {os.getloadavg()[0]:.2f}; OPENBLAS_NUM_THREADS="
           f"{args.blas_threads or os.environ.get('OPENBLAS_NUM_THREADS', 'default')}; "
           f"min of {args.repeats} x {args.rounds} rounds")
-    print(f"| piece | before (B = {args.baseline}) [ms] | after (A) [ms] | after / before |")
+    print(f"| piece | before (B = {args.baseline}): CPU / wall [ms] | after (A): CPU / wall [ms] "
+          f"| after / before: CPU / wall |")
     print("|---|---|---|---|")
     for p in PIECES:
-        b, a = best["B"][p], best["A"][p]
-        print(f"| {p.strip() if not p.startswith('  ') else '&nbsp;&nbsp;' + p.strip()} "
-              f"| {1e3 * b:.1f} | {1e3 * a:.1f} | {a / b:.2f} |")
-    total = best["A"][PIECES[0]]
-    print(f"in process / Exudyn's {EXUDYN_IN_PROCESS_S} s: after {total / EXUDYN_IN_PROCESS_S:.4f}, "
-          f"before {best['B'][PIECES[0]] / EXUDYN_IN_PROCESS_S:.4f} (target <= 0.02)")
+        name = "&nbsp;&nbsp;" + p.strip() if p.startswith("  ") else p
+        cells = [f"{1e3 * best[k]['cpu ' + p]:.1f} / {1e3 * best[k]['wall ' + p]:.1f}" for k in "BA"]
+        ratio = (f"{best['A']['cpu ' + p] / best['B']['cpu ' + p]:.2f} / "
+                 f"{best['A']['wall ' + p] / best['B']['wall ' + p]:.2f}")
+        print(f"| {name} | {cells[0]} | {cells[1]} | {ratio} |")
+    for k, label in (("A", "after"), ("B", "before")):
+        print(f"in process / Exudyn's {EXUDYN_IN_PROCESS_S} s, {label}: CPU "
+              f"{best[k]['cpu ' + PIECES[0]] / EXUDYN_IN_PROCESS_S:.4f}, wall "
+              f"{best[k]['wall ' + PIECES[0]] / EXUDYN_IN_PROCESS_S:.4f} (target <= 0.02)")
 
 
 if __name__ == "__main__":

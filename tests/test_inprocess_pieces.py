@@ -172,3 +172,33 @@ def test_buckling_ratio_history_equals_full_generalised_problem(config):
     assert got[-1] == 0.0 and ref.max() > 0
     blocks, _ = modal._buckling_parts(model)  # the spans A0–A and A–C (docs/second_order.md)
     assert [b[0].shape[0] for b in blocks] == ([7, 16] if config is None else [7, 22])
+
+
+def test_compiled_largest_eigenvalue_against_lapack():
+    """compiled_eigen.largest_eigenvalues = LAPACK's (numpy.linalg.eigvalsh) largest eigenvalue
+    to round-off of ‖A‖, on random symmetric matrices of every size up to 23 and the hard
+    cases: zero, multiples of I, already diagonal, a (nearly) double largest eigenvalue,
+    indefinite and negative definite, tiny and huge scales."""
+    from flexcrane_cli.dynamics.compiled_eigen import largest_eigenvalues
+
+    rng = np.random.default_rng(5)
+    for k in (1, 2, 3, 5, 7, 16, 23):
+        A = rng.standard_normal((60, k, k))
+        A = A + A.transpose(0, 2, 1)
+        A[0] = 0.0
+        A[1] = 3.0 * np.eye(k)
+        A[2] = np.diag(rng.standard_normal(k))
+        Q = np.linalg.qr(rng.standard_normal((k, k)))[0]
+        lam = np.sort(rng.standard_normal(k))
+        lam[-2:] = 2.0
+        A[3] = Q @ np.diag(lam) @ Q.T  # double largest
+        lam[-1] = 2.0 + 1e-9
+        A[4] = Q @ np.diag(lam) @ Q.T  # nearly double
+        A[5] = -(A[5] @ A[5].T) - np.eye(k)  # negative definite
+        A[6:10] *= 1e-12
+        A[10:14] *= 1e9
+        ref = np.linalg.eigvalsh(A)
+        got = largest_eigenvalues(np.ascontiguousarray(A))
+        scale = np.maximum(np.abs(ref).max(1), 1e-300)
+        assert np.all(np.abs(got - ref[:, -1]) <= 1e-13 * scale), k
+        assert got[0] == 0.0 and got[1] == pytest.approx(3.0, rel=1e-15)

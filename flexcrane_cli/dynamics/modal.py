@@ -197,15 +197,31 @@ def buckling_ratio_history(model: CraneModel, theta, theta_dot, rope_axial_N) ->
     K = LLᵀ on the bending DOFs, the largest eigenvalue of L⁻¹(−K_G(t))L⁻ᵀ,
     K_G(t) = (θ̇² G_S − g sin θ G_m) + F_x G_1 (:func:`axial_force_parts`), clipped at 0. The
     clamp at A uncouples the spans A0–A and A–C: the eigenvalues are solved per block
-    (:func:`_buckling_parts`, exact: the same eigenvalues, about a third of the work)."""
+    (:func:`_buckling_parts`, exact: the same eigenvalues), the largest only, compiled
+    (:mod:`.compiled_eigen`; docs/speed.md, round 2)."""
     blocks, _ = _buckling_parts(model)
     c = _minus_KG(model, theta, theta_dot, rope_axial_N)
     nt = max(len(ck) for ck in c)
     mu = np.zeros(nt)  # the ratio is clipped at 0 (no compression: no buckling)
     for GS, Gm, G1 in blocks:  # the largest eigenvalue over the uncoupled blocks
         minus_KG = sum(ck[:, None, None] * G for ck, G in zip(c, (GS, Gm, G1)))
-        mu = np.maximum(mu, np.linalg.eigvalsh(minus_KG)[:, -1])
+        mu = np.maximum(mu, _largest_eigenvalues(np.broadcast_to(minus_KG, (nt,) + GS.shape)))
     return mu
+
+
+def _largest_eigenvalues(A: np.ndarray) -> np.ndarray:
+    """λ_max of each A[t]: compiled (:mod:`.compiled_eigen`), else numpy's eigvalsh (numba
+    missing, or a non-finite result)."""
+    A = np.ascontiguousarray(A, dtype=float)
+    try:
+        from .compiled_eigen import largest_eigenvalues
+    except ImportError:
+        return np.linalg.eigvalsh(A)[:, -1]
+    out = largest_eigenvalues(A)
+    bad = ~np.isfinite(out)
+    if bad.any():
+        out[bad] = np.linalg.eigvalsh(A[bad])[:, -1]
+    return out
 
 
 def buckling_bound(model: CraneModel, theta, theta_dot, rope_axial_N, limit: float) -> np.ndarray:

@@ -20,7 +20,8 @@ from typing import Callable
 COMPILE_ESTIMATE = "30 s to 3 min, once"
 
 #: The compiled functions that Python calls (the others are compiled into them): module, name.
-ENTRY_POINTS = (("compiled", "integrate_rows"), ("compiled_resultants", "load_resultants"))
+ENTRY_POINTS = (("compiled", "integrate_rows"), ("compiled_resultants", "load_resultants"),
+                ("compiled_eigen", "largest_eigenvalues"))
 
 
 def _dispatchers():
@@ -49,7 +50,8 @@ def needs_compiling() -> bool:
 
 
 def _tiny_run(model, cfg) -> None:
-    """The boom held at mid-range for 20 ms, F_A by the chart's path (both entry points)."""
+    """The boom held at mid-range for 20 ms, F_A by the chart's path, and one buckling ratio
+    (every entry point)."""
     from .simulate import settings_from_config, simulate_batch
 
     lo, hi = model.theta_range_rad
@@ -57,6 +59,11 @@ def _tiny_run(model, cfg) -> None:
                               theta_chart_rad=0.5 * (lo + hi), dwell_s=0.02, ramp_s=0.005,
                               output_step_s=0.01)
     simulate_batch(model, st, [float(cfg.motion.hook_load_kN)], jack_only=True)
+    import numpy as np
+
+    from .compiled_eigen import largest_eigenvalues  # the buckling ratio's (rigid models too)
+
+    largest_eigenvalues(np.eye(2)[None])
 
 
 def ensure_compiled(models, cfg, echo: Callable[[str], None] | None = None) -> float | None:
