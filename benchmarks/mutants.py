@@ -206,8 +206,8 @@ MUTANTS = [
     # --- beam, sections, geometry, motion -------------------------------------------------------
     Mutant("M1", "beam", B, "3 * xi**2 - 2 * xi**3, L * (-xi**2 + xi**3)]", "3 * xi**2 - 2 * xi**3, L * (xi**2 - xi**3)]",
            "sign of the second node's rotation shape function"),
-    Mutant("M2", "beam", B, "np.einsum(\"g,gi,gj->ij\", E * A * wl, dnu, dnu)",
-           "np.einsum(\"g,gi,gj->ij\", E * I * wl, dnu, dnu)", "axial stiffness with I instead of A"),
+    Mutant("M2", "beam", B, "np.einsum(\"eg,egi,egj->eij\", E * A * wl, dnu, dnu)",
+           "np.einsum(\"eg,egi,egj->eij\", E * I * wl, dnu, dnu)", "axial stiffness with I instead of A"),
     Mutant("M3", "beam", B, "return 2 * zeta * w1 * w2 / (w1 + w2), 2 * zeta / (w1 + w2)",
            "return zeta * w1 * w2 / (w1 + w2), 2 * zeta / (w1 + w2)", "Rayleigh alpha half its value"),
     Mutant("M4", "beam", B, "xi_g, w_g = 0.5 * (xi_g + 1.0), 0.5 * w_g", "xi_g, w_g = 0.5 * (xi_g + 1.0), w_g",
