@@ -1,80 +1,171 @@
-"""Convergence of the COLES 930 chart in the numerical settings (docs/numerics.md).
+"""Convergence of the whole default chart in the solver settings (docs/numerics.md).
 
-Every dynamic chart point (4 curves × 14 radii, flexible second-order boom) is computed with a
-fine search (bracket 0.01 kN, its midpoint taken as the root) for solver settings from a
-tight reference (rtol 1e-7, atol 1e-9, output step 0.005 s) to loose ones, and the largest
-change against the reference is printed per setting, in kN and relative to the load. The
-bounds of ``config/values.py`` (NUMERICAL_BOUNDS) are the settings this study verified.
+Every dynamic chart point of every curve of the default chart (``charts.plan.curve_tasks``:
+the paper's full-range motion 30 s / 10 s up and down, and the operator motions from_radius,
+to_radius and lmi_stop at 30 s and 10 s; flexible second-order boom, all chart radii) is
+computed with a fine search (bracket 0.01 kN, its midpoint taken as the root) for solver
+settings from a tight reference (rtol 1e-7, atol 1e-9, output step 0.005 s) to loose ones.
+Printed per setting: the largest change against the reference per curve family (full range,
+operator motions) and where, how much worse than the default setting it is at its worst point
+(change of the setting − change of the default, same point), and the work: simulations,
+right-hand sides, Jacobians, LU factorisations, steps (the engines' ``solver_stats``), CPU and
+wall seconds of the setting's searches (in this one process). The midpoint of a 0.01 kN
+bracket resolves a root to about ±0.005 kN: smaller differences are the search's, not the
+solver's. The bounds of ``config/values.py`` (NUMERICAL_BOUNDS) are settings this study verified.
 
-Run: python benchmarks/convergence_solver.py [--quick] (not a test: ~50 chart curves, a few
-minutes on one core; --quick: the 10 s up curve only).
+Run: nice python benchmarks/convergence_solver.py [--quick] [--config FILE] [--json OUT]
+(not a test: the full study of COLES 930 takes ~15 min of CPU on one core; --quick: the 10 s
+curves only).
 """
 from __future__ import annotations
 
 import argparse
+import collections
+import json
 import time
 
 import numpy as np
 
+from flexcrane_cli.charts.operator_curves import operator_tipping_loads
+from flexcrane_cli.charts.plan import BuiltCrane, curve_tasks
 from flexcrane_cli.charts.tipping import (dynamic_tipping_loads, first_guess_kN,
                                           rigid_tipping_loads_kN)
 from flexcrane_cli.config.reading import load_config
+from flexcrane_cli.dynamics import simulate as S
 from flexcrane_cli.dynamics.simulate import settings_from_config
-from flexcrane_cli.model.crane import build_model
 
 REFERENCE = dict(rtol=1e-7, atol=1e-9, output_step_s=0.005)
 SETTINGS = {
     "reference": REFERENCE,
-    "default (rtol 1e-5, atol 1e-7, step 0.01 s)": dict(rtol=1e-5, atol=1e-7, output_step_s=0.01),
-    "rtol 1e-6": dict(rtol=1e-6, atol=1e-7, output_step_s=0.01),
-    "rtol 1e-4": dict(rtol=1e-4, atol=1e-7, output_step_s=0.01),
-    "rtol 1e-3": dict(rtol=1e-3, atol=1e-7, output_step_s=0.01),
-    "rtol 1e-2": dict(rtol=1e-2, atol=1e-7, output_step_s=0.01),
-    "atol 1e-6": dict(rtol=1e-5, atol=1e-6, output_step_s=0.01),
-    "atol 1e-5": dict(rtol=1e-5, atol=1e-5, output_step_s=0.01),
-    "atol 1e-4": dict(rtol=1e-5, atol=1e-4, output_step_s=0.01),
-    "step 0.02 s": dict(rtol=1e-5, atol=1e-7, output_step_s=0.02),
-    "bounds' corner rtol 1e-3, atol 1e-4, step 0.02 s": dict(rtol=1e-3, atol=1e-4,
-                                                            output_step_s=0.02),
-    "issue 17's rtol 0.2, atol 1e-2": dict(rtol=0.2, atol=1e-2, output_step_s=0.01),
+    "default (rtol 1e-5, atol 1e-7)": dict(rtol=1e-5, atol=1e-7, output_step_s=0.01),
+    "rtol 1e-4 (atol 1e-7)": dict(rtol=1e-4, atol=1e-7, output_step_s=0.01),
+    "rtol 1e-4, atol 1e-6": dict(rtol=1e-4, atol=1e-6, output_step_s=0.01),
+    "rtol 1e-3 (atol 1e-7)": dict(rtol=1e-3, atol=1e-7, output_step_s=0.01),
 }
-CURVES = [(30.0, "up"), (30.0, "down"), (10.0, "up"), (10.0, "down")]
+DEFAULT = "default (rtol 1e-5, atol 1e-7)"
 SEARCH_TOLERANCE_KN = 0.01
+STATS = ("nfev", "njev", "nlu", "n_steps", "n_rejected")
 
 
-def chart_points(cfg, model, T, direction, solver) -> np.ndarray:
-    st = settings_from_config(cfg, motion_time_s=T, direction=direction, **solver)
-    radii = np.asarray(cfg.chart.radii_m, float)
-    guess = rigid_tipping_loads_kN(model, st, radii)
-    guess = first_guess_kN(model, guess, model.geometry.theta_at_radius(radii))
-    pts = dynamic_tipping_loads(model, st, radii, SEARCH_TOLERANCE_KN, guess)
+class WorkCounter:
+    """Simulations (rows) and the engines' solver_stats of every integration, while active."""
+
+    def __init__(self):
+        self.counts = collections.Counter()
+        self._orig = S._integrate
+
+    def __enter__(self):
+        def counted(eom, x0, bp, t_out, settings, what):
+            out = self._orig(eom, x0, bp, t_out, settings, what)
+            self.counts["simulations"] += len(eom.load_mass)
+            self.counts["integrations"] += 1
+            for k in STATS:
+                self.counts[k] += int(eom.solver_stats.get(k, 0))
+            return out
+        S._integrate = counted
+        return self
+
+    def __exit__(self, *exc):
+        S._integrate = self._orig
+
+
+def curve_key(task) -> str:
+    return f"{task.motion_time_s:g} s {task.direction if task.motion == 'full' else task.motion}"
+
+
+def chart_points(crane, task, solver) -> np.ndarray:
+    """Midpoints (kN) of the fine brackets of one curve at every radius."""
+    cfg, model, ch = crane.cfg, crane.run_model, crane.cfg.chart
+    radii = np.asarray(task.radii_m, float)
+    if task.motion == "full":
+        st = settings_from_config(cfg, motion_time_s=task.motion_time_s,
+                                  direction=task.direction, ramp_s=task.ramp_s, **solver)
+        guess = rigid_tipping_loads_kN(model, st, radii)
+        guess = first_guess_kN(model, guess, model.geometry.theta_at_radius(radii),
+                               crane.sag_ratio(radii))
+        pts = dynamic_tipping_loads(model, st, radii, SEARCH_TOLERANCE_KN, guess,
+                                    tuple(ch.scan_factors_of_rigid), ch.fragility_fraction_of_load)
+    else:
+        _, pts = operator_tipping_loads(model, cfg, task.motion, task.motion_time_s, radii,
+                                        SEARCH_TOLERANCE_KN, task.ramp_s,
+                                        sag_ratio=crane.sag_ratio(radii), **solver)
     return np.array([0.5 * (p.lo_kN + p.hi_kN) for p in pts])
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--quick", action="store_true", help="the 10 s up curve only")
-    args = ap.parse_args()
-    cfg = load_config("configs/coles930.yaml")
-    model = build_model(cfg)
-    curves = [(10.0, "up")] if args.quick else CURVES
-    ref = {c: chart_points(cfg, model, *c, REFERENCE) for c in curves}
-    print("largest change of a chart point against the reference (all radii "
-          f"{cfg.chart.radii_m[0]:g}-{cfg.chart.radii_m[-1]:g} m), kN and relative:")
-    for name, solver in SETTINGS.items():
+def run_setting(crane, tasks, solver) -> dict:
+    t0, c0 = time.perf_counter(), time.process_time()
+    with WorkCounter() as wc:
+        points = {curve_key(t): chart_points(crane, t, solver).tolist() for t in tasks}
+    return dict(points=points, work=dict(wc.counts), cpu_s=time.process_time() - c0,
+                wall_s=time.perf_counter() - t0)
+
+
+def family(key: str) -> str:
+    return "full range" if key.split()[-1] in ("up", "down") else "operator"
+
+
+def report(res: dict, radii) -> None:
+    ref = res["reference"]["points"]
+    dflt = res[DEFAULT]["points"]
+    print(f"\nlargest change of a chart point against the reference (radii {radii[0]:g}-"
+          f"{radii[-1]:g} m), kN, and where; 'vs default': largest (|change| - |default's "
+          "change|) over all points")
+    fams = sorted({family(k) for k in ref})
+    print(f"{'setting':32s} " + " ".join(f"{f + ' [kN, where]':>30s}" for f in fams)
+          + f" {'vs default':>10s} {'sims':>6s} {'RHS':>9s} {'Jac':>6s} {'LU':>7s} "
+            f"{'steps':>8s} {'CPU s':>7s}")
+    for name, r in res.items():
         if name == "reference":
             continue
-        t0 = time.perf_counter()
-        worst = []
-        for c in curves:
-            w = chart_points(cfg, model, *c, solver)
-            d = np.abs(w - ref[c])
-            i = int(np.argmax(d))
-            worst.append((d[i], d[i] / ref[c][i], c, cfg.chart.radii_m[i]))
-        dk, rel, c, r = max(worst)
-        per = ", ".join(f"{T:g} s {d}: {x[0]:.3f}" for x, (T, d) in zip(worst, curves))
-        print(f"  {name:42s} {dk:8.3f} kN {rel:8.3%} (at {c[0]:g} s {c[1]}, {r:g} m)  [{per}]"
-              f"  {time.perf_counter() - t0:.0f} s", flush=True)
+        cells = []
+        for f in fams:
+            best = (-1.0, "")
+            for k in ref:
+                if family(k) != f:
+                    continue
+                d = np.abs(np.array(r["points"][k]) - ref[k])
+                i = int(np.argmax(d))
+                best = max(best, (float(d[i]), f"{k}, {radii[i]:g} m"))
+            cells.append(f"{best[0]:7.3f} ({best[1]})")
+        worse = max(float(np.max(np.abs(np.array(r["points"][k]) - ref[k])
+                                 - np.abs(np.array(dflt[k]) - ref[k]))) for k in ref)
+        w = r["work"]
+        print(f"{name:32s} " + " ".join(f"{c:>30s}" for c in cells)
+              + f" {worse:10.3f} {w['simulations']:6d} {w['nfev']:9d} {w['njev']:6d} "
+                f"{w['nlu']:7d} {w['n_steps']:8d} {r['cpu_s']:7.1f}")
+    print("\nper curve, largest change (kN):")
+    for name, r in res.items():
+        if name != "reference":
+            print(f"  {name:32s} " + ", ".join(
+                f"{k}: {np.max(np.abs(np.array(r['points'][k]) - ref[k])):.3f}" for k in ref))
+    w = res["reference"]["work"]
+    print(f"reference: {w['simulations']} simulations, {w['nfev']} RHS, "
+          f"{res['reference']['cpu_s']:.1f} s CPU")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true", help="the 10 s curves only")
+    ap.add_argument("--config", default="configs/coles930.yaml")
+    ap.add_argument("--json", help="write the chart points and work of every setting here")
+    args = ap.parse_args()
+    cfg = load_config(args.config)
+    crane = BuiltCrane.build(cfg)
+    tasks = [t for t in curve_tasks(crane) if not args.quick or t.motion_time_s == 10.0]
+    print(f"{args.config}: {len(tasks)} curves x {len(cfg.chart.radii_m)} radii: "
+          + ", ".join(curve_key(t) for t in tasks), flush=True)
+    S.simulate(crane.run_model, settings_from_config(cfg, motion_time_s=10.0))  # engine loaded
+    res = {}
+    for name, solver in SETTINGS.items():
+        res[name] = run_setting(crane, tasks, solver)
+        w = res[name]["work"]
+        print(f"  {name:32s} done: {w['simulations']} simulations, {w['nfev']} RHS, "
+              f"{res[name]['cpu_s']:.0f} s CPU", flush=True)
+        if args.json:
+            with open(args.json, "w") as f:
+                json.dump(dict(config=args.config, radii_m=list(cfg.chart.radii_m),
+                               settings=SETTINGS, results=res), f, indent=1)
+    report(res, list(cfg.chart.radii_m))
 
 
 if __name__ == "__main__":
