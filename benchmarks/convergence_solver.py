@@ -14,8 +14,9 @@ bracket resolves a root to about ±0.005 kN: smaller differences are the search'
 solver's. The bounds of ``config/values.py`` (NUMERICAL_BOUNDS) are settings this study verified.
 
 Run: nice python benchmarks/convergence_solver.py [--quick] [--config FILE] [--json OUT]
-(not a test: the full study of COLES 930 takes ~15 min of CPU on one core; --quick: the 10 s
-curves only).
+(FILE: a crane or a family file, every member studied in turn)
+(not a test: the full study of COLES 930 takes ~5 min of CPU on one core; --quick: the 10 s
+curves, the reference and issue 22's four settings).
 """
 from __future__ import annotations
 
@@ -30,18 +31,33 @@ from flexcrane_cli.charts.operator_curves import operator_tipping_loads
 from flexcrane_cli.charts.plan import BuiltCrane, curve_tasks
 from flexcrane_cli.charts.tipping import (dynamic_tipping_loads, first_guess_kN,
                                           rigid_tipping_loads_kN)
-from flexcrane_cli.config.reading import load_config
+from flexcrane_cli.config.family import load_any
 from flexcrane_cli.dynamics import simulate as S
 from flexcrane_cli.dynamics.simulate import settings_from_config
 
 REFERENCE = dict(rtol=1e-7, atol=1e-9, output_step_s=0.005)
 SETTINGS = {
     "reference": REFERENCE,
+    # issue 22's candidates
     "default (rtol 1e-5, atol 1e-7)": dict(rtol=1e-5, atol=1e-7, output_step_s=0.01),
     "rtol 1e-4 (atol 1e-7)": dict(rtol=1e-4, atol=1e-7, output_step_s=0.01),
     "rtol 1e-4, atol 1e-6": dict(rtol=1e-4, atol=1e-6, output_step_s=0.01),
     "rtol 1e-3 (atol 1e-7)": dict(rtol=1e-3, atol=1e-7, output_step_s=0.01),
+    # the sampling alone: the reference's tolerances at the chart's output step
+    "reference tolerances, step 0.01 s": dict(rtol=1e-7, atol=1e-9, output_step_s=0.01),
+    # the bounds of config/values.py (NUMERICAL_BOUNDS) and beyond them
+    "rtol 1e-6": dict(rtol=1e-6, atol=1e-7, output_step_s=0.01),
+    "atol 1e-6": dict(rtol=1e-5, atol=1e-6, output_step_s=0.01),
+    "atol 1e-5": dict(rtol=1e-5, atol=1e-5, output_step_s=0.01),
+    "atol 1e-4": dict(rtol=1e-5, atol=1e-4, output_step_s=0.01),
+    "step 0.02 s": dict(rtol=1e-5, atol=1e-7, output_step_s=0.02),
+    "bounds' corner rtol 1e-3, atol 1e-4, step 0.02 s": dict(rtol=1e-3, atol=1e-4,
+                                                            output_step_s=0.02),
+    "rtol 1e-2 (refused)": dict(rtol=1e-2, atol=1e-7, output_step_s=0.01),
 }
+#: --quick: the reference and issue 22's candidates
+QUICK_SETTINGS = ("reference", "default (rtol 1e-5, atol 1e-7)", "rtol 1e-4 (atol 1e-7)",
+                  "rtol 1e-4, atol 1e-6", "rtol 1e-3 (atol 1e-7)")
 DEFAULT = "default (rtol 1e-5, atol 1e-7)"
 SEARCH_TOLERANCE_KN = 0.01
 STATS = ("nfev", "njev", "nlu", "n_steps", "n_rejected")
@@ -143,29 +159,65 @@ def report(res: dict, radii) -> None:
           f"{res['reference']['cpu_s']:.1f} s CPU")
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--quick", action="store_true", help="the 10 s curves only")
-    ap.add_argument("--config", default="configs/coles930.yaml")
-    ap.add_argument("--json", help="write the chart points and work of every setting here")
-    args = ap.parse_args()
-    cfg = load_config(args.config)
+def study(name: str, cfg, quick: bool) -> dict:
+    """Every setting on every curve of one crane's default chart; the results by setting."""
     crane = BuiltCrane.build(cfg)
-    tasks = [t for t in curve_tasks(crane) if not args.quick or t.motion_time_s == 10.0]
-    print(f"{args.config}: {len(tasks)} curves x {len(cfg.chart.radii_m)} radii: "
+    tasks = [t for t in curve_tasks(crane) if not quick or t.motion_time_s == 10.0]
+    print(f"\n{name}: {len(tasks)} curves x {len(cfg.chart.radii_m)} radii: "
           + ", ".join(curve_key(t) for t in tasks), flush=True)
     S.simulate(crane.run_model, settings_from_config(cfg, motion_time_s=10.0))  # engine loaded
     res = {}
-    for name, solver in SETTINGS.items():
-        res[name] = run_setting(crane, tasks, solver)
-        w = res[name]["work"]
-        print(f"  {name:32s} done: {w['simulations']} simulations, {w['nfev']} RHS, "
-              f"{res[name]['cpu_s']:.0f} s CPU", flush=True)
+    for label, solver in SETTINGS.items():
+        if quick and label not in QUICK_SETTINGS:
+            continue
+        try:
+            res[label] = run_setting(crane, tasks, solver)
+        except Exception as exc:  # a setting beyond the bounds may fail: say so, go on
+            print(f"  {label:32s} failed: {type(exc).__name__}: {exc}", flush=True)
+            continue
+        w = res[label]["work"]
+        print(f"  {label:32s} done: {w['simulations']} simulations, {w['nfev']} RHS, "
+              f"{res[label]['cpu_s']:.0f} s CPU", flush=True)
+    report(res, list(cfg.chart.radii_m))
+    criterion(res, float(cfg.chart.tolerance_kN))
+    return dict(radii_m=list(cfg.chart.radii_m), tolerance_kN=float(cfg.chart.tolerance_kN),
+                results=res)
+
+
+def criterion(res: dict, tolerance_kN: float) -> None:
+    """Issue 22's rule, stated before the study: a setting may replace the default if on every
+    chart point its change against the reference is <= 0.25 x chart.tolerance_kN and at most
+    0.01 kN more than the default's change (the chart's self-check is the sweep's)."""
+    ref, dflt = res["reference"]["points"], res[DEFAULT]["points"]
+    print(f"criterion: change <= {0.25 * tolerance_kN:g} kN (0.25 x chart.tolerance_kN) and <= "
+          "the default's + 0.01 kN on every point:")
+    for label in QUICK_SETTINGS[2:]:
+        if label not in res:
+            continue
+        pts = res[label]["points"]
+        worst = max(float(np.max(np.abs(np.array(pts[k]) - ref[k]))) for k in ref)
+        worse = max(float(np.max(np.abs(np.array(pts[k]) - ref[k]) - np.abs(np.array(dflt[k])
+                                                                            - ref[k]))) for k in ref)
+        ok = worst <= 0.25 * tolerance_kN and worse <= 0.01
+        print(f"  {label:32s} largest change {worst:.3f} kN, worse than the default by "
+              f"{worse:.3f} kN: {'met' if ok else 'NOT met'}")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true",
+                    help="the 10 s curves only, the reference and issue 22's four settings")
+    ap.add_argument("--config", default="configs/coles930.yaml",
+                    help="a crane or a family file (every member is studied)")
+    ap.add_argument("--json", help="write the chart points and work of every setting here")
+    args = ap.parse_args()
+    out = {}
+    for name, cfg in load_any(args.config):
+        out[name] = study(name, cfg, args.quick)
         if args.json:
             with open(args.json, "w") as f:
-                json.dump(dict(config=args.config, radii_m=list(cfg.chart.radii_m),
-                               settings=SETTINGS, results=res), f, indent=1)
-    report(res, list(cfg.chart.radii_m))
+                json.dump(dict(config=args.config, quick=args.quick, settings=SETTINGS,
+                               cranes=out), f, indent=1)
 
 
 if __name__ == "__main__":
