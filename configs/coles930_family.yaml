@@ -6,6 +6,10 @@ family: coles930-variants
 base: coles930.yaml
 set:
   chassis.counterweight_x_m: -0.60      # made up: counterweight centre 0.6 m behind the boom foot
+  # kept at the former default: on the retracted member without counterweight a chart point
+  # moves by 0.043 kN against the tight reference, more than issue 22's rule allows (0.025 kN),
+  # at every tolerance (the 0.01 s output step's sampling; docs/numerics.md, "Convergence study")
+  solver.rtol: 1.0e-5
 variations:
   chassis.counterweight_N: [0.0, 15000.0, 30000.0]   # made up
 options:

@@ -79,7 +79,7 @@ motion:
 
 solver:
   method: Radau
-  rtol: 1.0e-5
+  rtol: 1.0e-4                        # the whole chart converged (docs/numerics.md, issue 22)
   atol: 1.0e-7
   output_step_s: 0.01
   max_drift_m: 1.0e-8

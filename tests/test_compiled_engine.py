@@ -79,22 +79,25 @@ def test_compiled_matches_scipy_radau_at_default_tolerance(cfg, model, case):
         load_kN = 20.0
     st = settings_from_config(c, motion_time_s=10.0, load_kN=load_kN, **kw)
     a, b = _pair(model, st)
-    # the chart resolves 0.1 kN of load; F_A of two integrators at rtol 1e-5 agree far closer
-    assert np.abs(a.F_A_N - b.F_A_N).max() < 2e-5 * load_kN * 1e3
+    # both integrators hold their error to rtol: their F_A differ by a few rtol x W (measured
+    # 2026-12-17, max over these cases: 3.7e-6 W at rtol 1e-5, 6.7e-5 W at the default 1e-4,
+    # the demo crane), far below the 0.1 kN of load the chart resolves
+    assert np.abs(a.F_A_N - b.F_A_N).max() < 2 * st.rtol * load_kN * 1e3
     assert a.n_rhs > 0 and a.n_steps > 0
 
 
-#: Reference runs of the compiled engine (shipped crane, second-order boom, default rtol 1e-5
+#: Reference runs of the compiled engine (shipped crane, second-order boom, default rtol 1e-4
 #: unless given) and their work: (accepted steps, right-hand-side evaluations including the
 #: Jacobians'), measured 2026-12-17 (2-core x86_64 sandbox, shared; the counts do not depend
-#: on the machine's speed). An intended change of the integrator re-records them.
+#: on the machine's speed). An intended change of the integrator re-records them; so did issue
+#: 22's default rtol 1e-4 (at the former 1e-5: 829 / 9052, 755 / 7286, 1595 / 13691, 101 / 793).
 REFERENCE_WORK = {
-    "10 s up, 60 kN": (dict(motion_time_s=10.0, direction="up", load_kN=60.0), False, 829, 9052),
-    "10 s down, 40 kN": (dict(motion_time_s=10.0, direction="down", load_kN=40.0), False, 755, 7286),
-    "30 s up, 60 kN": (dict(motion_time_s=30.0, direction="up", load_kN=60.0), False, 1595, 13691),
+    "10 s up, 60 kN": (dict(motion_time_s=10.0, direction="up", load_kN=60.0), False, 488, 5820),
+    "10 s down, 40 kN": (dict(motion_time_s=10.0, direction="down", load_kN=40.0), False, 523, 5287),
+    "30 s up, 60 kN": (dict(motion_time_s=30.0, direction="up", load_kN=60.0), False, 974, 9131),
     "10 s up, 60 kN, rtol 1e-9": (dict(motion_time_s=10.0, direction="up", load_kN=60.0,
                                        rtol=1e-9, atol=1e-11), False, 7988, 71237),
-    "rigid, 10 s up, 60 kN": (dict(motion_time_s=10.0, direction="up", load_kN=60.0), True, 101, 793),
+    "rigid, 10 s up, 60 kN": (dict(motion_time_s=10.0, direction="up", load_kN=60.0), True, 70, 549),
 }
 
 
@@ -184,18 +187,21 @@ def test_compiled_drive_matches_the_vectorised_drive(cfg):
 
 def test_halving_the_tolerances_changes_little_and_costs_the_predicted_steps(cfg, model):
     """The convergence criterion of the speed work, with bounds near what is measured (T = 10 s
-    up, 32.4 kN, 2026-12-17): halving rtol and atol moves the peak piston force by < 1e-7
-    (measured 8e-9), min F_A by < 5e-5 of itself (1.5e-5) and F_A anywhere by < 1e-5 of the
-    load's weight (2.5e-6). And the tighter run works more, as the step controller predicts:
-    Radau IIA's embedded error estimate is O(h⁴), so h ∝ tol^(1/4) and the steps grow by
-    2^(1/4) = 1.19 (measured 1.21; ÷10: 1.78, measured 1.79; ÷100: 3.16, measured 3.10). An
-    engine deaf to rtol/atol (the "tight" run is the same run) fails here."""
+    up, 32.4 kN, 2026-12-17, the default rtol 1e-4 of issue 22): halving rtol and atol moves
+    the peak piston force by < 1e-6 (measured 1.2e-7), min F_A by < 2e-4 of itself (7.4e-5)
+    and F_A anywhere by < 5e-5 of the load's weight (2.0e-5). These bounds are 10x, 4x and 5x
+    the former ones (1e-7, 5e-5, 1e-5 at rtol 1e-5, measured 8e-9, 1.5e-5, 2.5e-6): the
+    default is 10x looser; what it does to the chart is decided by the convergence study of
+    the whole chart (docs/numerics.md). And the tighter run works more, as the step
+    controller predicts: Radau IIA's embedded error estimate is O(h⁴), so h ∝ tol^(1/4) and
+    the steps grow by 2^(1/4) = 1.19 (measured 1.22; ÷10: 1.78, measured 1.89; ÷100: 3.16,
+    measured 3.39). An engine deaf to rtol/atol (the "tight" run is the same run) fails here."""
     st = settings_from_config(cfg, motion_time_s=10.0, direction="up", load_kN=32.4)
     a = simulate(model, st)
     b = simulate(model, replace(st, rtol=st.rtol / 2, atol=st.atol / 2))
-    assert abs(a.piston_force_N.max() / b.piston_force_N.max() - 1) < 1e-7
-    assert abs(a.F_A_N.min() - b.F_A_N.min()) < 5e-5 * abs(b.F_A_N.min())
-    assert np.abs(a.F_A_N - b.F_A_N).max() < 1e-5 * 32.4e3
+    assert abs(a.piston_force_N.max() / b.piston_force_N.max() - 1) < 1e-6
+    assert abs(a.F_A_N.min() - b.F_A_N.min()) < 2e-4 * abs(b.F_A_N.min())
+    assert np.abs(a.F_A_N - b.F_A_N).max() < 5e-5 * 32.4e3
     assert 1.1 < b.n_steps / a.n_steps < 1.35, (a.n_steps, b.n_steps)
     assert b.n_rhs > 1.1 * a.n_rhs, (a.n_rhs, b.n_rhs)
 
@@ -218,7 +224,7 @@ def test_failed_integration_is_a_simulation_error(cfg, model, monkeypatch):
 def test_max_steps_ends_a_runaway_run_with_one_clear_error(cfg, model, engine):
     """solver.max_steps stops a run after that many steps (compiled: accepted and rejected, a
     loop of rejections included; scipy: accepted) with one SimulationError naming the run,
-    where it stopped, the steps and what to try. Here the limit is set below the 829 + 83
+    where it stopped, the steps and what to try. Here the limit is set below the 488 + 55
     steps the 10 s run needs; the default is far above any real run (the rtol 1e-9 reference
     run needs < 1 % of it)."""
     st = settings_from_config(cfg, motion_time_s=10.0, direction="up", load_kN=60.0,
@@ -232,7 +238,7 @@ def test_max_steps_ends_a_runaway_run_with_one_clear_error(cfg, model, engine):
     assert re.search(steps + " reached solver.max_steps = 300,", msg) and "of 10 s" in msg
     assert "raise solver.max_steps" in msg and "solver.engine: scipy" in msg
     t_stop = float(msg.split("at t = ")[1].split(" s")[0])
-    assert 0.5 < t_stop < 5.0  # 300 of the 829 steps: early in the motion
+    assert 0.5 < t_stop < 5.0  # 300 of the 488 + 55 steps: before the motion's end
     assert cfg.solver.max_steps > 100 * REFERENCE_WORK["10 s up, 60 kN, rtol 1e-9"][2]
     # the same run within its limit
     simulate_batch(model, replace(st, max_steps=1000), [60.0], jack_only=True)

@@ -154,16 +154,19 @@ def test_batched_loads_equal_single(cfg, model):
 
 
 def test_converged_in_the_tolerances(cfg, model):
-    """Tenfold tighter tolerances move the peak piston force < 1e-7 (measured 1e-8, T = 10 s up,
-    2026-12-17) and F_A < 1e-5 of the load's weight (2.8e-6), at 10^(1/4) = 1.78 times the
-    steps (measured 1.79: Radau IIA's error estimate is O(h⁴), h ∝ tol^(1/4)); halving:
-    tests/test_compiled_engine.py. A run deaf to the tolerances fails on the step count."""
+    """Tenfold tighter tolerances than the default rtol 1e-4 move the peak piston force < 1e-6
+    (measured 1.4e-7, T = 10 s up, 2026-12-17) and F_A < 1e-4 of the load's weight (3.0e-5),
+    at 10^(1/4) = 1.78 times the steps (measured 1.89: Radau IIA's error estimate is O(h⁴),
+    h ∝ tol^(1/4)); halving: tests/test_compiled_engine.py. At the former default rtol 1e-5
+    the bounds were 1e-7 and 1e-5 (measured 1e-8, 2.8e-6, steps × 1.79): ten times looser
+    tolerances, ten times the change; the chart's own convergence: docs/numerics.md. A run
+    deaf to the tolerances fails on the step count."""
     base = simulate(model, settings_from_config(cfg, motion_time_s=10.0, load_kN=32.4))
     tight = simulate(model, settings_from_config(cfg, motion_time_s=10.0, load_kN=32.4,
                                                  rtol=cfg.solver.rtol / 10, atol=cfg.solver.atol / 10))
     peak, peak_t = base.piston_force_N.max(), tight.piston_force_N.max()
-    assert abs(peak - peak_t) / peak_t < 1e-7
-    assert np.abs(base.F_A_N - tight.F_A_N).max() < 1e-5 * W_TEST
+    assert abs(peak - peak_t) / peak_t < 1e-6
+    assert np.abs(base.F_A_N - tight.F_A_N).max() < 1e-4 * W_TEST
     assert 1.55 < tight.n_steps / base.n_steps < 2.05, (base.n_steps, tight.n_steps)
 
 

@@ -239,7 +239,7 @@ class Motion(_Model):
 class Solver(_Model):
     method: _choice("Radau", "BDF", "LSODA", "RK45", "DOP853") = "Radau"
     engine: _choice("compiled", "scipy") = "compiled"
-    rtol: Number = Field(1e-5, gt=0, lt=1)
+    rtol: Number = Field(1e-4, gt=0, lt=1)  # docs/numerics.md, "Convergence study"
     atol: Number = Field(1e-7, gt=0)
     output_step_s: Positive = 0.01
     max_drift_m: Positive = 1e-8
