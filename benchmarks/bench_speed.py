@@ -8,7 +8,8 @@ REV``, the committed tree of git revision REV (B, extracted with ``git archive``
 temporary folder: nothing is written into this checkout), in turns A B A B ... so that both
 see the same load; medians over the rounds and the median of the pairwise ratios A/B:
 
-- the default sweep ``crane-chart sweep configs/coles930.yaml`` (2 worker processes);
+- the default sweep ``crane-chart sweep configs/coles930.yaml`` (2 worker processes; each tree its own
+  configs/coles930.yaml, also for ``--counts``);
 - ``crane-chart simulate --time 30 --no-plots`` and ``--time 10 --no-plots`` (built-in COLES 930);
 - ``crane-chart --help`` and ``crane-chart validate configs/coles930.yaml``;
 - in process: one flexible T = 10 s ``simulate`` (build the model + run, the compiled engine
@@ -62,8 +63,10 @@ def _timed(code: Path, args: list[str], tmp: Path) -> tuple[float, float]:
                                       + r1.children_system - r0.children_system)
 
 
-def commands(out: Path) -> dict[str, list[str]]:
-    cfg = str(ROOT / "configs/coles930.yaml")
+def commands(out: Path, code: Path = ROOT) -> dict[str, list[str]]:
+    """The timed commands of one tree, with that tree's own shipped config (a change of the
+    config, e.g. its solver tolerances, is part of what A and B compare)."""
+    cfg = str(code / "configs/coles930.yaml")
     return {"sweep (default, 2 workers)": ["sweep", cfg, "--out", str(out / "sweep"), "--quiet",
                                            "--jobs", "2"],
             "simulate --time 30 --no-plots": ["simulate", "--time", "30", "--no-plots", "--out",
@@ -111,7 +114,7 @@ man = json.loads(next(out.glob("*/manifest.json")).read_text())
 print(json.dumps({"n_simulations": man["n_simulations"], "kinds": agg}))
 '''
     env = dict(os.environ, PYTHONPATH=str(code), MPLBACKEND="Agg")
-    res = json.loads(subprocess.run([sys.executable, "-P", "-c", prog, str(ROOT / "configs/coles930.yaml")],
+    res = json.loads(subprocess.run([sys.executable, "-P", "-c", prog, str(code / "configs/coles930.yaml")],
                                     env=env, check=True, capture_output=True, text=True).stdout.splitlines()[-1])
     print(f"\n{code}: manifest n_simulations = {res['n_simulations']}")
     print(f"{'motion kind':>12} {'integrations':>12} {'rows':>6} {'RHS':>10} {'Jacobians':>9} "
@@ -140,21 +143,21 @@ def main(argv=None) -> None:
         if args.baseline:  # a checkout's folder as it is, or a revision of this one
             trees["B"] = (Path(args.baseline) if Path(args.baseline).is_dir()
                           else _tree(args.baseline, tmp / "baseline"))
-        cmds = commands(tmp)
-        for code in trees.values():  # warm-up: numba's cache loaded (or compiled) once
-            _timed(code, cmds["simulate --time 10 --no-plots"], tmp)
-        times = {(k, name): [] for k in trees for name in cmds}
+        cmds = {k: commands(tmp, code) for k, code in trees.items()}
+        for k, code in trees.items():  # warm-up: numba's cache loaded (or compiled) once
+            _timed(code, cmds[k]["simulate --time 10 --no-plots"], tmp)
+        times = {(k, name): [] for k in trees for name in cmds["A"]}
         for _ in range(args.rounds):
-            for name, cmd in cmds.items():
+            for name in cmds["A"]:
                 for k, code in trees.items():
-                    times[k, name].append(_timed(code, cmd, tmp))
+                    times[k, name].append(_timed(code, cmds[k][name], tmp))
         inproc = {k: in_process_s(code) for k, code in trees.items()}
         print(f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, medians of {args.rounds} "
               f"(wall / CPU s); A = working tree" + (f", B = {args.baseline}" if args.baseline else ""))
         print(f"{'command':>32} {'A wall':>8} {'A cpu':>7}" + (
             f" {'B wall':>8} {'B cpu':>7} {'A/B wall':>9} {'A/B cpu':>8}" if "B" in trees else ""))
         med = {}
-        for name in cmds:
+        for name in cmds["A"]:
             row = f"{name:>32}"
             for k in trees:
                 w = statistics.median(t[0] for t in times[k, name])
