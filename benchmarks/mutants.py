@@ -263,8 +263,8 @@ MUTANTS = [
            "            j = unsafe[-1]\n            lo, hi = Ts[j], Ts[j + 1]",
            "            j = unsafe[0]\n            lo, hi = Ts[j], Ts[j + 1]",
            "bracket after the first unsafe time instead of the last"),
-    Mutant("CFG1", "config", "flexcrane_cli/config/description.py", "rtol: Number = Field(1e-5, gt=0, lt=1)",
-           "rtol: Number = Field(1e-5, gt=0)", "solver.rtol >= 1 accepted"),
+    Mutant("CFG1", "config", "flexcrane_cli/config/description.py", "rtol: Number = Field(1e-4, gt=0, lt=1)",
+           "rtol: Number = Field(1e-4, gt=0)", "solver.rtol >= 1 accepted"),
     Mutant("CFG2", "config", "flexcrane_cli/config/checks.py", "        if 2 * r >= t_s:\n",
            "        if r >= t_s:\n", "a motion time shorter than its two ramps accepted"),
 ]
