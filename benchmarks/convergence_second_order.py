@@ -49,7 +49,7 @@ def main() -> None:
             print(f"{direction:>4} {name:26s} loads at {RADII.tolist()} m:")
             for w in W:
                 print("      " + " ".join(f"{v:8.2f}" for v in w))
-            print(f"      max change per refinement: " + ", ".join(f"{c:.3%}" for c in ch)
+            print("      max change per refinement: " + ", ".join(f"{c:.3%}" for c in ch)
                   + f"   ({time.perf_counter() - t0:.0f} s)", flush=True)
 
 
