@@ -18,12 +18,10 @@ line sets 1 for its light commands, docs/speed.md, Start-up). B is extracted wit
 from __future__ import annotations
 
 import argparse
-import io
 import json
 import os
 import subprocess
 import sys
-import tarfile
 import tempfile
 import time
 from pathlib import Path
@@ -84,14 +82,6 @@ def worker(repeats: int) -> dict[str, float]:
     return best
 
 
-def _tree(rev: str, dst: Path) -> Path:
-    data = subprocess.run(["git", "-C", str(ROOT), "archive", rev], check=True,
-                          capture_output=True).stdout
-    with tarfile.open(fileobj=io.BytesIO(data)) as tar:
-        tar.extractall(dst, filter="data")
-    return dst
-
-
 def _run(code: Path, repeats: int, blas_threads: int | None) -> dict[str, float]:
     env = dict(os.environ, PYTHONPATH=str(code), MPLBACKEND="Agg")
     if blas_threads:
@@ -113,7 +103,9 @@ def main() -> None:
         print(json.dumps(worker(args.worker)))
         return
     with tempfile.TemporaryDirectory() as tmp:
-        base = _tree(args.baseline, Path(tmp))
+        from bench_speed import git_tree  # this folder is on sys.path (run as a script)
+
+        base = git_tree(args.baseline, Path(tmp))
         runs = {"A": [], "B": []}
         for _ in range(args.rounds):
             runs["A"].append(_run(ROOT, args.repeats, args.blas_threads))

@@ -42,7 +42,8 @@ ROOT = Path(__file__).resolve().parents[1]
 EXUDYN_WHOLE_S, EXUDYN_IN_PROCESS_S = 3.14, 2.73
 
 
-def _tree(rev: str, dst: Path) -> Path:
+def git_tree(rev: str, dst: Path) -> Path:
+    """The committed tree of git revision ``rev``, extracted into ``dst``."""
     data = subprocess.run(["git", "-C", str(ROOT), "archive", rev], check=True,
                           capture_output=True).stdout
     with tarfile.open(fileobj=io.BytesIO(data)) as tar:
@@ -142,7 +143,7 @@ def main(argv=None) -> None:
         trees = {"A": ROOT}
         if args.baseline:  # a checkout's folder as it is, or a revision of this one
             trees["B"] = (Path(args.baseline) if Path(args.baseline).is_dir()
-                          else _tree(args.baseline, tmp / "baseline"))
+                          else git_tree(args.baseline, tmp / "baseline"))
         cmds = {k: commands(tmp, code) for k, code in trees.items()}
         for k, code in trees.items():  # warm-up: numba's cache loaded (or compiled) once
             _timed(code, cmds[k]["simulate --time 10 --no-plots"], tmp)
