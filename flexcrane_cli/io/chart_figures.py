@@ -7,7 +7,7 @@ from __future__ import annotations
 import pandas as pd
 
 from .atomic import figure_png
-from .chart_files import load_chart_plot, rated_parts
+from .chart_files import load_chart_plot, rated_chart_plot
 from .range_diagram import range_diagram_figure
 
 #: The figures of every chart folder, by file stem (:func:`chart_figure`).
@@ -20,10 +20,7 @@ def chart_figure(stem: str, cfg, chart: pd.DataFrame, motion: str | None = None,
     if stem == "load_chart":
         return load_chart_plot(cfg, chart, motion, scale, provenance)
     if stem == "rated_chart":
-        from .figures import rated_chart_figure
-
-        _, table, meta = rated_parts(cfg, chart, motion, provenance)
-        return rated_chart_figure(table, meta)
+        return rated_chart_plot(cfg, chart, motion, provenance)
     if stem == "range_diagram":
         return range_diagram_figure(cfg, chart, motion, provenance)
     raise ValueError(f"no chart figure {stem!r}; one of {', '.join(CHART_FIGURES)}")

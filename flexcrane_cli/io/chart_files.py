@@ -105,19 +105,26 @@ def rated_chart_files(cfg, chart: pd.DataFrame, motion: str | None = None,
                       provenance: dict | None = None) -> tuple[str, object]:
     """``rated_chart.csv`` (text: '#' header lines, then the table) and ``rated_chart.png``;
     ``provenance``: the stamp's (boom, config and its hash)."""
-    from .figures import rated_chart_figure
-
-    text, table, meta = rated_parts(cfg, chart, motion, provenance)
-    return text, rated_chart_figure(table, meta)
+    return (rated_chart_text(cfg, chart, motion, provenance),
+            rated_chart_plot(cfg, chart, motion, provenance))
 
 
 def rated_chart_text(cfg, chart: pd.DataFrame, motion: str | None = None,
                      provenance: dict | None = None) -> str:
     """``rated_chart.csv`` alone (:func:`rated_chart_files` without its figure)."""
-    return rated_parts(cfg, chart, motion, provenance)[0]
+    return _rated_parts(cfg, chart, motion, provenance)[0]
 
 
-def rated_parts(cfg, chart: pd.DataFrame, motion: str | None, provenance: dict | None):
+def rated_chart_plot(cfg, chart: pd.DataFrame, motion: str | None = None,
+                     provenance: dict | None = None):
+    """``rated_chart.png`` alone (:func:`rated_chart_files` without its text)."""
+    from .figures import rated_chart_figure
+
+    _, table, meta = _rated_parts(cfg, chart, motion, provenance)
+    return rated_chart_figure(table, meta)
+
+
+def _rated_parts(cfg, chart: pd.DataFrame, motion: str | None, provenance: dict | None):
     """(rated_chart.csv's text, the rated table, the figure's meta)."""
     from ..charts.chart import (CAPPED_NOTE, STEP_RULE, boom_text, rated_chart,
                                 rated_configurations, rating_basis)
@@ -148,7 +155,6 @@ def rated_parts(cfg, chart: pd.DataFrame, motion: str | None, provenance: dict |
     text = "".join(f"# {line}\n" for line in header)
     text += table.to_csv(index=False, float_format="%.6g", lineterminator="\n")
     return text, table, meta
-
 
 
 #: What the boom columns of rated_chart.csv/png are (docs/lift_planning.md §5).

@@ -309,19 +309,19 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
             pump.join(timeout=5)
         close_channel()
         progress.close()
-    from ..io.layout import provenance
-
     charts, stamps, parts = {}, {}, []
     for ci, (name, path, built, tasks, source) in enumerate(crane):
         mine = [results[i] for i, (c, _) in enumerate(flat) if c == ci]
         mine, sectors = sector_chart.split(mine)
         mine, slews = slew_chart.split(mine)
-        parts.append((mine, sectors, slews))
+        parts.append(dict(mine=mine, curves=[t for t in tasks if not (t.is_sector or t.is_slew)],
+                          sectors=([t for t in tasks if t.is_sector], sectors),
+                          slews=([t for t in tasks if t.is_slew], slews)))
     assembled, pngs = {}, {}
     if out_dir is not None and scheduler is None and jobs != 1:  # the figures, in parallel
         assembled, pngs = _render_chart_figures(crane, parts, extras["motion"], chart_scale, jobs)
-    for ci, (name, path, built, tasks, source) in enumerate(crane):
-        mine, sectors, slews = parts[ci]
+    for ci, (name, path, built, _, source) in enumerate(crane):
+        mine = parts[ci]["mine"]
         failed = [r for r in mine if "error" in r]
         if failed:
             for r in failed:
@@ -329,17 +329,13 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
             ok = False
             continue
         try:
-            stasks = [t for t in tasks if t.is_sector]
-            mtasks = [t for t in tasks if t.is_slew]
-            tasks = [t for t in tasks if not (t.is_sector or t.is_slew)]
-            done, chart = _finish(name, path, built, tasks, source, mine, out_dir, check, quiet,
-                                  echo, err, t_start, chart_scale, (stasks, sectors),
-                                  extras, jobs, (mtasks, slews), assembled.get(name),
-                                  pngs.get(name))
+            done, chart = _finish(name, path, built, parts[ci]["curves"], source, mine, out_dir,
+                                  check, quiet, echo, err, t_start, chart_scale,
+                                  parts[ci]["sectors"], extras, jobs, parts[ci]["slews"],
+                                  assembled.get(name), pngs.get(name))
             ok &= done
             charts[name] = (chart, built.cfg)
-            stamps[name] = provenance(path, hashlib.sha256(source.data).hexdigest(),
-                                      built.run_model.rigid, built.cfg.boom.theory)
+            stamps[name] = _stamp(path, built, source)
         except (ConfigError, OutputError, SimulationError) as exc:
             _report(err, name, exc)
             ok = False
@@ -386,20 +382,18 @@ def _render_chart_figures(crane, parts, motion, chart_scale, jobs) -> tuple[dict
     side, instead of one after the other in this process; docs/speed.md): ({name: (chart,
     slew table)}, {name: {stem: PNG bytes}}). A config whose chart cannot be assembled, and
     all of them if the pool fails, are left out: :func:`_finish` then does the work itself and
-    reports what goes wrong, as without this step."""
+    reports what goes wrong, as without this step (a failed pool keeps the assembled charts)."""
     from ..io.chart_figures import CHART_FIGURES, chart_figure_png  # matplotlib: when drawing
-    from ..io.layout import provenance
 
     assembled, work = {}, []
-    for (name, path, built, tasks, source), (mine, _, slews) in zip(crane, parts):
-        if any("error" in r for r in mine):
+    for (name, path, built, _, source), part in zip(crane, parts):
+        if any("error" in r for r in part["mine"]):
             continue
         try:
-            assembled[name] = _assemble(built, mine, ([t for t in tasks if t.is_slew], slews))
+            assembled[name] = _assemble(built, part["mine"], part["slews"])
         except Exception:  # reported by _finish, which assembles it again
             continue
-        stamp = provenance(path, hashlib.sha256(source.data).hexdigest(), built.run_model.rigid,
-                           built.cfg.boom.theory)
+        stamp = _stamp(path, built, source)
         work += [(name, (stem, built.cfg, assembled[name][0], motion, chart_scale, stamp))
                  for stem in CHART_FIGURES]
     pngs: dict = {}
@@ -407,8 +401,17 @@ def _render_chart_figures(crane, parts, motion, chart_scale, jobs) -> tuple[dict
         for k, png in ProcessExecutor(jobs).run(chart_figure_png, [job for _, job in work]):
             pngs.setdefault(work[k][0], {})[work[k][1][0]] = png
     except Exception:  # e.g. a worker that died: every figure is drawn here instead
-        return {}, {}
+        return assembled, {}
     return assembled, pngs
+
+
+def _stamp(path, built: BuiltCrane, source) -> dict:
+    """The provenance stamp on every figure of one config
+    (:func:`~flexcrane_cli.io.layout.provenance`)."""
+    from ..io.layout import provenance
+
+    return provenance(path, hashlib.sha256(source.data).hexdigest(), built.run_model.rigid,
+                      built.cfg.boom.theory)
 
 
 def _warm_up(built: BuiltCrane, echo) -> None:
@@ -436,13 +439,12 @@ def _finish(name, path, crane, tasks, source, mine, out_dir, check, quiet, echo,
     ``assembled``, ``pngs``: the chart and its figures as :func:`_render_chart_figures` made
     them (else made here)."""
     from ..charts import slew_chart
-    from ..io.layout import provenance
     from ..io.sector_figures import writer
     from ..io.slew_figures import slew_chart_figure
 
     cfg, rigid = crane.cfg, crane.rigid
     sha = hashlib.sha256(source.data).hexdigest()
-    stamp = provenance(path, sha, crane.run_model.rigid, cfg.boom.theory)  # on every figure
+    stamp = _stamp(path, crane, source)
     extras = extras or dict(motion=None)
     motion = extras["motion"]
     chart, slew_df = assembled if assembled is not None else _assemble(crane, mine, slews)
