@@ -745,5 +745,42 @@ def schema():
     typer.echo(json.dumps(crane_json_schema(), indent=2, ensure_ascii=False))
 
 
+#: the exit code of the command, for :func:`_leave_without_teardown`
+_EXIT: dict = {}
+
+
+def console_main() -> None:
+    """The ``crane-chart`` console script: :data:`app`, then leave the process without the
+    interpreter's teardown (docs/speed.md, "Leaving the process")."""
+    import atexit
+
+    atexit.register(_leave_without_teardown)  # runs last: after the handlers of the run
+    try:
+        app()
+    except SystemExit as stop:
+        _EXIT["code"] = stop.code
+        raise
+
+
+def _leave_without_teardown() -> None:
+    """Last exit handler: flush the standard streams and end the process with the command's
+    exit code. The threads have been joined and every other handler of the run has run
+    (they are last in, first out); what is skipped is freeing the modules' objects (numba's
+    compiled functions, LLVM, numpy's), which the operating system does at once."""
+    if "code" not in _EXIT:  # not a normal end (an uncaught exception): Python's own exit
+        return
+    code = _EXIT["code"]
+    if code is None:
+        code = 0
+    elif not isinstance(code, int):
+        return  # a message as exit "code": Python prints it; keep its own exit
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except (OSError, ValueError):
+        return  # a closed pipe: let Python report it as it always does
+    os._exit(code)
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(app())
+    console_main()
