@@ -54,10 +54,11 @@ def git_tree(rev: str, dst: Path) -> Path:
 def _timed(code: Path, args: list[str], tmp: Path) -> tuple[float, float]:
     """Wall and CPU seconds (user + system of the whole process tree) of one command."""
     env = dict(os.environ, PYTHONPATH=str(code), MPLBACKEND="Agg")
-    launcher = "import sys; from flexcrane_cli.cli import app; sys.argv[0] = 'crane-chart'; sys.exit(app())"
+    from bench_startup import LAUNCHER  # this folder is on sys.path (run as a script)
+
     t0 = time.perf_counter()
     r0 = os.times()
-    subprocess.run([sys.executable, "-P", "-c", launcher, *args], env=env, cwd=tmp, check=True,
+    subprocess.run([sys.executable, "-P", "-c", LAUNCHER, *args], env=env, cwd=tmp, check=True,
                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     r1 = os.times()
     return time.perf_counter() - t0, (r1.children_user - r0.children_user

@@ -11,7 +11,11 @@ PYTHONDONTWRITEBYTECODE set, every run compiles the package from source (as an e
 in such an environment does); otherwise the warm-up runs cache the bytecode (as ``pip install .``
 does at install time).
 
-Run: python benchmarks/bench_startup.py [--repeats 20] [--baseline main]   (not a test)
+``--floors`` times, instead, processes that only import the libraries a command needs (and,
+for the compiled engine, load one trivial function from numba's cache): the whole-process
+time no version of the package can go below with these libraries (docs/speed.md, round 3).
+
+Run: python benchmarks/bench_startup.py [--repeats 20] [--baseline main] [--floors]   (not a test)
 """
 from __future__ import annotations
 
@@ -28,9 +32,11 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 
-#: what the ``crane-chart`` console script runs (pyproject.toml, [project.scripts]); run with
-#: ``python -P`` so that the package comes from PYTHONPATH, not from the current folder
-LAUNCHER = "import sys; from flexcrane_cli.cli import app; sys.argv[0] = 'crane-chart'; sys.exit(app())"
+#: what the ``crane-chart`` console script runs (pyproject.toml, [project.scripts]:
+#: ``cli.console_main``; ``cli.app`` in revisions before it); run with ``python -P`` so that
+#: the package comes from PYTHONPATH, not from the current folder
+LAUNCHER = ("import sys; from flexcrane_cli import cli; sys.argv[0] = 'crane-chart'; "
+            "sys.exit(getattr(cli, 'console_main', cli.app)())")
 
 COMMANDS = (
     ("--help",),
@@ -85,11 +91,57 @@ def extract_revision(rev: str, into: Path) -> Path:
     return into
 
 
+#: the libraries each light or single-run command imports whatever the package does (typer for
+#: the command line, pydantic and PyYAML for the config, numpy; numba for the compiled engine,
+#: which itself imports scipy.linalg through numba.np.arraymath)
+FLOORS = (
+    ("python -c pass", ""),
+    ("typer (--help)", "import typer"),
+    ("typer, numpy, pydantic, yaml (validate)", "import typer, numpy, pydantic, yaml"),
+    ("+ scipy.linalg (the model's modes)", "import typer, numpy, pydantic, yaml, scipy.linalg"),
+    ("+ numba, one function from its cache (simulate)",
+     "import typer, numpy, pydantic, yaml, scipy.linalg, floor_probe; floor_probe.f(1.0)"),
+)
+_PROBE_MODULE = "from numba import njit\n\n\n@njit(cache=True)\ndef f(x):\n    return x + 1.0\n"
+
+
+def floors(repeats: int) -> None:
+    """Print :data:`FLOORS`: minimum wall and CPU time of ``repeats`` processes each."""
+    with tempfile.TemporaryDirectory() as tmp:
+        (Path(tmp) / "floor_probe.py").write_text(_PROBE_MODULE)
+        # one BLAS thread and the console script's exit without teardown, as the commands run
+        env = dict(os.environ, PYTHONPATH=tmp, NUMBA_CACHE_DIR=str(Path(tmp) / "cache"))
+        env.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+        def once(code: str) -> tuple[float, float]:
+            cpu0 = _children_cpu_s()
+            t0 = time.perf_counter()
+            subprocess.run([sys.executable, "-c", code + "\nimport os; os._exit(0)"], env=env,
+                           check=True)
+            return time.perf_counter() - t0, _children_cpu_s() - cpu0
+
+        for _, code in FLOORS:  # warm-up: numba compiles the probe into its cache once
+            once(code)
+        best = {name: (float("inf"), float("inf")) for name, _ in FLOORS}
+        for _ in range(repeats):
+            for name, code in FLOORS:
+                wall, cpu = once(code)
+                best[name] = (min(best[name][0], wall), min(best[name][1], cpu))
+    print(f"library floors: whole processes importing only these, minimum of {repeats} runs")
+    width = max(len(name) for name, _ in FLOORS) + 2
+    for name, _ in FLOORS:
+        print(f"{name:<{width}}{1e3 * best[name][0]:8.0f} ms wall {1e3 * best[name][1]:6.0f} ms CPU")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=20, help="runs per command (minimum taken)")
     ap.add_argument("--baseline", help="git revision to compare with, e.g. main")
+    ap.add_argument("--floors", action="store_true", help="time the libraries alone (FLOORS)")
     opts = ap.parse_args()
+    if opts.floors:
+        floors(opts.repeats)
+        return
     with tempfile.TemporaryDirectory() as tmp:
         roots = {"now": copy_worktree(Path(tmp) / "now")}
         if opts.baseline:

@@ -174,6 +174,22 @@ def test_buckling_ratio_history_equals_full_generalised_problem(config):
     assert [b[0].shape[0] for b in blocks] == ([7, 16] if config is None else [7, 22])
 
 
+def test_buckling_ratio_uses_the_warm_up_signature():
+    """A run's buckling ratio calls the compiled kernel with the argument type the warm-up
+    loads (dynamics/warm_up.py): no second signature is loaded from the cache in a process
+    (≈ 24 ms each; before round 3 the per-step coefficients gave a read-only view)."""
+    from flexcrane_cli.dynamics.compiled_eigen import largest_eigenvalues
+
+    model = build_model(load_config(None))
+    largest_eigenvalues(np.eye(2)[None])  # what warm_up._tiny_run calls
+    loaded = set(largest_eigenvalues.signatures)
+    nt = 50
+    mu = modal.buckling_ratio_history(model, np.linspace(0.0, 1.3, nt), np.full(nt, 0.05),
+                                      np.full(nt, -2e5))
+    assert mu.shape == (nt,) and mu.max() > 0
+    assert set(largest_eigenvalues.signatures) == loaded
+
+
 def test_compiled_largest_eigenvalue_against_lapack():
     """compiled_eigen.largest_eigenvalues = LAPACK's (numpy.linalg.eigvalsh) largest eigenvalue
     to round-off of ‖A‖, on random symmetric matrices of every size up to 23 and the hard

@@ -63,3 +63,19 @@ def test_simulated_chirp_follows_the_loaded_frequency_of_modes(run, model):
     assert np.all(np.abs(ridge[inner] - f2[inner]) <= 0.15 + 0.03 * f2[inner])
     assert np.median(np.abs(ridge[inner] / f2[inner] - 1)) < 0.03
     assert f2[inner].max() > 2 * f2[inner].min()  # it is a chirp: the test can see a wrong slope
+
+
+def test_static_equilibrium_broadcasts_angles_and_loads(model):
+    """Bookkeeping (the same formula, batched): every θ and load of one batched solve gives the
+    η of solving that case alone, bit for bit on the second-order boom (docs/speed.md, round 3)."""
+    from flexcrane_cli.dynamics.equations import static_equilibrium
+
+    theta = np.radians(np.linspace(0.0, 80.0, 9))
+    mass = np.linspace(500.0, 9000.0, 9)
+    one_by_one = np.array([static_equilibrium(model, t, m)[0] for t, m in zip(theta, mass)])
+    assert np.array_equal(static_equilibrium(model, theta, mass), one_by_one)
+    same_load = static_equilibrium(model, theta, 3000.0)
+    assert same_load.shape == (9, model.boom.n_modes)
+    assert np.array_equal(same_load[4], static_equilibrium(model, theta[4], 3000.0)[0])
+    # a sign error in the angle-dependent part would not survive: the sag changes with θ
+    assert not np.allclose(same_load[0], same_load[-1])

@@ -625,7 +625,7 @@ class SecondOrderOperator:
         return (v[..., self.a] * v[..., self.b] * v[..., self.c]) @ self.W.T
 
 
-def static_equilibrium(model: CraneModel, theta: float, load_mass, wind_factor: float = 1.0) -> np.ndarray:
+def static_equilibrium(model: CraneModel, theta, load_mass, wind_factor: float = 1.0) -> np.ndarray:
     """η of the boom at rest at angle θ under gravity and the hook load (rope vertical).
 
     K η = −g (sin θ P_x + cos θ P_y) − m_L g Φ_Cᵀ Rᵀ ŷ.
@@ -638,28 +638,35 @@ def static_equilibrium(model: CraneModel, theta: float, load_mass, wind_factor: 
     ``wind_factor`` × its full pressure: 0 for the still air before a gust) the rope also pulls
     the tip with the load's drag F_w X̂¹ and the boom carries its own drag F_b λ_g X̂¹; second
     order adds their foreshortening terms cos(θ − α) (F_w G_C + F_b Σ λ_g G_g) to K_t.
+
+    ``theta`` and ``load_mass`` broadcast against each other (a scalar or one value per case):
+    η is (cases, n), one batched solve.
     """
     b = model.boom
+    mL, th = np.broadcast_arrays(np.atleast_1d(np.asarray(load_mass, float)),
+                                 np.atleast_1d(np.asarray(theta, float)))
     if b.n_modes == 0:
-        return np.zeros((np.size(load_mass), 0))
+        return np.zeros((len(mL), 0))
     g = model.gravity
     lc = model.load_case
-    thw = theta - lc.tilt_rad
-    ghat1 = np.array([np.sin(thw), np.cos(thw)])
-    mL = np.atleast_1d(np.asarray(load_mass, float))
+    thw = th - lc.tilt_rad
+    ghat1 = np.stack([np.sin(thw), np.cos(thw)], axis=-1)  # (cases, 2)
     f = -g * (ghat1 @ np.stack([b.p_x, b.p_y])) - (mL[:, None] * g) * (ghat1 @ b.phi_tip)
     wind = lc.has_wind and wind_factor > 0
     if wind:
         F_w = lc.load_wind_N(mL, wind_factor)
-        Fb = float(lc.boom_wind_N(theta, wind_factor))
+        Fb = lc.boom_wind_N(th, wind_factor)
         lx, ly, lg = boom_drag_vectors(b, lc)
-        xhat1 = np.array([np.cos(thw), -np.sin(thw)])
-        f = f + F_w[:, None] * (xhat1 @ b.phi_tip) + Fb * (xhat1[0] * lx + xhat1[1] * ly)
-    if not b.second_order:
+        xhat1 = np.stack([np.cos(thw), -np.sin(thw)], axis=-1)
+        f = (f + F_w[:, None] * (xhat1 @ b.phi_tip)
+             + Fb[:, None] * (xhat1[:, :1] * lx + xhat1[:, 1:] * ly))
+    if not b.second_order:  # K for every case: one factorisation, the cases as right-hand sides
         return np.linalg.solve(b.stiffness_modal, f.T).T
-    Kt = b.stiffness_modal - g * np.sin(thw) * (b.fs_weight + mL[:, None, None] * b.fs_tip)
+    Kt = b.stiffness_modal - (g * np.sin(thw))[:, None, None] * (
+        b.fs_weight + mL[:, None, None] * b.fs_tip)
     if wind:
-        Kt = Kt + np.cos(thw) * (F_w[:, None, None] * b.fs_tip + Fb * lg)
+        Kt = Kt + np.cos(thw)[:, None, None] * (F_w[:, None, None] * b.fs_tip
+                                                + Fb[:, None, None] * lg)
     return np.linalg.solve(Kt, f[..., None])[..., 0]
 
 

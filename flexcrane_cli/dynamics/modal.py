@@ -205,14 +205,17 @@ def buckling_ratio_history(model: CraneModel, theta, theta_dot, rope_axial_N) ->
     mu = np.zeros(nt)  # the ratio is clipped at 0 (no compression: no buckling)
     for GS, Gm, G1 in blocks:  # the largest eigenvalue over the uncoupled blocks
         minus_KG = sum(ck[:, None, None] * G for ck, G in zip(c, (GS, Gm, G1)))
-        mu = np.maximum(mu, _largest_eigenvalues(np.broadcast_to(minus_KG, (nt,) + GS.shape)))
+        if minus_KG.shape[0] != nt:  # constant coefficients: one matrix for every step
+            minus_KG = np.broadcast_to(minus_KG, (nt,) + GS.shape)
+        mu = np.maximum(mu, _largest_eigenvalues(minus_KG))
     return mu
 
 
 def _largest_eigenvalues(A: np.ndarray) -> np.ndarray:
     """λ_max of each A[t]: compiled (:mod:`.compiled_eigen`), else numpy's eigvalsh (numba
-    missing, or a non-finite result)."""
-    A = np.ascontiguousarray(A, dtype=float)
+    missing, or a non-finite result). ``A`` is passed as a writable C-ordered array: the one
+    signature the warm-up loads (a read-only view would load a second one from the cache)."""
+    A = np.require(A, float, ["C", "W"])
     try:
         from .compiled_eigen import largest_eigenvalues
     except ImportError:

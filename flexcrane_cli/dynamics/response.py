@@ -26,7 +26,7 @@ def quasi_static_deflection_m(model: CraneModel, theta_rad, load_kN: float) -> n
     if b.n_modes == 0:
         return np.zeros((len(theta), b.phi_nodes_y.shape[0]))
     m_load = load_kN * 1000.0 / model.gravity
-    eta = np.array([static_equilibrium(model, th, m_load)[0] for th in theta])
+    eta = static_equilibrium(model, theta, m_load)  # every θ in one batched solve
     return eta @ b.phi_nodes_y.T
 
 
