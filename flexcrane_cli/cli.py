@@ -246,7 +246,7 @@ def simulate(
     ensure_writable_dir(out)
     points = boom_points(cfg.plots.stations, cfg.station_names_m(), model.boom.fe.s_nodes)
     with OutputLock(out):  # one writer per --out, taken before any work
-        ensure_compiled([model], cfg, typer.echo)  # says so when numba compiles
+        ensure_compiled([model], cfg, typer.echo, load_cached=False)  # says so when numba compiles
         sim = Simulation(crane, run(model, settings), motion, radius, slew_angle)
         res = sim.result
         with StagedOutput(out) as stage:

@@ -33,6 +33,10 @@ def test_a_simulate_history_as_pandas_writes_it():
 
 def test_empty_table_and_bad_columns():
     assert csv_text({"a": np.zeros(0)}) == _pandas_text({"a": np.zeros(0)})
+    assert csv_text({}) == _pandas_text({})
+    for cols in ({"a": np.array([np.nan, 1.0, np.nan])},  # one column: an empty field is ""
+                 {"a": np.array([np.nan]), "b": np.array([np.nan])}):  # two: a bare comma
+        assert csv_text(cols) == _pandas_text(cols)
     with pytest.raises(ValueError, match="unequal lengths"):
         csv_text({"a": np.zeros(2), "b": np.zeros(3)})
     with pytest.raises(ValueError, match="1-D"):

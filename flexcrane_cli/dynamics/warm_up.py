@@ -66,11 +66,14 @@ def _tiny_run(model, cfg) -> None:
     largest_eigenvalues(np.eye(2)[None])
 
 
-def ensure_compiled(models, cfg, echo: Callable[[str], None] | None = None) -> float | None:
+def ensure_compiled(models, cfg, echo: Callable[[str], None] | None = None,
+                    load_cached: bool = True) -> float | None:
     """Run every compiled entry point once on each of ``models`` (crane models built from
     ``cfg``). Says so through ``echo`` when numba compiles; returns the seconds spent
     compiling, or None if nothing was compiled (loaded from the cache, already in memory, the
-    scipy engine, numba missing: the runs report that themselves)."""
+    scipy engine, numba missing: the runs report that themselves). ``load_cached=False``: when
+    everything is in the cache, do nothing (a single run loads what it uses itself; a sweep
+    loads it once before its workers start)."""
     if cfg.solver.engine != "compiled" or cfg.solver.method != "Radau":
         return None
     try:
@@ -78,6 +81,8 @@ def ensure_compiled(models, cfg, echo: Callable[[str], None] | None = None) -> f
 
         compiling = needs_compiling()
     except ImportError:  # numba missing: the first real run says what to do
+        return None
+    if not compiling and not load_cached:
         return None
     if compiling and echo is not None:
         where = (f"cached in {numba_cache.CACHE_DIR}" if numba_cache.CACHE_ENABLED

@@ -16,6 +16,10 @@ from collections.abc import Mapping
 import numpy as np
 
 
+#: joins the values of a column for one format operation; not in any formatted number
+_SEP = "\x1f"
+
+
 def _column_text(values, float_format: str) -> list[str]:
     a = np.asarray(values)
     if a.ndim != 1:
@@ -24,8 +28,8 @@ def _column_text(values, float_format: str) -> list[str]:
         return ["True" if v else "False" for v in a.tolist()]
     if a.dtype.kind in "iu":
         return [str(v) for v in a.tolist()]
-    if a.dtype.kind == "f":
-        text = [float_format % v for v in a.tolist()]
+    if a.dtype.kind == "f":  # one format operation for the column (the same text per value)
+        text = (_SEP.join([float_format] * len(a)) % tuple(a.tolist())).split(_SEP) if len(a) else []
         for i in np.flatnonzero(np.isnan(a)):
             text[i] = ""
         return text
@@ -40,7 +44,10 @@ def csv_text(columns: Mapping[str, object], float_format: str = "%.10g") -> str:
     if len(lengths) > 1:
         raise ValueError(f"columns of unequal lengths {sorted(lengths)}")
     out = io.StringIO()
-    writer = csv.writer(out, lineterminator="\n")
-    writer.writerow(names)
-    writer.writerows(zip(*texts))
-    return out.getvalue()
+    csv.writer(out, lineterminator="\n").writerow(names)  # a name may need quoting
+    if not texts or not texts[0]:
+        return out.getvalue()
+    if len(texts) == 1:  # the csv module writes a row of one empty field as "" (not a blank line)
+        texts = [['""' if v == "" else v for v in texts[0]]]
+    # a number, True/False or an empty field needs no quoting: the rows are plain joins
+    return out.getvalue() + "\n".join(map(",".join, zip(*texts))) + "\n"
