@@ -92,15 +92,18 @@ def extract_revision(rev: str, into: Path) -> Path:
 
 
 #: the libraries each light or single-run command imports whatever the package does (typer for
-#: the command line, pydantic and PyYAML for the config, numpy; numba for the compiled engine,
+#: the command line, pydantic's BaseModel and PyYAML for the config, numpy; numba for the compiled engine,
 #: which itself imports scipy.linalg through numba.np.arraymath)
 FLOORS = (
     ("python -c pass", ""),
     ("typer (--help)", "import typer"),
-    ("typer, numpy, pydantic, yaml (validate)", "import typer, numpy, pydantic, yaml"),
-    ("+ scipy.linalg (the model's modes)", "import typer, numpy, pydantic, yaml, scipy.linalg"),
+    ("typer, numpy, pydantic, yaml (validate)",
+     "import typer, numpy, yaml; from pydantic import BaseModel"),
+    ("+ scipy.linalg (the model's modes)",
+     "import typer, numpy, yaml, scipy.linalg; from pydantic import BaseModel"),
     ("+ numba, one function from its cache (simulate)",
-     "import typer, numpy, pydantic, yaml, scipy.linalg, floor_probe; floor_probe.f(1.0)"),
+     "import typer, numpy, yaml, scipy.linalg, floor_probe; from pydantic import BaseModel; "
+     "floor_probe.f(1.0)"),
 )
 _PROBE_MODULE = "from numba import njit\n\n\n@njit(cache=True)\ndef f(x):\n    return x + 1.0\n"
 

@@ -51,6 +51,16 @@ def _add_point(acc, rx, ry, ax, ay, m, gx, gy):
 
 
 @njit(cache=True)
+def _point_terms(inc, i, rx, ry, ax, ay, m, gx, gy):
+    """inc[i] = what :func:`_add_point` adds for this mass point: (m(a + γ), r × m(a + γ))."""
+    fx = m * (ax + gx)
+    fy = m * (ay + gy)
+    inc[i, 0] = fx
+    inc[i, 1] = fy
+    inc[i, 2] = rx * fy - ry * fx
+
+
+@njit(cache=True)
 def _add_force(acc, rx, ry, fx, fy):
     """acc −= (F, r × F): an external force at r (the wind)."""
     acc[0] -= fx
@@ -234,56 +244,64 @@ def load_resultants(xs, t_out, m_load, dp, W_ptr, W_col, W_val, W_row, ia, ib, i
     A0x, A0y, B0x, B0y, dx, dy = gp[0], gp[1], gp[2], gp[3], gp[4], gp[5]
     gx, gy = -gravity * math.sin(dp[13]), gravity * math.cos(dp[13])
     wcx, wcy = math.cos(dp[13]), math.sin(dp[13])  # the wind's direction X̂
-    for r_ in range(rows):
-        mL = m_load[r_]
-        for k in range(nt):
-            t = t_out[k]
+    inc = np.empty((4, 3))  # per time: (F, r × F) of bracket, piston, tube, oil column
+    jterm = np.empty(4)  # and their J α
+    for k in range(nt):
+        drive_state(t_out[k], dp, ds)  # the same for every row at this time
+        th, w, wd, ell, elld, elldd = ds[0], ds[1], ds[2], ds[3], ds[4], ds[5]
+        c, s = math.cos(th), math.sin(th)
+        q = ds[8]
+        Fb = q * dp[18] * abs(ds[6])
+        # the rigid bodies move with θ alone: their terms once per time, added to every row in
+        # the order of :func:`_add_point` calls (the same sums, bit for bit)
+        # bracket: rigid with n¹
+        bc, ang = gp[13], gp[16]
+        rbx, rby = bc * math.cos(ang), bc * math.sin(ang)
+        a1x = -wd * rby - w * w * rbx
+        a1y = wd * rbx - w * w * rby
+        _point_terms(inc, 0, A0x + c * rbx - s * rby, A0y + s * rbx + c * rby,
+                     c * a1x - s * a1y, s * a1x + c * a1y, gp[14], gx, gy)
+        jterm[0] = gp[15] * wd
+        # cylinder line B0–D (kinematics.LinkageGeometry.linkage_rates)
+        Rdx, Rdy = c * dx - s * dy, s * dx + c * dy
+        rDx, rDy = A0x + Rdx - B0x, A0y + Rdy - B0y
+        vDx, vDy = -w * Rdy, w * Rdx
+        aDx, aDy = -wd * Rdy - w * w * Rdx, wd * Rdx - w * w * Rdy
+        sl = math.hypot(rDx, rDy)
+        ex, ey = rDx / sl, rDy / sl
+        nx, ny = -ey, ex
+        sd = ex * vDx + ey * vDy
+        bd = (nx * vDx + ny * vDy) / sl
+        sdd = ex * aDx + ey * aDy + sl * bd * bd
+        bdd = ((nx * aDx + ny * aDy) - 2 * sd * bd) / sl
+        s_head = sl - gp[6]
+        m_oil = gp[17] * s_head
+        J_oil = m_oil * (3 * gp[18] ** 2 + s_head * s_head) / 12.0
+        for which in range(3):
+            if which == 0:  # piston: moves with the stroke
+                xa, xda, xdda, mass, J = s_head + gp[7], sd, sdd, gp[8], gp[9]
+            elif which == 1:  # cylinder tube
+                xa, xda, xdda, mass, J = gp[10], 0.0, 0.0, gp[11], gp[12]
+            else:  # oil column, turning with the tube
+                xa, xda, xdda, mass, J = s_head / 2, 0.0, 0.0, m_oil, J_oil
+            ae = xdda - xa * bd * bd
+            an = xa * bdd + 2 * xda * bd
+            _point_terms(inc, 1 + which, B0x + xa * ex, B0y + xa * ey, ae * ex + an * nx,
+                         ae * ey + an * ny, mass, gx, gy)
+            jterm[1 + which] = J * bdd
+        for r_ in range(rows):
+            mL = m_load[r_]
             x = xs[k, r_]
-            drive_state(t, dp, ds)
             rhs_at(ds, x, xd, dp, W_ptr, W_col, W_val, W_row, ia, ib, ic, phi_tip, n, gravity, mL, work)
-            th, w, wd, ell, elld, elldd = ds[0], ds[1], ds[2], ds[3], ds[4], ds[5]
-            c, s = math.cos(th), math.sin(th)
-            q = ds[8]
-            Fb = q * dp[18] * abs(ds[6])
             acc[:] = 0.0
             # boom: its cloud's sums contracted once per model (:func:`_boom_resultants`)
             _boom_resultants(ci, x, xd, n, w, wd, c, s, A0x, A0y, gx, gy, Fb, wcx, wcy, dp,
                              acc, P, ED)
-            # bracket: rigid with n¹
-            bc, ang = gp[13], gp[16]
-            rbx, rby = bc * math.cos(ang), bc * math.sin(ang)
-            a1x = -wd * rby - w * w * rbx
-            a1y = wd * rbx - w * w * rby
-            _add_point(acc, A0x + c * rbx - s * rby, A0y + s * rbx + c * rby,
-                       c * a1x - s * a1y, s * a1x + c * a1y, gp[14], gx, gy)
-            acc[2] += gp[15] * wd
-            # cylinder line B0–D (kinematics.LinkageGeometry.linkage_rates)
-            Rdx, Rdy = c * dx - s * dy, s * dx + c * dy
-            rDx, rDy = A0x + Rdx - B0x, A0y + Rdy - B0y
-            vDx, vDy = -w * Rdy, w * Rdx
-            aDx, aDy = -wd * Rdy - w * w * Rdx, wd * Rdx - w * w * Rdy
-            sl = math.hypot(rDx, rDy)
-            ex, ey = rDx / sl, rDy / sl
-            nx, ny = -ey, ex
-            sd = ex * vDx + ey * vDy
-            bd = (nx * vDx + ny * vDy) / sl
-            sdd = ex * aDx + ey * aDy + sl * bd * bd
-            bdd = ((nx * aDx + ny * aDy) - 2 * sd * bd) / sl
-            s_head = sl - gp[6]
-            m_oil = gp[17] * s_head
-            J_oil = m_oil * (3 * gp[18] ** 2 + s_head * s_head) / 12.0
-            for which in range(3):
-                if which == 0:  # piston: moves with the stroke
-                    xa, xda, xdda, mass, J = s_head + gp[7], sd, sdd, gp[8], gp[9]
-                elif which == 1:  # cylinder tube
-                    xa, xda, xdda, mass, J = gp[10], 0.0, 0.0, gp[11], gp[12]
-                else:  # oil column, turning with the tube
-                    xa, xda, xdda, mass, J = s_head / 2, 0.0, 0.0, m_oil, J_oil
-                ae = xdda - xa * bd * bd
-                an = xa * bdd + 2 * xda * bd
-                _add_point(acc, B0x + xa * ex, B0y + xa * ey, ae * ex + an * nx,
-                           ae * ey + an * ny, mass, gx, gy)
-                acc[2] += J * bdd
+            for b_ in range(4):
+                acc[0] += inc[b_, 0]
+                acc[1] += inc[b_, 1]
+                acc[2] += inc[b_, 2]
+                acc[2] += jterm[b_]
             # hook load: p = C + ℓ e, accelerations of dynamics.EquationsOfMotion._poly_qdd
             qCx, qCy = work[oY + oc + n], work[oY + oc + n + 1]
             vCx, vCy, cC = work[oY + oc + n + 2], work[oY + oc + n + 3], work[oY + oc + n + 4]
