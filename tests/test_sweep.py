@@ -216,3 +216,29 @@ def test_figures_drawn_by_the_workers_are_the_ones_drawn_here(tmp_path, monkeypa
     one = files(tmp_path / "one")
     assert len([k for k in one if k.suffix == ".png"]) == 6
     assert files(tmp_path / "two") == one == files(tmp_path / "fallback")
+
+
+def test_curves_go_to_the_workers_longest_first(tmp_path):
+    """The order of the work (docs/speed.md, round 3): by the last run's times in the chart
+    folder when every curve has one, else by motion time; a missing or broken run_log.json
+    only falls back. Mutation: ordering by the last times ascending fails the first assert."""
+    from types import SimpleNamespace as Task
+
+    from flexcrane_cli.run.sweep import _last_task_seconds, _longest_first
+
+    flat = [(0, Task(label="30 s up", motion_time_s=30.0)),
+            (0, Task(label="10 s lmi_stop", motion_time_s=10.0)),
+            (1, Task(label="10 s up", motion_time_s=10.0))]
+    last = [{"30 s up": 1.0, "10 s lmi_stop": 2.5}, {"10 s up": 0.5}]
+    assert _longest_first(flat, last) == [1, 0, 2]
+    assert _longest_first(flat, [last[0], {}]) == [0, 1, 2]  # one unknown: the motion times
+    folder = tmp_path / "crane"
+    folder.mkdir()
+    assert _last_task_seconds(tmp_path, "crane") == {}  # no log yet
+    (folder / "run_log.json").write_text(json.dumps(
+        {"tasks": [{"label": "30 s up", "wall_s": 2.0}, {"label": "10 s up", "wall_s": 1.5}]}))
+    assert _last_task_seconds(tmp_path, "crane") == {"30 s up": 2.0, "10 s up": 1.5}
+    for broken in ("{", '{"tasks": 3}', '{"tasks": [{"label": "x"}]}', "[]"):
+        (folder / "run_log.json").write_text(broken)
+        assert _last_task_seconds(tmp_path, "crane") == {}
+    assert _last_task_seconds(None, "crane") == {}

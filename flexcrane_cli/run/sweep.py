@@ -19,6 +19,7 @@ from __future__ import annotations
 import contextlib
 import functools
 import hashlib
+import math
 import os
 import queue
 import sys
@@ -270,8 +271,7 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
     if not crane:
         return 2
     flat = [(ci, t) for ci, c in enumerate(crane) for t in c[3]]
-    # longest motions first: better balance over the workers
-    order = sorted(range(len(flat)), key=lambda k: -flat[k][1].motion_time_s)
+    order = _longest_first(flat, [_last_task_seconds(out_dir, c[0]) for c in crane])
     executor = make_executor(jobs, scheduler)
     progress = _Progress(len(flat), quiet, echo)
     if not quiet:
@@ -349,6 +349,31 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
 
         ok = write_family_summaries(out_dir, inputs, charts, err, stamps) and ok
     return 0 if ok else 1
+
+
+def _last_task_seconds(out_dir: Path | None, name: str) -> dict[str, float]:
+    """label → wall seconds of each curve in the last run's ``run_log.json`` of this chart
+    folder ({} if there is none, or it is unreadable: only the order of the work uses it)."""
+    import json
+
+    if out_dir is None:
+        return {}
+    try:
+        with open(out_dir / name / RUN_LOG_NAME, "rb") as f:
+            log = json.loads(f.read(1 << 20))
+        return {str(t["label"]): float(t["wall_s"]) for t in log["tasks"]
+                if math.isfinite(float(t["wall_s"]))}
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        return {}
+
+
+def _longest_first(flat, last_seconds) -> list[int]:
+    """The order the curves go to the workers: longest first (the pool then ends with short
+    ones: less idle time). The last run's times of the same curves when every curve has one
+    (docs/speed.md, round 3), else the motion time. Results do not depend on the order."""
+    if flat and all(t.label in last_seconds[ci] for ci, t in flat):
+        return sorted(range(len(flat)), key=lambda k: -last_seconds[flat[k][0]][flat[k][1].label])
+    return sorted(range(len(flat)), key=lambda k: -flat[k][1].motion_time_s)
 
 
 class _SweepStopped(Exception):
