@@ -15,7 +15,11 @@ does at install time).
 for the compiled engine, load one trivial function from numba's cache): the whole-process
 time no version of the package can go below with these libraries (docs/speed.md, round 3).
 
-Run: python benchmarks/bench_startup.py [--repeats 20] [--baseline main] [--floors]   (not a test)
+``--phases`` prints where one ``simulate --time 10 --no-plots`` spends its time, phase by
+phase in one fresh process (the libraries first, then the package's own steps).
+
+Run: python benchmarks/bench_startup.py [--repeats 20] [--baseline main] [--floors | --phases]
+(not a test)
 """
 from __future__ import annotations
 
@@ -136,14 +140,76 @@ def floors(repeats: int) -> None:
         print(f"{name:<{width}}{1e3 * best[name][0]:8.0f} ms wall {1e3 * best[name][1]:6.0f} ms CPU")
 
 
+#: one ``simulate --time 10 --no-plots`` in phases, in a fresh process (the best of the runs
+#: is printed); the package's steps as ``cli.simulate`` takes them
+_PHASES = r"""
+import json, os, sys, time
+T = [time.perf_counter()]
+names = []
+def mark(name):
+    T.append(time.perf_counter()); names.append(name)
+import typer, numpy, yaml
+from pydantic import BaseModel
+mark("typer, numpy, pydantic, yaml")
+import scipy.linalg
+mark("scipy.linalg")
+import floor_probe
+floor_probe.f(1.0)
+mark("numba: import, CPU target, one cached function")
+from flexcrane_cli import api
+from flexcrane_cli.dynamics.simulate import simulate
+from flexcrane_cli.io.csv_table import csv_text
+mark("the package's modules for simulate")
+crane = api.load_crane()
+mark("the config read, checked; the model built (load_crane)")
+settings = api.run_settings(crane, 10.0)
+run = simulate(crane.model, settings)
+mark("the run: the engine from numba's cache, integration, post-processing")
+text = csv_text(api.Simulation(crane, run, "full", None, 0.0).history_columns)
+mark("history.csv's columns and text")
+print(json.dumps(dict(zip(names, [b - a for a, b in zip(T, T[1:])]))))
+os._exit(0)
+"""
+
+
+def phases(repeats: int) -> None:
+    """Print :data:`_PHASES`: for each phase the minimum over ``repeats`` processes."""
+    import json
+
+    with tempfile.TemporaryDirectory() as tmp:
+        (Path(tmp) / "floor_probe.py").write_text(_PROBE_MODULE)
+        # the probe cached beside its file; the package's engine in its own cache, as a user
+        # runs it (numba_cache chooses it); the first run is a warm-up
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join([tmp, str(ROOT)]))
+        env.pop("NUMBA_CACHE_DIR", None)
+        env.setdefault("OPENBLAS_NUM_THREADS", "1")  # as the command sets it
+        subprocess.run([sys.executable, "-P", "-c", _PHASES], env=env, check=True,
+                       capture_output=True)
+        best: dict[str, float] = {}
+        for _ in range(repeats):
+            out = subprocess.run([sys.executable, "-P", "-c", _PHASES], env=env, check=True,
+                                 capture_output=True, text=True).stdout
+            for name, sec in json.loads(out.splitlines()[-1]).items():
+                best[name] = min(best.get(name, float("inf")), sec)
+    print(f"simulate --time 10 --no-plots in phases, one process, minimum of {repeats} runs")
+    width = max(map(len, best)) + 2
+    for name, sec in best.items():
+        print(f"{name:<{width}}{1e3 * sec:8.1f} ms")
+    print(f"{'sum':<{width}}{1e3 * sum(best.values()):8.1f} ms")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=20, help="runs per command (minimum taken)")
     ap.add_argument("--baseline", help="git revision to compare with, e.g. main")
     ap.add_argument("--floors", action="store_true", help="time the libraries alone (FLOORS)")
+    ap.add_argument("--phases", action="store_true", help="one simulate in phases (_PHASES)")
     opts = ap.parse_args()
     if opts.floors:
         floors(opts.repeats)
+        return
+    if opts.phases:
+        phases(opts.repeats)
         return
     with tempfile.TemporaryDirectory() as tmp:
         roots = {"now": copy_worktree(Path(tmp) / "now")}
