@@ -751,7 +751,8 @@ _EXIT: dict = {}
 
 def console_main() -> None:
     """The ``crane-chart`` console script: :data:`app`, then leave the process without the
-    interpreter's teardown (docs/speed.md, "Leaving the process")."""
+    interpreter's teardown (docs/speed.md, issue 22 round 3: ≈ 0.2 s of freeing numba's and
+    LLVM's objects per process)."""
     import atexit
 
     atexit.register(_leave_without_teardown)  # runs last: after the handlers of the run

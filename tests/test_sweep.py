@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 import numpy as np
@@ -242,3 +243,6 @@ def test_curves_go_to_the_workers_longest_first(tmp_path):
         (folder / "run_log.json").write_text(broken)
         assert _last_task_seconds(tmp_path, "crane") == {}
     assert _last_task_seconds(None, "crane") == {}
+    (folder / "run_log.json").unlink()
+    os.mkfifo(folder / "run_log.json")  # nobody writes it: reading must not block
+    assert _last_task_seconds(tmp_path, "crane") == {}

@@ -355,12 +355,18 @@ def _last_task_seconds(out_dir: Path | None, name: str) -> dict[str, float]:
     """label → wall seconds of each curve in the last run's ``run_log.json`` of this chart
     folder ({} if there is none, or it is unreadable: only the order of the work uses it)."""
     import json
+    import stat
 
     if out_dir is None:
         return {}
-    try:
-        with open(out_dir / name / RUN_LOG_NAME, "rb") as f:
-            log = json.loads(f.read(1 << 20))
+    try:  # non-blocking and a regular file only: a FIFO in its place never hangs the sweep
+        fd = os.open(out_dir / name / RUN_LOG_NAME, os.O_RDONLY | os.O_NONBLOCK)
+        try:
+            if not stat.S_ISREG(os.fstat(fd).st_mode):
+                return {}
+            log = json.loads(os.read(fd, 1 << 20))
+        finally:
+            os.close(fd)
         return {str(t["label"]): float(t["wall_s"]) for t in log["tasks"]
                 if math.isfinite(float(t["wall_s"]))}
     except (OSError, ValueError, KeyError, TypeError, AttributeError):
