@@ -162,9 +162,8 @@ def static_tipping_load_sagged_N(model: CraneModel, theta) -> np.ndarray:
     buckles at rest (:func:`~flexcrane_cli.dynamics.modal.buckling_load_kN`: near it the P-δ
     sag grows without bound and its foreshortening pulls the tip back, beyond it the
     equilibrium has no meaning); NaN where F_A does not change sign there."""
-    from scipy.optimize import brentq
-
     from ..dynamics.modal import buckling_load_kN
+    from .roots import brent_root
 
     theta = np.atleast_1d(np.asarray(theta, float))
     rigid_N = static_tipping_load_N(model, theta)
@@ -185,7 +184,7 @@ def static_tipping_load_sagged_N(model: CraneModel, theta) -> np.ndarray:
                 continue
             fc = f(end)
             if np.isfinite(fa) and np.isfinite(fc) and fa > 0 >= fc:
-                out[i] = 1e3 * brentq(f, a, end, xtol=1e-9 * w / 1e3, rtol=1e-12)
+                out[i] = 1e3 * brent_root(f, a, end, xtol=1e-9 * w / 1e3, rtol=1e-12)
                 break
     return out
 
