@@ -246,3 +246,32 @@ def test_curves_go_to_the_workers_longest_first(tmp_path):
     (folder / "run_log.json").unlink()
     os.mkfifo(folder / "run_log.json")  # nobody writes it: reading must not block
     assert _last_task_seconds(tmp_path, "crane") == {}
+
+
+def _square(x):
+    return x * x
+
+
+def test_while_waiting_runs_once_while_the_workers_compute():
+    """executor.run's ``while_waiting`` (the sweep imports its figure modules there, docs/speed.md
+    round 3): called once, in this process, after every task is handed out and before the
+    first result is taken (process pool), after the last task (serial); the same results."""
+    import os
+
+    from flexcrane_cli.run.executor import ProcessExecutor, SerialExecutor
+
+    for executor, expected in ((ProcessExecutor(2), ["waiting", 0, 1, 2]),
+                               (SerialExecutor(), [0, 1, 2, "waiting"])):
+        events, pids = [], []
+
+        def mark():
+            events.append("waiting")
+            pids.append(os.getpid())
+
+        got = {}
+        for i, r in executor.run(_square, [1, 2, 3], mark):
+            events.append(i)
+            got[i] = r
+        assert got == {0: 1, 1: 4, 2: 9} and pids == [os.getpid()]
+        assert [e if e == "waiting" else 0 for e in events] == [
+            e if e == "waiting" else 0 for e in expected]

@@ -1,8 +1,11 @@
 """A small executor interface for running independent simulation tasks.
 
-``Executor.run(fn, tasks)`` yields ``(index, result)`` as tasks finish. Serial and process-pool
-engines are provided; another engine (a cluster queue, threads) only needs the same method.
-Results never depend on the engine: each task is a pure function of its inputs.
+``Executor.run(fn, tasks, while_waiting=None)`` yields ``(index, result)`` as tasks finish;
+``while_waiting`` (if given) is called once in this process while the tasks run elsewhere, after
+all of them are handed out (the serial engine, which runs them here, calls it after the last).
+Serial and process-pool engines are provided; another engine (a cluster queue, threads) only
+needs the same method. Results never depend on the engine: each task is a pure function of its
+inputs.
 
 Process pool and signals: workers ignore SIGINT (Ctrl-C reaches the whole process group; the
 parent decides), and each runs a watchdog that ends it when its parent is gone (SIGKILL of the
@@ -25,15 +28,18 @@ PARENT_POLL_S = 1.0
 
 
 class Executor(Protocol):
-    def run(self, fn: Callable, tasks: list) -> Iterator[tuple[int, object]]: ...
+    def run(self, fn: Callable, tasks: list,
+            while_waiting: Callable[[], None] | None = None) -> Iterator[tuple[int, object]]: ...
 
 
 class SerialExecutor:
     """Runs the tasks one after the other in this process."""
 
-    def run(self, fn, tasks):
+    def run(self, fn, tasks, while_waiting=None):
         for i, task in enumerate(tasks):
             yield i, fn(task)
+        if while_waiting is not None:
+            while_waiting()
 
 
 class WorkerDied(RuntimeError):
@@ -80,9 +86,9 @@ class ProcessExecutor:
     def __init__(self, jobs: int | None = None):
         self.jobs = max(1, jobs or os.cpu_count() or 1)
 
-    def run(self, fn, tasks):
+    def run(self, fn, tasks, while_waiting=None):
         if self.jobs == 1 or len(tasks) <= 1:
-            yield from SerialExecutor().run(fn, tasks)
+            yield from SerialExecutor().run(fn, tasks, while_waiting)
             return
         import multiprocessing
 
@@ -92,6 +98,8 @@ class ProcessExecutor:
         finished = False
         try:
             pending = {pool.submit(_tracked, fn, i, t): i for i, t in enumerate(tasks)}
+            if while_waiting is not None:  # the workers are forked and busy: the caller's turn
+                while_waiting()
             while pending:
                 done, _ = wait(pending, return_when=FIRST_COMPLETED)
                 for fut in done:

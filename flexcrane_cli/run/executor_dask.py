@@ -62,7 +62,7 @@ class DaskExecutor:
             raise exc
         return box["client"]
 
-    def run(self, fn, tasks):
+    def run(self, fn, tasks, while_waiting=None):
         from distributed import as_completed
 
         client = self._client()
@@ -72,6 +72,8 @@ class DaskExecutor:
             futures = [client.submit(fn, t, key=f"flexcrane-{run_id}-{i}", pure=False)
                        for i, t in enumerate(tasks)]
             index = {f.key: i for i, f in enumerate(futures)}
+            if while_waiting is not None:  # the cluster has the tasks: the caller's turn
+                while_waiting()
             for fut in as_completed(futures):
                 yield index[fut.key], fut.result()
         finally:

@@ -290,7 +290,8 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
         pump.start()
     try:
         todo = [replace(flat[i][1], tag=crane[flat[i][0]][0], progress_queue=q) for i in order]
-        with contextlib.closing(executor.run(run_curve_safely, todo)) as it:
+        with contextlib.closing(executor.run(run_curve_safely, todo, _import_output_modules
+                                             if out_dir is not None else None)) as it:
             for k, res in _worker_deaths_named(it, todo, err):
                 i = order[k]
                 results[i] = res
@@ -349,6 +350,16 @@ def _run_locked(paths, times, directions, radii, tolerance_kN, jobs, rigid, out_
 
         ok = write_family_summaries(out_dir, inputs, charts, err, stamps) and ok
     return 0 if ok else 1
+
+
+def _import_output_modules() -> None:
+    """While the workers compute the curves: import what writing the charts needs afterwards
+    (matplotlib and the figure modules, ≈ 0.4 s), so that it is not serial time after the last
+    curve (docs/speed.md, round 3). A failure here is reported where the module is used."""
+    try:
+        from ..io import chart_figures  # noqa: F401
+    except Exception:
+        pass
 
 
 def _last_task_seconds(out_dir: Path | None, name: str) -> dict[str, float]:
