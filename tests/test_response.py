@@ -2,9 +2,10 @@
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 import pytest
 
-from flexcrane_cli.dynamics.response import history_table, quasi_static_deflection_m
+from flexcrane_cli.dynamics.response import history_columns, quasi_static_deflection_m
 
 
 def _residual_m(run, model, T):
@@ -33,7 +34,7 @@ def test_rigid_boom_has_no_quasi_static_deflection(model):
 def test_history_table_columns(run, model):
     """Bookkeeping: one quasi-static column per deflection column, same node and station."""
     r = run(10.0, "up")
-    df = history_table(r, model)
+    df = pd.DataFrame(history_columns(r, model))
     defl = [c for c in df.columns if c.startswith("defl_node")]
     qs = [c for c in df.columns if c.startswith("quasi_static_")]
     assert qs == ["quasi_static_" + c for c in defl]

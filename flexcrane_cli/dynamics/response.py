@@ -39,10 +39,3 @@ def history_columns(result, model: CraneModel) -> dict[str, np.ndarray]:
     cols.update({QUASI_STATIC_PREFIX + deflection_column(j + 1, float(s)): qs[:, j]
                  for j, s in enumerate(s_nodes)})
     return cols
-
-
-def history_table(result, model: CraneModel):
-    """``history.csv`` as a DataFrame (:func:`history_columns`)."""
-    import pandas as pd
-
-    return pd.DataFrame(history_columns(result, model))

@@ -103,10 +103,12 @@ def load_chart_plot(cfg, chart: pd.DataFrame, motion: str | None = None, scale: 
 
 def rated_chart_files(cfg, chart: pd.DataFrame, motion: str | None = None,
                       provenance: dict | None = None) -> tuple[str, object]:
-    """``rated_chart.csv`` (text: '#' header lines, then the table) and ``rated_chart.png``;
-    ``provenance``: the stamp's (boom, config and its hash)."""
-    return (rated_chart_text(cfg, chart, motion, provenance),
-            rated_chart_plot(cfg, chart, motion, provenance))
+    """``rated_chart.csv`` (text: '#' header lines, then the table) and ``rated_chart.png``
+    from one rated table; ``provenance``: the stamp's (boom, config and its hash)."""
+    from .figures import rated_chart_figure
+
+    text, table, meta = _rated_parts(cfg, chart, motion, provenance)
+    return text, rated_chart_figure(table, meta)
 
 
 def rated_chart_text(cfg, chart: pd.DataFrame, motion: str | None = None,
@@ -117,11 +119,8 @@ def rated_chart_text(cfg, chart: pd.DataFrame, motion: str | None = None,
 
 def rated_chart_plot(cfg, chart: pd.DataFrame, motion: str | None = None,
                      provenance: dict | None = None):
-    """``rated_chart.png`` alone (:func:`rated_chart_files` without its text)."""
-    from .figures import rated_chart_figure
-
-    _, table, meta = _rated_parts(cfg, chart, motion, provenance)
-    return rated_chart_figure(table, meta)
+    """``rated_chart.png`` alone (:func:`rated_chart_files`' figure)."""
+    return rated_chart_files(cfg, chart, motion, provenance)[1]
 
 
 def _rated_parts(cfg, chart: pd.DataFrame, motion: str | None, provenance: dict | None):

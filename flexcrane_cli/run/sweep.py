@@ -40,7 +40,7 @@ from ..charts.plan import BuiltCrane
 from ..config.messages import ConfigError
 from ..config.reading import BUILTIN_NAME, check_output_name, load_config, read_config_bytes
 from .executor import ProcessExecutor, WorkerDied, make_executor
-from ..io.chart_files import RUN_LOG_NAME, chart_file_name, rated_chart_text
+from ..io.chart_files import RUN_LOG_NAME, chart_file_name, rated_chart_files, rated_chart_text
 from ..io.chart_files import crane_description_sha256
 from ..io.commit import ChartDirectoryUpdate, OutputError, OutputLock, check_chart_folder
 from ..dynamics.simulate import SimulationError
@@ -651,9 +651,12 @@ def _write(target: Path, chart: pd.DataFrame, manifest: dict, cfg, run_log: dict
     the chart's figures already rendered ({stem: PNG bytes}), else drawn here."""
     from ..io.chart_figures import CHART_FIGURES, chart_figure
 
-    rated_text = rated_chart_text(cfg, chart, motion, stamp)
-    figs = None if pngs is not None else {
-        stem: chart_figure(stem, cfg, chart, motion, chart_scale, stamp) for stem in CHART_FIGURES}
+    if pngs is not None:
+        rated_text, figs = rated_chart_text(cfg, chart, motion, stamp), None
+    else:  # drawn here: the rated text and figure from one rated table
+        rated_text, rated_fig = rated_chart_files(cfg, chart, motion, stamp)
+        figs = {stem: rated_fig if stem == "rated_chart" else
+                chart_figure(stem, cfg, chart, motion, chart_scale, stamp) for stem in CHART_FIGURES}
 
     def stage_figure(stage, stem):
         name = chart_file_name(motion, "png", stem)
