@@ -129,7 +129,13 @@ def _tracked(fn, index: int, task):
 
 def _which_died(pool: ProcessPoolExecutor, started) -> WorkerDied:
     """The task whose worker died first: the dead worker is the one not ended by the pool's own
-    SIGTERM (it terminates the others once one is gone)."""
+    SIGTERM (it terminates the others once one is gone). The pool's manager thread reaps the
+    workers after a break: their exit codes are read once it has ended. Joining them beside it
+    raced it for the same waitpid, and the loser saw no exit code (ECHILD: None), so the curve
+    was sometimes misnamed or the signal lost."""
+    manager = getattr(pool, "_executor_manager_thread", None)
+    if manager is not None:
+        manager.join(timeout=10)
     procs = dict(getattr(pool, "_processes", None) or {})
     for p in procs.values():
         p.join(timeout=5)
